@@ -1,0 +1,68 @@
+//! Small planar geometry shared by every stage: poses and points in the map frame.
+
+use serde::{Deserialize, Serialize};
+
+/// A point or vector in the plane, metres.
+pub type Vec2 = nalgebra::Vector2<f64>;
+
+/// A planar pose: position in metres, heading in radians (counter-clockwise from +x).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Pose2 {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub yaw_rad: f64,
+}
+
+impl Pose2 {
+    pub const fn new(x_m: f64, y_m: f64, yaw_rad: f64) -> Self {
+        Self { x_m, y_m, yaw_rad }
+    }
+
+    pub fn position(&self) -> Vec2 {
+        Vec2::new(self.x_m, self.y_m)
+    }
+
+    /// Maps a point given in this pose's frame into the parent frame.
+    pub fn transform_point(&self, local: Vec2) -> Vec2 {
+        let (s, c) = self.yaw_rad.sin_cos();
+        Vec2::new(
+            self.x_m + c * local.x - s * local.y,
+            self.y_m + s * local.x + c * local.y,
+        )
+    }
+
+    /// Maps a point given in the parent frame into this pose's frame.
+    pub fn inverse_transform_point(&self, world: Vec2) -> Vec2 {
+        let (s, c) = self.yaw_rad.sin_cos();
+        let d = world - self.position();
+        Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+    }
+}
+
+/// Wraps an angle to (-π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    let mut r = a.rem_euclid(std::f64::consts::TAU);
+    if r > std::f64::consts::PI {
+        r -= std::f64::consts::TAU;
+    }
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn transform_round_trip() {
+        let p = Pose2::new(1.0, -2.0, 0.7);
+        let q = Vec2::new(0.3, 4.0);
+        let back = p.inverse_transform_point(p.transform_point(q));
+        assert!((back - q).norm() < 1e-12);
+    }
+
+    #[test]
+    fn wrap_angle_range() {
+        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+        assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,15 @@
+//! BUDD-e onboard stack (see `SPEC.md` §2): configuration, maps, route graph,
+//! longitudinal model and controllers, perception, tracking, localization,
+//! supervisor and the simulator. Pure library: no I/O in the tick, no clock.
+
+pub mod config;
+pub mod control;
+pub mod geom;
+pub mod localization;
+pub mod map;
+pub mod model;
+pub mod perception;
+pub mod planning;
+pub mod sim;
+pub mod supervisor;
+pub mod tracking;

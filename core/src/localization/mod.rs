@@ -1,0 +1,1 @@
+//! See SPEC.md; filled in by its issue.
