@@ -1,1 +1,135 @@
-//! See SPEC.md; filled in by its issue.
+//! The declarative configuration framework (SPEC §3): typed, validated structs
+//! for sites, missions, profiles and robots; diagnostics that name file, line
+//! and column; the JSON Schemas editors use to complete our TOML files.
+
+pub mod diagnostic;
+pub mod locate;
+pub mod mission;
+pub mod parse;
+pub mod paths;
+pub mod profile;
+pub mod robot;
+pub mod schema;
+
+pub use diagnostic::{Diagnostic, Severity};
+pub use mission::{Cue, CueWhen, Mission, Site, Stop};
+pub use profile::{CueVerbosity, Profile, Vision};
+pub use robot::Robot;
+
+use std::path::{Path, PathBuf};
+
+/// The kinds of TOML file the framework knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum ConfigKind {
+    Mission,
+    Profile,
+    Robot,
+    Site,
+    World,
+}
+
+impl ConfigKind {
+    pub const ALL: [ConfigKind; 5] = [
+        ConfigKind::Mission,
+        ConfigKind::Profile,
+        ConfigKind::Robot,
+        ConfigKind::Site,
+        ConfigKind::World,
+    ];
+
+    /// The schema file name, e.g. `mission.schema.json`.
+    pub fn schema_file(self) -> &'static str {
+        match self {
+            ConfigKind::Mission => "mission.schema.json",
+            ConfigKind::Profile => "profile.schema.json",
+            ConfigKind::Robot => "robot.schema.json",
+            ConfigKind::Site => "site.schema.json",
+            ConfigKind::World => "world.schema.json",
+        }
+    }
+
+    /// Which kind a file is: its `#:schema` directive first (taplo's), then the
+    /// folder it sits in, then the keys it has.
+    pub fn detect(path: &Path, text: &str) -> Option<ConfigKind> {
+        if let Some(first) = text.lines().find(|l| l.trim_start().starts_with("#:schema")) {
+            for k in Self::ALL {
+                if first.contains(k.schema_file()) {
+                    return Some(k);
+                }
+            }
+        }
+        let file = path.file_name().and_then(|f| f.to_str()).unwrap_or_default();
+        if file == "site.toml" {
+            return Some(ConfigKind::Site);
+        }
+        if file == "world.toml" {
+            return Some(ConfigKind::World);
+        }
+        for dir in path.ancestors().skip(1).filter_map(|a| a.file_name()?.to_str()) {
+            match dir {
+                "profiles" => return Some(ConfigKind::Profile),
+                "robots" => return Some(ConfigKind::Robot),
+                "sites" => return Some(ConfigKind::Mission),
+                _ => {}
+            }
+        }
+        let has = |key: &str| {
+            text.lines()
+                .any(|l| l.trim_start().starts_with(key) && l.contains('='))
+        };
+        if has("vision") {
+            Some(ConfigKind::Profile)
+        } else if text.contains("[[stops]]") || has("stops") {
+            Some(ConfigKind::Mission)
+        } else if text.contains("[model]") {
+            Some(ConfigKind::Robot)
+        } else if has("routes") {
+            Some(ConfigKind::Site)
+        } else {
+            None
+        }
+    }
+}
+
+/// A file's path and text, kept together so diagnostics can point into it.
+#[derive(Debug, Clone)]
+pub struct Source {
+    pub path: PathBuf,
+    pub text: String,
+}
+
+impl Source {
+    pub fn read(path: &Path) -> Result<Source, Diagnostic> {
+        std::fs::read_to_string(path)
+            .map(|text| Source {
+                path: path.to_path_buf(),
+                text,
+            })
+            .map_err(|e| {
+                Diagnostic::error(path, "io::read", format!("cannot read {}: {e}", path.display()))
+                    .with_help("check that the file exists and is readable")
+            })
+    }
+
+    /// Parses the text as TOML into `T`.
+    pub fn parse<T: serde::de::DeserializeOwned>(&self) -> Result<T, Diagnostic> {
+        parse::parse_toml(&self.path, &self.text)
+    }
+
+    /// A diagnostic placed at the value of a dotted key path (e.g. `stops.1.poi`).
+    pub fn error_at(&self, dotted: &str, code: &str, message: impl Into<String>) -> Diagnostic {
+        self.place(Diagnostic::error(&self.path, code, message), dotted)
+    }
+
+    /// A warning placed at the value of a dotted key path.
+    pub fn warning_at(&self, dotted: &str, code: &str, message: impl Into<String>) -> Diagnostic {
+        self.place(Diagnostic::warning(&self.path, code, message), dotted)
+    }
+
+    fn place(&self, d: Diagnostic, dotted: &str) -> Diagnostic {
+        match locate::span_of(&self.text, &locate::parse_path(dotted)) {
+            Some(span) => d.at_span(&self.text, span),
+            None => d,
+        }
+    }
+}
