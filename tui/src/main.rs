@@ -1,13 +1,17 @@
 //! `budde`: the technician's command line (SPEC §1).
 
+mod cmd;
+mod render;
+
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Parser)]
 #[command(
     name = "budde",
     version,
-    about = "BUDD-e guide stack: validate, plan, design and run missions"
+    about = "BUDD-e guide stack: validate, plan, design and run guiding missions"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -18,18 +22,34 @@ struct Cli {
 enum Command {
     /// Validate missions, profiles, robots and sites (default: the whole missions/ tree).
     Validate {
-        paths: Vec<std::path::PathBuf>,
+        /// Files or folders to validate.
+        paths: Vec<PathBuf>,
+        /// Print the diagnostics as a JSON list.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Plan a mission: legs, node sequences, lengths and expected duration.
+    Plan {
+        /// The mission file, e.g. missions/sites/niguarda/entrance-to-cardiology.toml.
+        mission: PathBuf,
+        /// A profile to plan for instead of the mission's default.
+        #[arg(long)]
+        profile: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.command {
-        Command::Validate { .. } => {
-            eprintln!("not yet implemented");
-            ExitCode::from(2)
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
         }
+    };
+    match cli.command {
+        Command::Validate { paths, json } => cmd::validate::run(paths, json),
+        Command::Plan { mission, profile, json } => cmd::plan::run(&mission, profile, json),
     }
 }

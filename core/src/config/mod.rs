@@ -133,3 +133,4 @@ impl Source {
         }
     }
 }
+pub mod validate;

@@ -1,0 +1,370 @@
+//! `budde validate` (issue 2 item 6): schema, references, reachability, route
+//! clearance, profile against robot limits, and warnings for suspicious values.
+//! Every finding is a [`Diagnostic`] with file, line and column.
+
+mod clearance;
+pub mod limits;
+mod robot;
+mod site;
+
+pub use clearance::{CellProblem, ClearanceViolation, check_edge};
+pub use site::LoadedSite;
+
+use crate::config::diagnostic::{Diagnostic, nearest};
+use crate::config::paths::{PathError, project_root_of, resolve};
+use crate::config::{ConfigKind, Mission, Profile, Robot, Source};
+use crate::planning::plan::{MissionPlan, PlanError};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+/// A mission with everything it names, loaded and checked.
+#[derive(Debug, Clone)]
+pub struct MissionBundle {
+    pub mission: Mission,
+    pub mission_src: Source,
+    pub site: Rc<LoadedSite>,
+    pub robot: Rc<Robot>,
+    pub profile: Rc<Profile>,
+}
+
+/// What validation found.
+#[derive(Debug, Default)]
+pub struct Report {
+    pub diagnostics: Vec<Diagnostic>,
+    /// Every file read, in the order first read.
+    pub files: Vec<PathBuf>,
+}
+
+impl Report {
+    pub fn error_count(&self) -> usize {
+        self.diagnostics.iter().filter(|d| d.is_error()).count()
+    }
+
+    pub fn warning_count(&self) -> usize {
+        self.diagnostics.len() - self.error_count()
+    }
+}
+
+/// Validates files and folders (folders: every `*.toml` below them, sorted).
+pub fn validate_paths(paths: &[PathBuf]) -> Report {
+    let mut v = Validator::default();
+    for p in paths {
+        if p.is_dir() {
+            for f in toml_files(p) {
+                v.file(&f);
+            }
+        } else {
+            v.file(p);
+        }
+    }
+    v.finish()
+}
+
+fn toml_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Loads each file once, caches what missions share (sites, robots, profiles)
+/// and reports each file's own findings once.
+#[derive(Default)]
+pub struct Validator {
+    diagnostics: Vec<Diagnostic>,
+    seen: BTreeSet<(PathBuf, usize, usize, String, String)>,
+    files: Vec<PathBuf>,
+    robots: BTreeMap<PathBuf, Option<Rc<Robot>>>,
+    profiles: BTreeMap<PathBuf, Option<Rc<Profile>>>,
+    sites: BTreeMap<PathBuf, Option<Rc<LoadedSite>>>,
+    clearance_done: BTreeSet<(PathBuf, PathBuf)>,
+}
+
+impl std::fmt::Debug for Validator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Validator").field("files", &self.files).finish_non_exhaustive()
+    }
+}
+
+impl Validator {
+    pub fn finish(self) -> Report {
+        let mut diagnostics = self.diagnostics;
+        diagnostics.sort_by(|a, b| {
+            (&a.file, a.line, a.column, &a.code).cmp(&(&b.file, b.line, b.column, &b.code))
+        });
+        Report { diagnostics, files: self.files }
+    }
+
+    pub(crate) fn push(&mut self, d: Diagnostic) {
+        let key = (d.file.clone(), d.line, d.column, d.code.clone(), d.message.clone());
+        if self.seen.insert(key) {
+            self.diagnostics.push(d);
+        }
+    }
+
+    fn read(&mut self, path: &Path) -> Option<Source> {
+        let path = crate::config::paths::normalise(&absolute(path));
+        if !self.files.contains(&path) {
+            self.files.push(path.clone());
+        }
+        match Source::read(&path) {
+            Ok(s) => Some(s),
+            Err(d) => {
+                self.push(d);
+                None
+            }
+        }
+    }
+
+    /// Validates one file of any kind.
+    pub fn file(&mut self, path: &Path) {
+        let Some(src) = self.read(path) else { return };
+        match ConfigKind::detect(&src.path, &src.text) {
+            Some(ConfigKind::Mission) => self.mission(src),
+            Some(ConfigKind::Profile) => {
+                self.profile(&src.path.clone());
+            }
+            Some(ConfigKind::Robot) => {
+                self.robot(&src.path.clone());
+            }
+            Some(ConfigKind::Site) => {
+                self.site(&src.path.clone());
+            }
+            Some(ConfigKind::World) => site::check_world_file(self, &src),
+            None => self.push(
+                Diagnostic::error(&src.path, "config::unknown-kind", "cannot tell what kind of file this is")
+                    .with_help("start it with a `#:schema …/mission.schema.json` (or profile, robot, site) line"),
+            ),
+        }
+    }
+
+    pub fn robot(&mut self, path: &Path) -> Option<Rc<Robot>> {
+        let key = crate::config::paths::normalise(&absolute(path));
+        if let Some(r) = self.robots.get(&key) {
+            return r.clone();
+        }
+        let loaded = self.read(&key).and_then(|src| match src.parse::<Robot>() {
+            Ok(r) => {
+                let mut out = Vec::new();
+                robot::check_robot(&src, &r, &mut out);
+                let ok = !out.iter().any(Diagnostic::is_error);
+                out.into_iter().for_each(|d| self.push(d));
+                ok.then(|| Rc::new(r))
+            }
+            Err(d) => {
+                self.push(d);
+                None
+            }
+        });
+        self.robots.insert(key, loaded.clone());
+        loaded
+    }
+
+    pub fn profile(&mut self, path: &Path) -> Option<(Rc<Profile>, Source)> {
+        let key = crate::config::paths::normalise(&absolute(path));
+        let src = self.read(&key)?;
+        if let Some(p) = self.profiles.get(&key) {
+            return p.clone().map(|p| (p, src));
+        }
+        let loaded = match src.parse::<Profile>() {
+            Ok(p) => {
+                let mut out = Vec::new();
+                limits::check_profile(&src, &p, &mut out);
+                let ok = !out.iter().any(Diagnostic::is_error);
+                out.into_iter().for_each(|d| self.push(d));
+                ok.then(|| Rc::new(p))
+            }
+            Err(d) => {
+                self.push(d);
+                None
+            }
+        };
+        self.profiles.insert(key, loaded.clone());
+        loaded.map(|p| (p, src))
+    }
+
+    pub fn site(&mut self, path: &Path) -> Option<Rc<LoadedSite>> {
+        let key = crate::config::paths::normalise(&absolute(path));
+        if let Some(s) = self.sites.get(&key) {
+            return s.clone();
+        }
+        let loaded = self.read(&key).and_then(|src| site::load_site(self, src)).map(Rc::new);
+        self.sites.insert(key, loaded.clone());
+        loaded
+    }
+
+    /// Resolves a path written at `key` of `src`, reporting what is wrong with it.
+    fn reference(&mut self, src: &Source, key: &str, written: &str) -> Option<PathBuf> {
+        let root = project_root_of(&src.path);
+        match resolve(&src.path, written, &root) {
+            Ok(p) => Some(p),
+            Err(e @ PathError::OutsideProject { .. }) => {
+                self.push(
+                    src.error_at(key, "ref::outside-project", e.to_string())
+                        .with_help("paths inside a file are relative to it and must stay inside the project"),
+                );
+                None
+            }
+            Err(e @ PathError::Missing { .. }) => {
+                self.push(
+                    src.error_at(key, "ref::missing-file", e.to_string())
+                        .with_help("paths are relative to the file that names them"),
+                );
+                None
+            }
+        }
+    }
+
+    fn mission(&mut self, src: Source) {
+        let _ = self.mission_bundle(src);
+    }
+
+    /// Loads and checks a mission and everything it names; the bundle is
+    /// returned only when none of it has an error.
+    pub fn load_mission(&mut self, path: &Path) -> Option<MissionBundle> {
+        let src = self.read(path)?;
+        let errors_before = self.diagnostics.iter().filter(|d| d.is_error()).count();
+        let bundle = self.mission_bundle(src)?;
+        let errors_after = self.diagnostics.iter().filter(|d| d.is_error()).count();
+        (errors_after == errors_before).then_some(bundle)
+    }
+
+    fn mission_bundle(&mut self, src: Source) -> Option<MissionBundle> {
+        let m: Mission = match src.parse() {
+            Ok(m) => m,
+            Err(d) => {
+                self.push(d);
+                return None;
+            }
+        };
+        if m.stops.is_empty() {
+            self.push(
+                src.error_at("stops", "mission::empty-stops", "a mission needs at least one stop")
+                    .with_help("add a `[[stops]]` table with `poi = \"…\"`"),
+            );
+        }
+        for (i, stop) in m.stops.iter().enumerate() {
+            for (j, cue) in stop.cues.iter().enumerate() {
+                let at = format!("stops.{i}.cues.{j}");
+                match (cue.when, cue.distance_m) {
+                    (crate::config::CueWhen::OnApproach, None) => self.push(
+                        src.error_at(&at, "mission::cue-distance", "an `on_approach` cue needs `distance_m`")
+                            .with_help("e.g. distance_m = 10.0"),
+                    ),
+                    (crate::config::CueWhen::OnApproach, Some(d)) if !(d.is_finite() && d > 0.0) => {
+                        self.push(src.error_at(
+                            &format!("{at}.distance_m"),
+                            "value::not-positive",
+                            format!("`distance_m` must be a positive number, found {d}"),
+                        ));
+                    }
+                    (crate::config::CueWhen::OnStart | crate::config::CueWhen::OnArrival, Some(_)) => {
+                        self.push(src.warning_at(
+                            &format!("{at}.distance_m"),
+                            "mission::cue-distance-ignored",
+                            "`distance_m` only applies to `on_approach` cues",
+                        ));
+                    }
+                    _ => {}
+                }
+                if cue.text.trim().is_empty() {
+                    self.push(src.warning_at(&format!("{at}.text"), "mission::cue-empty", "this cue says nothing"));
+                }
+            }
+        }
+        let site = self
+            .reference(&src, "site", &m.site)
+            .and_then(|p| self.site(&p));
+        let robot_path = self.reference(&src, "robot", &m.robot);
+        let robot = robot_path.as_ref().and_then(|p| self.robot(p));
+        let profile = self
+            .reference(&src, "profile", &m.profile)
+            .and_then(|p| self.profile(&p));
+        if let (Some((p, psrc)), Some(r)) = (&profile, &robot) {
+            let mut out = Vec::new();
+            limits::check_profile_against_robot(psrc, p, r, &mut out);
+            out.into_iter().for_each(|d| self.push(d));
+        }
+        let site = site?;
+        if let (Some(r), Some(rp)) = (&robot, &robot_path) {
+            self.clearance(&site, r, rp);
+        }
+        self.stops_and_legs(&src, &m, &site);
+        Some(MissionBundle {
+            mission: m,
+            mission_src: src,
+            site,
+            robot: robot?,
+            profile: profile?.0,
+        })
+    }
+
+    fn clearance(&mut self, site: &LoadedSite, robot: &Robot, robot_path: &Path) {
+        if !self.clearance_done.insert((site.src.path.clone(), robot_path.to_path_buf())) {
+            return;
+        }
+        let mut out = Vec::new();
+        site::check_clearance(site, robot, &mut out);
+        out.into_iter().for_each(|d| self.push(d));
+    }
+
+    fn stops_and_legs(&mut self, src: &Source, m: &Mission, site: &LoadedSite) {
+        let names: Vec<String> = site.graph.poi_names().map(|(n, _)| n.to_string()).collect();
+        let mut known = true;
+        let pois = std::iter::once(("start".to_string(), &m.start))
+            .chain(m.stops.iter().enumerate().map(|(i, s)| (format!("stops.{i}.poi"), &s.poi)));
+        for (key, poi) in pois {
+            if !names.iter().any(|n| n == poi) {
+                known = false;
+                let help = match nearest(poi, names.iter().map(String::as_str)) {
+                    Some(n) => format!("did you mean `{n}`?"),
+                    None => format!("POIs of site `{}`: {}", site.site.name, names.join(", ")),
+                };
+                self.push(
+                    src.error_at(&key, "mission::unknown-poi", format!("`{poi}` is not a POI of site `{}`", site.site.name))
+                        .with_help(help),
+                );
+            }
+        }
+        if !known || m.stops.is_empty() {
+            return;
+        }
+        let stops: Vec<&str> = m.stops.iter().map(|s| s.poi.as_str()).collect();
+        if let Err(PlanError::Unreachable { leg, from, to, reachable }) =
+            MissionPlan::build(&site.graph, &m.start, &stops)
+        {
+            let key = format!("stops.{leg}.poi");
+            let shown = if reachable.is_empty() { "none".to_string() } else { reachable.join(", ") };
+            self.push(
+                src.error_at(
+                    &key,
+                    "mission::unreachable",
+                    format!("leg {} ({from} → {to}) has no path in the directed route graph", leg + 1),
+                )
+                .with_help(format!(
+                    "edges are one-way: record the missing direction, or stop at a POI reachable from `{from}`: {shown}"
+                )),
+            );
+        }
+    }
+}
+
+fn absolute(p: &Path) -> PathBuf {
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir().map_or_else(|_| p.to_path_buf(), |c| c.join(p))
+    }
+}

@@ -1,0 +1,196 @@
+//! Loading and checking a site: its file, navigability map, route graph and
+//! world, and the clearance of every route edge against the map.
+
+use super::Validator;
+use super::clearance::check_edge;
+use crate::config::diagnostic::Diagnostic;
+use crate::config::{Robot, Site, Source};
+use crate::map::{MapError, OccupancyGrid};
+use crate::planning::routes::{RouteError, RouteGraph};
+use std::path::{Path, PathBuf};
+
+/// A site with its map and route graph loaded.
+#[derive(Debug)]
+pub struct LoadedSite {
+    pub site: Site,
+    pub src: Source,
+    pub map: OccupancyGrid,
+    pub map_path: PathBuf,
+    pub graph: RouteGraph,
+    pub routes_src: Source,
+    pub world_path: Option<PathBuf>,
+}
+
+pub(super) fn load_site(v: &mut Validator, src: Source) -> Option<LoadedSite> {
+    let site: Site = match src.parse() {
+        Ok(s) => s,
+        Err(d) => {
+            v.push(d);
+            return None;
+        }
+    };
+    if !(site.route_margin_m.is_finite() && site.route_margin_m >= 0.0) {
+        v.push(src.error_at("route_margin_m", "value::negative", "`route_margin_m` must be zero or more"));
+    }
+    let map_path = v.reference(&src, "map", &site.map);
+    let routes_path = v.reference(&src, "routes", &site.routes);
+    let world_path = site.world.as_ref().and_then(|w| v.reference(&src, "world", w));
+    if let Some(w) = &world_path
+        && let Some(wsrc) = v.read(w)
+    {
+        check_world_file(v, &wsrc);
+    }
+    let map = map_path.as_ref().and_then(|p| match crate::map::load_map(p) {
+        Ok(m) => Some(m),
+        Err(e) => {
+            v.push(map_error(&e, &src, p));
+            None
+        }
+    });
+    let graph = routes_path.as_ref().and_then(|p| {
+        let rsrc = v.read(p)?;
+        match RouteGraph::from_str(&rsrc.text, &rsrc.path.display().to_string()) {
+            Ok(g) => {
+                for w in g.warnings() {
+                    v.push(route_error(w, &rsrc));
+                }
+                if g.poi_names().next().is_none() {
+                    v.push(Diagnostic::error(&rsrc.path, "routes::no-poi", "the route graph has no named POI")
+                        .with_help("give nodes a `metadata.name` such as \"entrance\""));
+                }
+                Some((g, rsrc))
+            }
+            Err(e) => {
+                v.push(route_error(&e, &rsrc));
+                None
+            }
+        }
+    });
+    let (map, (graph, routes_src)) = (map?, graph?);
+    Some(LoadedSite { site, src, map, map_path: map_path?, graph, routes_src, world_path })
+}
+
+fn map_error(e: &MapError, site: &Source, map_path: &Path) -> Diagnostic {
+    let d = match e.location() {
+        Some((file, line, column)) => {
+            let text = std::fs::read_to_string(&file).unwrap_or_default();
+            Diagnostic::error(&file, e.code(), e.to_string()).at_line_col(&text, line, column)
+        }
+        None => site.error_at("map", e.code(), e.to_string()),
+    };
+    d.with_help(match e.code() {
+        "map::missing-image" => "the image path is relative to the map's YAML".to_string(),
+        "map::corrupt-image" => format!("re-export the image named by {}", map_path.display()),
+        _ => "see the ROS map_server format (SPEC §3)".to_string(),
+    })
+}
+
+pub(super) fn route_error(e: &RouteError, src: &Source) -> Diagnostic {
+    let mut d = if e.is_warning() {
+        Diagnostic::warning(&src.path, e.code(), e.to_string())
+    } else {
+        Diagnostic::error(&src.path, e.code(), e.to_string())
+    };
+    if let Some(loc) = e.location() {
+        d = d.at_line_col(&src.text, loc.line, loc.column);
+    }
+    d
+}
+
+/// The world file: parsed and checked by the simulator's schema.
+pub(super) fn check_world_file(v: &mut Validator, src: &Source) {
+    match crate::sim::world_config::WorldConfig::from_toml(&src.text, &src.path) {
+        Ok(_) => {}
+        Err(e) => v.push(world_error(&e, src)),
+    }
+}
+
+fn world_error(e: &crate::sim::world_config::WorldError, src: &Source) -> Diagnostic {
+    let d = Diagnostic::error(&src.path, e.code(), e.to_string());
+    match e.line_col() {
+        Some((line, column)) => d.at_line_col(&src.text, line, column),
+        None => d,
+    }
+}
+
+/// Sweeps every edge with the robot's footprint plus the site's margin.
+pub(super) fn check_clearance(site: &LoadedSite, robot: &Robot, out: &mut Vec<Diagnostic>) {
+    for edge in site.graph.edges() {
+        let Some(v) = check_edge(
+            &site.map,
+            edge,
+            robot.footprint.length_m,
+            robot.footprint.width_m,
+            site.site.route_margin_m,
+        ) else {
+            continue;
+        };
+        let name = |id: u64| {
+            site.graph
+                .node_by_id(id)
+                .and_then(|n| n.name().map(str::to_string))
+                .unwrap_or_else(|| format!("node {id}"))
+        };
+        let msg = format!(
+            "edge {} ({} → {}) sweeps {} at ({:.2}, {:.2}) m, {:.2} m along the edge (robot at ({:.2}, {:.2}) m)",
+            edge.id,
+            name(edge.start_id),
+            name(edge.end_id),
+            v.cell,
+            v.cell_at.x,
+            v.cell_at.y,
+            v.station_m,
+            v.robot_at.x,
+            v.robot_at.y,
+        );
+        let mut d = Diagnostic::error(&site.routes_src.path, "routes::clearance", msg).with_help(format!(
+            "re-record the edge away from obstacles, grass and stairs (footprint {:.2} × {:.2} m plus {:.2} m margin)",
+            robot.footprint.length_m, robot.footprint.width_m, site.site.route_margin_m
+        ));
+        if let Some(off) = edge_offset(&site.routes_src.text, edge.id) {
+            d = d.at_span(&site.routes_src.text, off..off);
+        }
+        out.push(d);
+    }
+}
+
+/// Byte offset of the `"id"` of the edge feature with this id: the occurrence
+/// of `"id": <id>` whose feature (the text between two `"Feature"` markers)
+/// also holds a `startid`.
+fn edge_offset(text: &str, id: u64) -> Option<usize> {
+    let needle = format!("\"id\": {id}");
+    let mut from = 0;
+    while let Some(i) = text[from..].find(&needle) {
+        let at = from + i;
+        let end_of_number = at + needle.len();
+        let whole = !text.as_bytes().get(end_of_number).is_some_and(u8::is_ascii_digit);
+        let start = text[..at].rfind("\"Feature\"").unwrap_or(0);
+        let end = text[end_of_number..]
+            .find("\"Feature\"")
+            .map_or(text.len(), |n| end_of_number + n);
+        if whole && text[start..end].contains("\"startid\"") {
+            return Some(at);
+        }
+        from = end_of_number;
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::edge_offset;
+
+    #[test]
+    fn finds_the_edge_not_the_node_with_the_same_id() {
+        let text = r#"{"features": [
+ {"type": "Feature", "properties": {"id": 1}},
+ {"type": "Feature", "properties": {"id": 1, "startid": 0, "endid": 2}},
+ {"type": "Feature", "properties": {"id": 12, "startid": 1, "endid": 2}}
+]}"#;
+        let at = edge_offset(text, 1).expect("edge 1");
+        assert_eq!(crate::config::diagnostic::line_col(text, at).0, 3);
+        let at = edge_offset(text, 12).expect("edge 12");
+        assert_eq!(crate::config::diagnostic::line_col(text, at).0, 4);
+        assert_eq!(edge_offset(text, 7), None);
+    }
+}

@@ -1,0 +1,4 @@
+//! One module per `budde` subcommand.
+
+pub mod plan;
+pub mod validate;

@@ -1,0 +1,59 @@
+//! `budde validate [PATH...] [--json]` (issue 2 item 6). Exit 0 valid (warnings
+//! allowed), 1 invalid, 2 usage or I/O.
+
+use crate::render::{render, shown};
+use budde_core::config::validate::validate_paths;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Serialize)]
+struct JsonDiagnostic<'a> {
+    file: String,
+    line: usize,
+    column: usize,
+    severity: budde_core::config::Severity,
+    code: &'a str,
+    message: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    help: Option<&'a str>,
+}
+
+pub fn run(paths: Vec<PathBuf>, json: bool) -> ExitCode {
+    let paths = if paths.is_empty() { vec![PathBuf::from("missions")] } else { paths };
+    for p in &paths {
+        if !p.exists() {
+            eprintln!("error: {} does not exist", p.display());
+            eprintln!("  help: run from the project root, or name files or folders to validate");
+            return ExitCode::from(2);
+        }
+    }
+    let report = validate_paths(&paths);
+    if json {
+        let list: Vec<JsonDiagnostic<'_>> = report
+            .diagnostics
+            .iter()
+            .map(|d| JsonDiagnostic {
+                file: shown(&d.file).display().to_string(),
+                line: d.line,
+                column: d.column,
+                severity: d.severity,
+                code: &d.code,
+                message: &d.message,
+                help: d.help.as_deref(),
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&list).unwrap_or_else(|_| "[]".into()));
+    } else {
+        for d in &report.diagnostics {
+            eprintln!("{}", render(d));
+        }
+        println!(
+            "validated {} files: {} errors, {} warnings",
+            report.files.len(),
+            report.error_count(),
+            report.warning_count()
+        );
+    }
+    if report.error_count() > 0 { ExitCode::from(1) } else { ExitCode::SUCCESS }
+}
