@@ -1,0 +1,409 @@
+//! Reading and writing Nav2 Route Server GeoJSON (SPEC §3 "Route graph").
+//!
+//! Follows Nav2's `nav2_route` loader: Point features are nodes; LineString and
+//! MultiLineString features are edges. Unlike Nav2 (which draws an edge as the
+//! straight line between its nodes) we keep the edge's coordinates as its
+//! recorded polyline; an edge with no coordinates (Nav2's saver writes none)
+//! gets the straight line. MultiLineString parts are joined into one polyline
+//! (a simplification: a multi-part edge is written back as one part).
+//! Errors carry the file, line and column of the offending feature.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::ser::{Serialize, SerializeMap, Serializer};
+use serde_json::{Map, Value};
+
+use super::error::{ElementKind, Location, RouteError};
+use super::locate::{FeatureMarks, locate_features};
+use super::{ENDPOINT_TOLERANCE_M, EdgeGeometryKind, RouteEdge, RouteGraph, RouteNode};
+use crate::geom::Vec2;
+
+impl RouteGraph {
+    /// Reads a route graph file.
+    pub fn load(path: &Path) -> Result<Self, RouteError> {
+        let text = std::fs::read_to_string(path).map_err(|e| RouteError::Io {
+            path: path.display().to_string(),
+            action: "read",
+            message: e.to_string(),
+        })?;
+        Self::from_str(&text, &path.display().to_string())
+    }
+
+    /// Parses a route graph; `file` names the source in error locations.
+    #[allow(clippy::should_implement_trait)] // FromStr cannot take the file name for messages.
+    pub fn from_str(text: &str, file: &str) -> Result<Self, RouteError> {
+        let root: Value = serde_json::from_str(text).map_err(|e| RouteError::Json {
+            location: Some(Location::at_line_column(file, text, e.line(), e.column())),
+            message: e.to_string(),
+        })?;
+        let whole = || Location::at_offset(file, text, 0);
+        let schema = |loc: Location, message: String| RouteError::Schema {
+            location: Some(loc),
+            message,
+        };
+        let Value::Object(mut members) = root else {
+            return Err(schema(
+                whole(),
+                "expected a GeoJSON object at the top level".into(),
+            ));
+        };
+        if let Some(t) = members.get("type")
+            && t != "FeatureCollection"
+        {
+            return Err(schema(
+                whole(),
+                format!("expected \"type\": \"FeatureCollection\", found {t}"),
+            ));
+        }
+        let Some(Value::Array(features)) = members.remove("features") else {
+            return Err(schema(whole(), "expected a \"features\" array".into()));
+        };
+        let marks = locate_features(text);
+        let mut graph = RouteGraph {
+            collection_members: members,
+            ..RouteGraph::default()
+        };
+        let mut edges = Vec::new();
+        // Nodes first, as Nav2 does, so an edge may precede its nodes in the file.
+        for (i, feature) in features.into_iter().enumerate() {
+            let mark = marks.get(i).cloned().unwrap_or_default();
+            let at = |offset: usize| Location::at_offset(file, text, offset);
+            match classify(feature, &mark, &at)? {
+                Parsed::Node(node) => {
+                    graph.insert_node(node).map_err(|e| locate(e, &mark, &at))?;
+                }
+                Parsed::Edge(edge) => edges.push((edge, mark)),
+                Parsed::Other(value) => graph.other_features.push(value),
+            }
+        }
+        // Where each edge's geometry is, for the endpoint warnings below.
+        let mut geometry_offsets = BTreeMap::new();
+        for (mut edge, mark) in edges {
+            let at = |offset: usize| Location::at_offset(file, text, offset);
+            if edge.polyline.is_empty() {
+                edge.polyline = implicit_polyline(&graph, &edge);
+            }
+            geometry_offsets.insert(edge.id, mark.geometry.unwrap_or(mark.start));
+            graph.insert_edge(edge).map_err(|e| locate(e, &mark, &at))?;
+        }
+        graph.warnings = graph
+            .endpoint_mismatches(ENDPOINT_TOLERANCE_M)
+            .into_iter()
+            .map(|w| {
+                let offset = match &w {
+                    RouteError::EdgeEndpointMismatch { edge_id, .. } => {
+                        geometry_offsets.get(edge_id).copied().unwrap_or(0)
+                    }
+                    _ => 0,
+                };
+                w.with_location(Location::at_offset(file, text, offset))
+            })
+            .collect();
+        Ok(graph)
+    }
+
+    /// Writes the graph atomically (temporary file in the same directory, then rename).
+    pub fn save(&self, path: &Path) -> Result<(), RouteError> {
+        let io = |action, e: std::io::Error| RouteError::Io {
+            path: path.display().to_string(),
+            action,
+            message: e.to_string(),
+        };
+        let file_name = path
+            .file_name()
+            .map_or_else(|| "routes".into(), |n| n.to_string_lossy().into_owned());
+        let tmp = path.with_file_name(format!(".{file_name}.tmp"));
+        std::fs::write(&tmp, self.to_string()).map_err(|e| io("write", e))?;
+        std::fs::rename(&tmp, path).map_err(|e| {
+            // Best effort: do not leave the temporary file behind.
+            let _ = std::fs::remove_file(&tmp);
+            io("rename into place", e)
+        })
+    }
+
+    /// Pretty GeoJSON (4-space indent, as Nav2 writes), nodes first, then edges.
+    #[allow(clippy::inherent_to_string_shadow_display)] // No Display: this is a file format.
+    pub fn to_string(&self) -> String {
+        let mut out = Vec::new();
+        let formatter = serde_json::ser::PrettyFormatter::with_indent(b"    ");
+        let mut ser = serde_json::Serializer::with_formatter(&mut out, formatter);
+        // Serializing Values and maps of Values into memory cannot fail.
+        if CollectionOut(self).serialize(&mut ser).is_err() {
+            return String::new();
+        }
+        out.push(b'\n');
+        String::from_utf8(out).unwrap_or_default()
+    }
+}
+
+enum Parsed {
+    Node(RouteNode),
+    Edge(RouteEdge),
+    Other(Value),
+}
+
+fn implicit_polyline(graph: &RouteGraph, edge: &RouteEdge) -> Vec<Vec2> {
+    match (
+        graph.node_by_id(edge.start_id),
+        graph.node_by_id(edge.end_id),
+    ) {
+        (Some(a), Some(b)) => vec![a.position, b.position],
+        // Leave it empty: insert_edge reports the missing node.
+        _ => Vec::new(),
+    }
+}
+
+/// Puts the location of the part of the feature the error is about on it.
+fn locate(e: RouteError, mark: &FeatureMarks, at: &dyn Fn(usize) -> Location) -> RouteError {
+    let offset = match &e {
+        RouteError::MissingNode { end, .. } => match end {
+            super::EdgeEnd::Start => mark.startid,
+            super::EdgeEnd::End => mark.endid,
+        }
+        .unwrap_or_else(|| mark.id_or_start()),
+        RouteError::BadGeometry { .. } => mark.geometry.unwrap_or(mark.start),
+        RouteError::BadMetadata { field, .. } => mark.metadata_key_or_id(field),
+        RouteError::DuplicateName { .. } => mark.metadata_key_or_id("name"),
+        _ => mark.id_or_start(),
+    };
+    e.with_location(at(offset))
+}
+
+fn classify(
+    feature: Value,
+    mark: &FeatureMarks,
+    at: &dyn Fn(usize) -> Location,
+) -> Result<Parsed, RouteError> {
+    let schema = |offset: usize, message: String| RouteError::Schema {
+        location: Some(at(offset)),
+        message,
+    };
+    let Value::Object(mut members) = feature else {
+        return Err(schema(mark.start, "expected a Feature object".into()));
+    };
+    let geometry_type = members
+        .get("geometry")
+        .and_then(|g| g.get("type"))
+        .and_then(Value::as_str)
+        .map(str::to_owned);
+    let kind = match geometry_type.as_deref() {
+        Some("Point") => ElementKind::Node,
+        Some("LineString" | "MultiLineString") => ElementKind::Edge,
+        // Not part of the graph (Nav2 skips these too): keep verbatim.
+        _ => return Ok(Parsed::Other(Value::Object(members))),
+    };
+    let Some(Value::Object(mut properties)) = members.remove("properties") else {
+        return Err(schema(
+            mark.start,
+            "feature has no \"properties\" object".into(),
+        ));
+    };
+    let geometry = members.remove("geometry").unwrap_or(Value::Null);
+    members.remove("type");
+    let mut take_id = |key: &str, offset: Option<usize>| -> Result<u64, RouteError> {
+        let value = properties.remove(key);
+        value.as_ref().and_then(Value::as_u64).ok_or_else(|| {
+            schema(
+                offset.unwrap_or(mark.start),
+                match value {
+                    None => format!("{kind} feature has no properties.{key}"),
+                    Some(v) => {
+                        format!("properties.{key} must be a non-negative integer, found {v}")
+                    }
+                },
+            )
+        })
+    };
+    let id = take_id("id", mark.id)?;
+    let bad = |message: String| RouteError::BadGeometry {
+        kind,
+        id,
+        message,
+        location: Some(at(mark.geometry.unwrap_or(mark.start))),
+    };
+    let coordinates = geometry.get("coordinates");
+    match kind {
+        ElementKind::Node => {
+            let position = coordinates
+                .and_then(position)
+                .ok_or_else(|| bad("a Point needs coordinates [x, y]".into()))?;
+            Ok(Parsed::Node(RouteNode {
+                id,
+                position,
+                properties,
+                extra_members: members,
+            }))
+        }
+        ElementKind::Edge => {
+            let start_id = take_id("startid", mark.startid)?;
+            let end_id = take_id("endid", mark.endid)?;
+            let multi = geometry_type.as_deref() == Some("MultiLineString");
+            let polyline = match coordinates {
+                None | Some(Value::Null) => Some(Vec::new()),
+                Some(c) if multi => multi_line(c),
+                Some(c) => line(c),
+            }
+            .ok_or_else(|| bad("expected an array of [x, y] positions".into()))?;
+            if polyline.len() == 1 {
+                return Err(bad("a line needs at least two points".into()));
+            }
+            Ok(Parsed::Edge(RouteEdge {
+                id,
+                start_id,
+                end_id,
+                polyline,
+                properties,
+                geometry_kind: if multi {
+                    EdgeGeometryKind::MultiLineString
+                } else {
+                    EdgeGeometryKind::LineString
+                },
+                extra_members: members,
+            }))
+        }
+    }
+}
+
+fn position(value: &Value) -> Option<Vec2> {
+    let a = value.as_array()?;
+    if a.len() < 2 {
+        return None;
+    }
+    let (x, y) = (a[0].as_f64()?, a[1].as_f64()?);
+    (x.is_finite() && y.is_finite()).then(|| Vec2::new(x, y))
+}
+
+fn line(value: &Value) -> Option<Vec<Vec2>> {
+    value.as_array()?.iter().map(position).collect()
+}
+
+/// Joins the parts, dropping a part's first point when it repeats the previous end.
+fn multi_line(value: &Value) -> Option<Vec<Vec2>> {
+    let mut out: Vec<Vec2> = Vec::new();
+    for part in value.as_array()? {
+        for p in line(part)? {
+            if out.last() != Some(&p) {
+                out.push(p);
+            }
+        }
+    }
+    Some(out)
+}
+
+struct CollectionOut<'a>(&'a RouteGraph);
+struct NodeOut<'a>(&'a RouteNode);
+struct EdgeOut<'a>(&'a RouteEdge);
+
+fn coords(p: &Vec2) -> [f64; 2] {
+    [p.x, p.y]
+}
+
+impl Serialize for CollectionOut<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let g = self.0;
+        let mut map = s.serialize_map(None)?;
+        map.serialize_entry(
+            "type",
+            g.collection_members
+                .get("type")
+                .unwrap_or(&Value::from("FeatureCollection")),
+        )?;
+        for (k, v) in g.collection_members.iter().filter(|(k, _)| *k != "type") {
+            map.serialize_entry(k, v)?;
+        }
+        struct Features<'a>(&'a RouteGraph);
+        impl Serialize for Features<'_> {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                use serde::ser::SerializeSeq;
+                let g = self.0;
+                let mut seq = s.serialize_seq(None)?;
+                for n in g.nodes() {
+                    seq.serialize_element(&NodeOut(n))?;
+                }
+                for e in g.edges() {
+                    seq.serialize_element(&EdgeOut(e))?;
+                }
+                for f in &g.other_features {
+                    seq.serialize_element(f)?;
+                }
+                seq.end()
+            }
+        }
+        map.serialize_entry("features", &Features(g))?;
+        map.end()
+    }
+}
+
+/// `properties` with the ids first, then the kept members.
+struct PropsOut<'a> {
+    ids: Vec<(&'static str, u64)>,
+    rest: &'a Map<String, Value>,
+}
+
+impl Serialize for PropsOut<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(None)?;
+        for (k, v) in &self.ids {
+            map.serialize_entry(k, v)?;
+        }
+        for (k, v) in self.rest {
+            if !self.ids.iter().any(|(id_key, _)| id_key == k) {
+                map.serialize_entry(k, v)?;
+            }
+        }
+        map.end()
+    }
+}
+
+impl Serialize for NodeOut<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let n = self.0;
+        let mut map = s.serialize_map(None)?;
+        map.serialize_entry("type", "Feature")?;
+        for (k, v) in &n.extra_members {
+            map.serialize_entry(k, v)?;
+        }
+        map.serialize_entry(
+            "properties",
+            &PropsOut {
+                ids: vec![("id", n.id)],
+                rest: &n.properties,
+            },
+        )?;
+        map.serialize_entry(
+            "geometry",
+            &serde_json::json!({ "type": "Point", "coordinates": coords(&n.position) }),
+        )?;
+        map.end()
+    }
+}
+
+impl Serialize for EdgeOut<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let e = self.0;
+        let points: Vec<[f64; 2]> = e.polyline.iter().map(coords).collect();
+        let geometry = match e.geometry_kind {
+            EdgeGeometryKind::LineString => {
+                serde_json::json!({ "type": "LineString", "coordinates": points })
+            }
+            EdgeGeometryKind::MultiLineString => {
+                serde_json::json!({ "type": "MultiLineString", "coordinates": [points] })
+            }
+        };
+        let mut map = s.serialize_map(None)?;
+        map.serialize_entry("type", "Feature")?;
+        for (k, v) in &e.extra_members {
+            map.serialize_entry(k, v)?;
+        }
+        map.serialize_entry(
+            "properties",
+            &PropsOut {
+                ids: vec![("id", e.id), ("startid", e.start_id), ("endid", e.end_id)],
+                rest: &e.properties,
+            },
+        )?;
+        map.serialize_entry("geometry", &geometry)?;
+        map.end()
+    }
+}

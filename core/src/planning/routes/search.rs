@@ -1,0 +1,66 @@
+//! Shortest paths and reachability on the route graph (SPEC §4.8). Edges are
+//! directional and weighted by their polyline length (not Nav2's `cost`).
+
+use petgraph::algo::astar;
+use petgraph::visit::Bfs;
+
+use super::RouteGraph;
+
+/// A path through the graph: node ids (from … to), the edge ids between them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route {
+    pub node_ids: Vec<u64>,
+    pub edge_ids: Vec<u64>,
+    pub length_m: f64,
+}
+
+impl RouteGraph {
+    /// Shortest directed path by edge length; `None` if either id is unknown or
+    /// `to` cannot be reached. `from == to` is the empty route of length 0.
+    pub fn shortest_path(&self, from_id: u64, to_id: u64) -> Option<Route> {
+        let from = self.node_index(from_id)?;
+        let to = self.node_index(to_id)?;
+        // A zero heuristic makes this Dijkstra: a straight-line heuristic is
+        // only admissible if polylines end exactly at their nodes, which a
+        // recorded edge need not.
+        let (_, nodes) = astar(
+            &self.graph,
+            from,
+            |n| n == to,
+            |e| e.weight().length_m(),
+            |_| 0.0,
+        )?;
+        let mut edge_ids = Vec::with_capacity(nodes.len().saturating_sub(1));
+        let mut length_m = 0.0;
+        for pair in nodes.windows(2) {
+            // Among parallel edges the search used the shortest; ties go to the smaller id.
+            let edge = self
+                .graph
+                .edges_connecting(pair[0], pair[1])
+                .map(|e| e.weight())
+                .min_by(|a, b| a.length_m().total_cmp(&b.length_m()).then(a.id.cmp(&b.id)))?;
+            length_m += edge.length_m();
+            edge_ids.push(edge.id);
+        }
+        Some(Route {
+            node_ids: nodes.iter().map(|&n| self.graph[n].id).collect(),
+            edge_ids,
+            length_m,
+        })
+    }
+
+    /// Ids of the nodes reachable from `id` along directed edges (itself
+    /// included), ascending; empty if `id` is unknown.
+    pub fn reachable_from(&self, id: u64) -> Vec<u64> {
+        let Some(start) = self.node_index(id) else {
+            return Vec::new();
+        };
+        let mut bfs = Bfs::new(&self.graph, start);
+        let mut ids = Vec::new();
+        while let Some(n) = bfs.next(&self.graph) {
+            ids.push(self.graph[n].id);
+        }
+        ids.sort_unstable();
+        ids
+    }
+}
