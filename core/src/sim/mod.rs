@@ -1,1 +1,28 @@
-//! See SPEC.md; filled in by its issue.
+//! The simulator's world and sensors (SPEC §3 "World", §5): a 2.5-D world of
+//! extruded walls, objects and automatic doors over a piecewise-flat ground
+//! (floor, grass, step-down stairs), ray casting against it, and the RS16 LiDAR
+//! simulation that turns the world into the range image the perception reads.
+//!
+//! Data flow: `WorldConfig` (parsed `world.toml`) or an occupancy grid →
+//! [`World`] (static solids in a uniform grid, doors stepped in time) →
+//! [`Rs16Sim::scan`] → [`SimScan`].
+
+mod doors;
+mod error;
+mod extrude;
+mod ground;
+mod lidar;
+mod primitives;
+mod raycast;
+mod world;
+mod world_config;
+
+pub use doors::{DOOR_PANEL_THICKNESS_M, DoorState};
+pub use error::{FieldIssue, WorldError};
+pub use lidar::{LidarMount, Rs16Params, Rs16Sim, SensorPose, SimScan};
+pub use raycast::{Hit, HitKind, PersonShape};
+pub use world::{Surface, World};
+pub use world_config::{
+    CrowdConfig, CrowdFlowConfig, DoorConfig, GroundConfig, GroundKind, GroundRegionConfig,
+    ObjectConfig, ObjectShape, WallConfig, WandererConfig, WorldConfig,
+};

@@ -1,0 +1,138 @@
+//! The piecewise-flat ground of the 2.5-D world (SPEC §3 "World", §5): a
+//! default floor level and polygonal regions (grass, step-down stairs, floor at
+//! another level). Where two regions of different level meet, the boundary is
+//! a vertical riser; rays hit either the ground plane of the region they are
+//! over, or the riser of a higher region they run into.
+
+use crate::geom::Vec2;
+
+use super::primitives::{Aabb2, Ray, point_in_polygon, ray_segment_t};
+use super::raycast::HitKind;
+use super::world::Surface;
+
+#[derive(Debug, Clone)]
+pub(crate) struct GroundRegion {
+    pub surface: Surface,
+    pub polygon: Vec<Vec2>,
+    pub height_m: f64,
+    pub bbox: Aabb2,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct Ground {
+    pub base_height_m: f64,
+    /// Later regions override earlier ones where they overlap.
+    pub regions: Vec<GroundRegion>,
+    pub min_height_m: f64,
+    pub max_height_m: f64,
+}
+
+/// Offset past a region boundary used to sample the next region, metres.
+const BOUNDARY_STEP_M: f64 = 1e-7;
+
+impl Ground {
+    pub fn new(base_height_m: f64, regions: Vec<GroundRegion>) -> Ground {
+        let min_height_m = regions
+            .iter()
+            .map(|r| r.height_m)
+            .fold(base_height_m, f64::min);
+        let max_height_m = regions
+            .iter()
+            .map(|r| r.height_m)
+            .fold(base_height_m, f64::max);
+        Ground {
+            base_height_m,
+            regions,
+            min_height_m,
+            max_height_m,
+        }
+    }
+
+    /// Ground level and surface at a point.
+    pub fn at(&self, p: Vec2) -> (f64, Surface) {
+        self.regions
+            .iter()
+            .rev()
+            .find(|r| r.bbox.distance_sq(p) == 0.0 && point_in_polygon(p, &r.polygon))
+            .map_or((self.base_height_m, Surface::Floor), |r| {
+                (r.height_m, r.surface)
+            })
+    }
+
+    /// First hit of the ray with the ground (plane or riser) before `t_max`.
+    pub fn first_hit(&self, ray: &Ray, t_max: f64) -> Option<(f64, HitKind)> {
+        let (oz, dz) = (ray.o[2], ray.d[2]);
+        // Beyond t_limit the ray is below every ground level (so it has hit
+        // already) or above every level for good.
+        let t_limit = if dz < 0.0 {
+            t_max.min((self.min_height_m - oz) / dz)
+        } else if oz >= self.max_height_m {
+            return None;
+        } else if dz > 0.0 {
+            t_max.min((self.max_height_m - oz) / dz)
+        } else {
+            t_max
+        };
+        if self.regions.is_empty() {
+            return plane_hit(ray, self.base_height_m, 0.0, t_limit, t_max)
+                .map(|t| (t, HitKind::Ground));
+        }
+        let (o, d) = (ray.o2(), ray.d2());
+        let mut t_cur = 0.0;
+        let (mut h, mut surface) = self.at(o);
+        loop {
+            let t_next = self.next_crossing(o, d, t_cur, t_limit);
+            if t_cur > 0.0 && ray.z_at(t_cur) < h {
+                // Ran into the riser of a higher region.
+                return Some((t_cur, HitKind::StepDown));
+            }
+            if let Some(t) = plane_hit(ray, h, t_cur, t_next, t_max) {
+                return Some((t, surface_kind(surface)));
+            }
+            if t_next >= t_limit {
+                return None;
+            }
+            t_cur = t_next;
+            (h, surface) = self.at(ray.xy_at(t_cur + BOUNDARY_STEP_M));
+        }
+    }
+
+    /// Nearest region-boundary crossing in `(t_after, t_limit)`, or `t_limit`.
+    fn next_crossing(&self, o: Vec2, d: Vec2, t_after: f64, t_limit: f64) -> f64 {
+        let mut best = t_limit;
+        for r in &self.regions {
+            match r.bbox.ray_interval(o, d) {
+                Some((t0, t1)) if t1 > t_after && t0 < best => {}
+                _ => continue,
+            }
+            let n = r.polygon.len();
+            for i in 0..n {
+                let (a, b) = (r.polygon[i], r.polygon[(i + 1) % n]);
+                if let Some(t) = ray_segment_t(o, d, a, b, best) {
+                    if t > t_after + BOUNDARY_STEP_M {
+                        best = t;
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
+fn surface_kind(surface: Surface) -> HitKind {
+    match surface {
+        Surface::Floor => HitKind::Ground,
+        Surface::Grass => HitKind::GroundGrass,
+        Surface::StepDown => HitKind::StepDown,
+    }
+}
+
+/// Where the ray meets the plane `z = h` within `[t0, t1]` (and before `t_max`).
+#[inline]
+fn plane_hit(ray: &Ray, h: f64, t0: f64, t1: f64, t_max: f64) -> Option<f64> {
+    if ray.d[2] >= 0.0 {
+        return None;
+    }
+    let t = (h - ray.o[2]) / ray.d[2];
+    (t >= t0 && t <= t1 && t < t_max).then_some(t)
+}

@@ -1,0 +1,340 @@
+//! Closed-form intersections of a ray with the world's primitives (SPEC §5,
+//! 2.5-D world): vertical prisms over polygons, vertical cylinders over
+//! circles, and 2-D point/segment helpers shared by the queries.
+//!
+//! A solid is `{ (x, y) inside its outline, z ≤ top_z }`: it extends downwards
+//! without bound (the ground hides what is below), so a ray enters it either
+//! through a side face (its plan crosses the outline while z ≤ top) or through
+//! the top cap (z crosses top while the plan is inside). The first entry is the
+//! minimum over both, which works for non-convex polygons without sorting.
+
+use crate::geom::Vec2;
+
+/// A ray with a unit direction; `t` is the 3-D distance along it, metres.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Ray {
+    pub o: [f64; 3],
+    pub d: [f64; 3],
+}
+
+impl Ray {
+    #[inline]
+    pub fn o2(&self) -> Vec2 {
+        Vec2::new(self.o[0], self.o[1])
+    }
+    #[inline]
+    pub fn d2(&self) -> Vec2 {
+        Vec2::new(self.d[0], self.d[1])
+    }
+    #[inline]
+    pub fn z_at(&self, t: f64) -> f64 {
+        self.o[2] + self.d[2] * t
+    }
+    #[inline]
+    pub fn xy_at(&self, t: f64) -> Vec2 {
+        Vec2::new(self.o[0] + self.d[0] * t, self.o[1] + self.d[1] * t)
+    }
+}
+
+/// An axis-aligned box in the plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Aabb2 {
+    pub min: Vec2,
+    pub max: Vec2,
+}
+
+impl Aabb2 {
+    pub fn of_points(pts: &[Vec2]) -> Aabb2 {
+        let mut b = Aabb2 {
+            min: Vec2::new(f64::INFINITY, f64::INFINITY),
+            max: Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+        };
+        for p in pts {
+            b.min = b.min.inf(p);
+            b.max = b.max.sup(p);
+        }
+        b
+    }
+
+    pub fn of_circle(c: Vec2, r: f64) -> Aabb2 {
+        Aabb2 {
+            min: Vec2::new(c.x - r, c.y - r),
+            max: Vec2::new(c.x + r, c.y + r),
+        }
+    }
+
+    pub fn union(&self, o: &Aabb2) -> Aabb2 {
+        Aabb2 {
+            min: self.min.inf(&o.min),
+            max: self.max.sup(&o.max),
+        }
+    }
+
+    /// Parameter interval of `o + d t` inside the box (slab method), if any.
+    pub fn ray_interval(&self, o: Vec2, d: Vec2) -> Option<(f64, f64)> {
+        let mut t0 = f64::NEG_INFINITY;
+        let mut t1 = f64::INFINITY;
+        for k in 0..2 {
+            if d[k].abs() < 1e-15 {
+                if o[k] < self.min[k] || o[k] > self.max[k] {
+                    return None;
+                }
+            } else {
+                let inv = 1.0 / d[k];
+                let (a, b) = ((self.min[k] - o[k]) * inv, (self.max[k] - o[k]) * inv);
+                t0 = t0.max(a.min(b));
+                t1 = t1.min(a.max(b));
+            }
+        }
+        (t0 <= t1).then_some((t0, t1))
+    }
+
+    /// Squared distance from a point to the box (0 inside).
+    pub fn distance_sq(&self, p: Vec2) -> f64 {
+        let dx = (self.min.x - p.x).max(0.0).max(p.x - self.max.x);
+        let dy = (self.min.y - p.y).max(0.0).max(p.y - self.max.y);
+        dx * dx + dy * dy
+    }
+}
+
+#[inline]
+fn cross(a: Vec2, b: Vec2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Even-odd point-in-polygon test (boundary points may go either way).
+pub(crate) fn point_in_polygon(p: Vec2, verts: &[Vec2]) -> bool {
+    let mut inside = false;
+    let n = verts.len();
+    let mut j = n.wrapping_sub(1);
+    for i in 0..n {
+        let (a, b) = (verts[i], verts[j]);
+        if (a.y > p.y) != (b.y > p.y) {
+            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if p.x < x {
+                inside = !inside;
+            }
+        }
+        j = i;
+    }
+    inside
+}
+
+/// Parameter `t` where `o + d t` crosses segment `a`–`b`, if `t` is in `(0, t_max)`.
+#[inline]
+pub(crate) fn ray_segment_t(o: Vec2, d: Vec2, a: Vec2, b: Vec2, t_max: f64) -> Option<f64> {
+    let e = b - a;
+    let denom = cross(d, e);
+    if denom.abs() < 1e-300 {
+        return None; // parallel: a grazing ray touches the face edge-on, no return
+    }
+    let w = a - o;
+    let t = cross(w, e) / denom;
+    let s = cross(w, d) / denom;
+    (t > 0.0 && t < t_max && (0.0..=1.0).contains(&s)).then_some(t)
+}
+
+/// Distance from a point to segment `a`–`b`.
+pub(crate) fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let e = b - a;
+    let len_sq = e.norm_squared();
+    let s = if len_sq > 0.0 {
+        ((p - a).dot(&e) / len_sq).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + e * s)).norm()
+}
+
+/// Distance from a point to a polygonal region (0 inside).
+pub(crate) fn point_polygon_distance(p: Vec2, verts: &[Vec2]) -> f64 {
+    if point_in_polygon(p, verts) {
+        return 0.0;
+    }
+    let n = verts.len();
+    (0..n)
+        .map(|i| point_segment_distance(p, verts[i], verts[(i + 1) % n]))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// First entry of the ray into the prism `{ xy ∈ polygon, z ≤ top_z }` before `t_max`.
+/// A ray starting inside returns `t = 0`.
+pub(crate) fn prism_first_hit(verts: &[Vec2], top_z: f64, ray: &Ray, t_max: f64) -> Option<f64> {
+    let (o, d) = (ray.o2(), ray.d2());
+    if ray.o[2] <= top_z && point_in_polygon(o, verts) {
+        return Some(0.0);
+    }
+    let mut best = t_max;
+    let n = verts.len();
+    let mut j = n.wrapping_sub(1);
+    for i in 0..n {
+        if let Some(t) = ray_segment_t(o, d, verts[j], verts[i], best) {
+            if ray.z_at(t) <= top_z {
+                best = t;
+            }
+        }
+        j = i;
+    }
+    if ray.d[2] < 0.0 && ray.o[2] > top_z {
+        let t_cap = (top_z - ray.o[2]) / ray.d[2];
+        if t_cap < best && point_in_polygon(ray.xy_at(t_cap), verts) {
+            best = t_cap;
+        }
+    }
+    (best < t_max).then_some(best)
+}
+
+/// First entry of the ray into the cylinder `{ |xy − c| ≤ r, z ≤ top_z }` before `t_max`.
+#[inline]
+pub(crate) fn cylinder_first_hit(
+    center: Vec2,
+    radius_m: f64,
+    top_z: f64,
+    ray: &Ray,
+    t_max: f64,
+) -> Option<f64> {
+    let w = ray.o2() - center;
+    let d = ray.d2();
+    let c = w.norm_squared() - radius_m * radius_m;
+    if c <= 0.0 {
+        // Plan starts inside the circle: inside the solid, or above its cap.
+        if ray.o[2] <= top_z {
+            return Some(0.0);
+        }
+        if ray.d[2] < 0.0 {
+            let t_cap = (top_z - ray.o[2]) / ray.d[2];
+            let inside = (ray.xy_at(t_cap) - center).norm_squared() <= radius_m * radius_m;
+            return (inside && t_cap < t_max).then_some(t_cap);
+        }
+        return None;
+    }
+    let a = d.norm_squared();
+    let b = w.dot(&d);
+    if b >= 0.0 || a < 1e-300 {
+        return None; // moving away from the axis (or vertical ray outside)
+    }
+    let disc = b * b - a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    // Numerically stable smaller root: t1 = c / (−b + √disc) (b < 0 here).
+    let t_in = c / (-b + disc.sqrt());
+    if t_in >= t_max {
+        return None;
+    }
+    if ray.z_at(t_in) <= top_z {
+        return Some(t_in);
+    }
+    if ray.d[2] < 0.0 {
+        let t_cap = (top_z - ray.o[2]) / ray.d[2];
+        let t_out = (-b + disc.sqrt()) / a;
+        if t_cap >= t_in && t_cap <= t_out && t_cap < t_max {
+            return Some(t_cap);
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ray(o: [f64; 3], d: [f64; 3]) -> Ray {
+        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        Ray {
+            o,
+            d: [d[0] / n, d[1] / n, d[2] / n],
+        }
+    }
+
+    fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<Vec2> {
+        vec![
+            Vec2::new(x0, y0),
+            Vec2::new(x1, y0),
+            Vec2::new(x1, y1),
+            Vec2::new(x0, y1),
+        ]
+    }
+
+    // Tolerance 1e-9 m against closed forms throughout.
+    #[test]
+    fn prism_side_face_closed_form() {
+        let sq = square(5.0, -1.0, 6.0, 1.0);
+        // Ray from (0,0,1) rising 10° towards +x: hits the face x = 5 at t = 5 / cos(10°).
+        let e = 10f64.to_radians();
+        let r = ray([0.0, 0.0, 1.0], [e.cos(), 0.0, e.sin()]);
+        let t = prism_first_hit(&sq, 2.5, &r, 100.0).unwrap();
+        assert!((t - 5.0 / e.cos()).abs() < 1e-9, "t = {t}");
+        // Too low a prism: the ray passes over it (z at x = 6 is 1 + 6 tan 10° > 1.5).
+        assert!(prism_first_hit(&sq, 1.5, &r, 100.0).is_none());
+    }
+
+    #[test]
+    fn prism_top_cap_closed_form() {
+        let sq = square(2.0, -1.0, 4.0, 1.0);
+        // Ray from (0,0,1) descending at 15°: reaches z = 0.9 at t = 0.1 / sin 15°,
+        // x = 0.1 / tan 15° ≈ 0.373 < 2: that is before the box, so it meets the
+        // side face x = 2 at z = 1 − 2 tan 15° ≈ 0.464 ≤ 0.9.
+        let e = (-15f64).to_radians();
+        let r = ray([0.0, 0.0, 1.0], [e.cos(), 0.0, e.sin()]);
+        let t = prism_first_hit(&sq, 0.9, &r, 100.0).unwrap();
+        assert!((t - 2.0 / e.cos()).abs() < 1e-9);
+        // Starting above the box, straight-ish down: cap at z = 0.9.
+        let r2 = ray([3.0, 0.0, 1.5], [0.1, 0.0, -1.0]);
+        let t2 = prism_first_hit(&sq, 0.9, &r2, 100.0).unwrap();
+        let expected = 0.6 / r2.d[2].abs();
+        assert!((t2 - expected).abs() < 1e-9);
+    }
+
+    #[test]
+    fn non_convex_prism_reenters() {
+        // A U shape open towards +y; a ray along y = 0.5 from x = -1 enters the left arm.
+        let u = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(3.0, 0.0),
+            Vec2::new(3.0, 2.0),
+            Vec2::new(2.0, 2.0),
+            Vec2::new(2.0, 1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 2.0),
+            Vec2::new(0.0, 2.0),
+        ];
+        let r = ray([-1.0, 1.5, 0.5], [1.0, 0.0, 0.0]);
+        assert!((prism_first_hit(&u, 1.0, &r, 50.0).unwrap() - 1.0).abs() < 1e-9);
+        // Starting in the notch, it hits the right arm at x = 2.
+        let r2 = ray([1.5, 1.5, 0.5], [1.0, 0.0, 0.0]);
+        assert!((prism_first_hit(&u, 1.0, &r2, 50.0).unwrap() - 0.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn cylinder_side_closed_form() {
+        // Offset chord: centre (10, 0.3), r = 0.5, horizontal ray along y = 0:
+        // entry x = 10 − √(0.25 − 0.09) = 9.6.
+        let r = ray([0.0, 0.0, 1.0], [1.0, 0.0, 0.0]);
+        let t = cylinder_first_hit(Vec2::new(10.0, 0.3), 0.5, 1.8, &r, 100.0).unwrap();
+        assert!((t - 9.6).abs() < 1e-9, "t = {t}");
+        // Too short a cylinder: no hit (the ray is at z = 1).
+        assert!(cylinder_first_hit(Vec2::new(10.0, 0.3), 0.5, 0.9, &r, 100.0).is_none());
+        // Beyond max range: no hit.
+        assert!(cylinder_first_hit(Vec2::new(10.0, 0.3), 0.5, 1.8, &r, 9.0).is_none());
+    }
+
+    #[test]
+    fn cylinder_cap_closed_form() {
+        // Descending ray over a short cylinder: its side at z = 1 − 9.6·tan(a) is
+        // above top 0.2 for a small slope, so it lands on the cap z = 0.2.
+        let slope = 0.08_f64; // dz/dx
+        let r = ray([0.0, 0.0, 1.0], [1.0, 0.0, -slope]);
+        let t = cylinder_first_hit(Vec2::new(10.0, 0.0), 0.5, 0.2, &r, 100.0).unwrap();
+        // z = 0.2 at x = 0.8 / 0.08 = 10.0, inside the circle.
+        let expected = 10.0 * (1.0 + slope * slope).sqrt();
+        assert!((t - expected).abs() < 1e-9, "t = {t}");
+    }
+
+    #[test]
+    fn point_polygon_distance_matches_closed_form() {
+        let sq = square(0.0, 0.0, 2.0, 2.0);
+        assert!((point_polygon_distance(Vec2::new(5.0, 6.0), &sq) - 5.0).abs() < 1e-12);
+        assert_eq!(point_polygon_distance(Vec2::new(1.0, 1.0), &sq), 0.0);
+    }
+}

@@ -1,0 +1,428 @@
+//! Ray casting in the 2.5-D world (SPEC §5): the static solids (walls, objects,
+//! extruded grid cells) live in a uniform 2-D grid built once and walked with
+//! Amanatides–Woo along the ray's plan, stopping at the first cell whose exit
+//! lies beyond the nearest hit so far; doors and people are few and dynamic,
+//! so they are tested directly; the ground is a closed form per region.
+
+use crate::geom::Vec2;
+
+use super::primitives::{
+    Aabb2, Ray, cylinder_first_hit, point_polygon_distance, prism_first_hit,
+};
+use super::world::World;
+
+/// What a ray hit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum HitKind {
+    Wall,
+    Object,
+    /// A closed (or partly closed) door panel.
+    Door,
+    /// A person, by index into the `people` slice given to the cast.
+    Person(usize),
+    /// Floor (the default ground or a `floor` region).
+    Ground,
+    GroundGrass,
+    /// A step-down region's floor or the riser between two ground levels.
+    StepDown,
+}
+
+/// The nearest hit of a ray.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    pub range_m: f64,
+    pub kind: HitKind,
+}
+
+/// A person seen by the LiDAR: a vertical cylinder from the floor to `height_m`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PersonShape {
+    pub position: Vec2,
+    pub radius_m: f64,
+    pub height_m: f64,
+}
+
+/// A person with its cylinder top resolved against the ground (once per scan).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PreparedPerson {
+    pub center: Vec2,
+    pub radius_m: f64,
+    pub top_z_m: f64,
+    pub index: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum SolidShape {
+    /// Vertices `first .. first + len` of [`Solids::vertices`].
+    Polygon { first: u32, len: u32, convex: bool },
+    Circle { center: Vec2, radius_m: f64 },
+}
+
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Solid {
+    pub shape: SolidShape,
+    pub top_z_m: f64,
+    /// `HitKind::Wall` or `HitKind::Object`.
+    pub kind: HitKind,
+    pub bbox: Aabb2,
+}
+
+/// The static solids, polygons stored in one flat vertex array.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Solids {
+    pub solids: Vec<Solid>,
+    pub vertices: Vec<Vec2>,
+}
+
+impl Solids {
+    pub fn push_polygon(&mut self, verts: &[Vec2], top_z_m: f64, kind: HitKind, convex: bool) {
+        let first = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(verts);
+        self.solids.push(Solid {
+            shape: SolidShape::Polygon {
+                first,
+                len: verts.len() as u32,
+                convex,
+            },
+            top_z_m,
+            kind,
+            bbox: Aabb2::of_points(verts),
+        });
+    }
+
+    pub fn push_circle(&mut self, center: Vec2, radius_m: f64, top_z_m: f64, kind: HitKind) {
+        self.solids.push(Solid {
+            shape: SolidShape::Circle { center, radius_m },
+            top_z_m,
+            kind,
+            bbox: Aabb2::of_circle(center, radius_m),
+        });
+    }
+
+    #[inline]
+    fn verts(&self, first: u32, len: u32) -> &[Vec2] {
+        let (a, b) = (first as usize, first as usize + len as usize);
+        self.vertices.get(a..b).unwrap_or(&[])
+    }
+
+    #[inline]
+    pub fn first_hit(&self, s: &Solid, ray: &Ray, t_max: f64) -> Option<f64> {
+        match s.shape {
+            SolidShape::Polygon { first, len, .. } => {
+                prism_first_hit(self.verts(first, len), s.top_z_m, ray, t_max)
+            }
+            SolidShape::Circle { center, radius_m } => {
+                cylinder_first_hit(center, radius_m, s.top_z_m, ray, t_max)
+            }
+        }
+    }
+
+    /// Plan distance from `p` to the solid (0 inside).
+    pub fn distance(&self, s: &Solid, p: Vec2) -> f64 {
+        match s.shape {
+            SolidShape::Polygon { first, len, .. } => {
+                point_polygon_distance(p, self.verts(first, len))
+            }
+            SolidShape::Circle { center, radius_m } => ((p - center).norm() - radius_m).max(0.0),
+        }
+    }
+
+    /// Whether the solid overlaps the axis-aligned cell (conservative for non-convex).
+    fn overlaps_cell(&self, s: &Solid, cell: &Aabb2) -> bool {
+        match s.shape {
+            SolidShape::Circle { center, radius_m } => {
+                cell.distance_sq(center) <= radius_m * radius_m
+            }
+            SolidShape::Polygon { first, len, convex } => {
+                !convex || convex_overlaps_box(self.verts(first, len), cell)
+            }
+        }
+    }
+}
+
+/// Separating-axis test of a convex polygon against a box (the bbox axes were
+/// already tested by the caller's cell range).
+fn convex_overlaps_box(verts: &[Vec2], cell: &Aabb2) -> bool {
+    let corners = [
+        cell.min,
+        Vec2::new(cell.max.x, cell.min.y),
+        cell.max,
+        Vec2::new(cell.min.x, cell.max.y),
+    ];
+    let n = verts.len();
+    for i in 0..n {
+        let e = verts[(i + 1) % n] - verts[i];
+        let axis = Vec2::new(-e.y, e.x);
+        let proj = |p: &Vec2| axis.dot(p);
+        let (pmin, pmax) = verts
+            .iter()
+            .map(proj)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        let (cmin, cmax) = corners
+            .iter()
+            .map(proj)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        if pmax < cmin || cmax < pmin {
+            return false;
+        }
+    }
+    true
+}
+
+/// Uniform grid over the static solids, cells in compressed rows.
+#[derive(Debug, Clone)]
+pub(crate) struct UniformGrid {
+    pub bounds: Aabb2,
+    pub cell_m: f64,
+    pub nx: usize,
+    pub ny: usize,
+    cell_start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+/// Upper bound on the number of cells, to keep memory bounded on huge sites.
+const MAX_CELLS: f64 = 4.0e6;
+
+impl UniformGrid {
+    pub fn build(solids: &Solids) -> UniformGrid {
+        let Some(bounds) = solids.solids.iter().map(|s| s.bbox).reduce(|a, b| a.union(&b)) else {
+            return UniformGrid {
+                bounds: Aabb2 {
+                    min: Vec2::zeros(),
+                    max: Vec2::zeros(),
+                },
+                cell_m: 1.0,
+                nx: 0,
+                ny: 0,
+                cell_start: vec![0],
+                items: Vec::new(),
+            };
+        };
+        let bounds = Aabb2 {
+            min: bounds.min - Vec2::new(1e-6, 1e-6),
+            max: bounds.max + Vec2::new(1e-6, 1e-6),
+        };
+        let size = bounds.max - bounds.min;
+        let area = (size.x * size.y).max(1e-6);
+        let n = solids.solids.len() as f64;
+        // About 4 cells per solid, 0.5–8 m cells: short walks, few items per cell.
+        let mut cell_m = (area / (4.0 * n)).sqrt().clamp(0.5, 8.0);
+        if area / (cell_m * cell_m) > MAX_CELLS {
+            cell_m = (area / MAX_CELLS).sqrt();
+        }
+        let nx = ((size.x / cell_m).ceil() as usize).max(1);
+        let ny = ((size.y / cell_m).ceil() as usize).max(1);
+        let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
+        for (idx, s) in solids.solids.iter().enumerate() {
+            let ix0 = (((s.bbox.min.x - bounds.min.x) / cell_m).floor() as usize).min(nx - 1);
+            let ix1 = (((s.bbox.max.x - bounds.min.x) / cell_m).floor() as usize).min(nx - 1);
+            let iy0 = (((s.bbox.min.y - bounds.min.y) / cell_m).floor() as usize).min(ny - 1);
+            let iy1 = (((s.bbox.max.y - bounds.min.y) / cell_m).floor() as usize).min(ny - 1);
+            for iy in iy0..=iy1 {
+                for ix in ix0..=ix1 {
+                    let min = bounds.min + Vec2::new(ix as f64, iy as f64) * cell_m;
+                    let cell = Aabb2 {
+                        min,
+                        max: min + Vec2::new(cell_m, cell_m),
+                    };
+                    if solids.overlaps_cell(s, &cell) {
+                        cells[iy * nx + ix].push(idx as u32);
+                    }
+                }
+            }
+        }
+        let mut cell_start = Vec::with_capacity(nx * ny + 1);
+        let mut items = Vec::new();
+        cell_start.push(0);
+        for c in cells {
+            items.extend_from_slice(&c);
+            cell_start.push(items.len() as u32);
+        }
+        UniformGrid {
+            bounds,
+            cell_m,
+            nx,
+            ny,
+            cell_start,
+            items,
+        }
+    }
+
+    #[inline]
+    pub fn cell_items(&self, ix: usize, iy: usize) -> &[u32] {
+        let c = iy * self.nx + ix;
+        match (self.cell_start.get(c), self.cell_start.get(c + 1)) {
+            (Some(&a), Some(&b)) => self.items.get(a as usize..b as usize).unwrap_or(&[]),
+            _ => &[],
+        }
+    }
+
+    /// Cell index range covering a box, clamped to the grid; `None` if disjoint.
+    pub fn cell_range(&self, b: &Aabb2) -> Option<(usize, usize, usize, usize)> {
+        if self.nx == 0
+            || b.max.x < self.bounds.min.x
+            || b.max.y < self.bounds.min.y
+            || b.min.x > self.bounds.max.x
+            || b.min.y > self.bounds.max.y
+        {
+            return None;
+        }
+        let f = |v: f64, lo: f64, n: usize| (((v - lo) / self.cell_m).floor().max(0.0) as usize).min(n - 1);
+        Some((
+            f(b.min.x, self.bounds.min.x, self.nx),
+            f(b.max.x, self.bounds.min.x, self.nx),
+            f(b.min.y, self.bounds.min.y, self.ny),
+            f(b.max.y, self.bounds.min.y, self.ny),
+        ))
+    }
+
+    /// Walks the cells pierced by `o + d t`, `t ∈ [0, t_max]` (Amanatides–Woo).
+    /// `visit(items, best)` tests a cell's items and returns the new best `t`;
+    /// the walk stops once the best hit lies inside the cells already visited.
+    pub fn traverse(&self, o: Vec2, d: Vec2, t_max: f64, mut visit: impl FnMut(&[u32], f64) -> f64) {
+        let Some((t0, t1)) = self.bounds.ray_interval(o, d) else {
+            return;
+        };
+        let t_start = t0.max(0.0);
+        let t_end = t1.min(t_max);
+        if t_start > t_end || self.nx == 0 {
+            return;
+        }
+        let p = o + d * t_start;
+        let rel = (p - self.bounds.min) / self.cell_m;
+        let mut ix = (rel.x.floor().max(0.0) as usize).min(self.nx - 1);
+        let mut iy = (rel.y.floor().max(0.0) as usize).min(self.ny - 1);
+        let axis = |d: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
+            if d > 0.0 {
+                ((lo + (i + 1) as f64 * self.cell_m - ok) / d, self.cell_m / d)
+            } else if d < 0.0 {
+                ((lo + i as f64 * self.cell_m - ok) / d, -self.cell_m / d)
+            } else {
+                (f64::INFINITY, f64::INFINITY)
+            }
+        };
+        let (mut t_next_x, dt_x) = axis(d.x, ix, self.bounds.min.x, o.x);
+        let (mut t_next_y, dt_y) = axis(d.y, iy, self.bounds.min.y, o.y);
+        let mut best = t_max;
+        loop {
+            best = visit(self.cell_items(ix, iy), best);
+            let cell_exit = t_next_x.min(t_next_y);
+            if best <= cell_exit || cell_exit >= t_end {
+                return;
+            }
+            if t_next_x < t_next_y {
+                if d.x > 0.0 {
+                    ix += 1;
+                    if ix >= self.nx {
+                        return;
+                    }
+                } else {
+                    if ix == 0 {
+                        return;
+                    }
+                    ix -= 1;
+                }
+                t_next_x += dt_x;
+            } else {
+                if d.y > 0.0 {
+                    iy += 1;
+                    if iy >= self.ny {
+                        return;
+                    }
+                } else {
+                    if iy == 0 {
+                        return;
+                    }
+                    iy -= 1;
+                }
+                t_next_y += dt_y;
+            }
+        }
+    }
+}
+
+impl World {
+    /// Nearest hit of a ray from `origin` along `dir` (any length, normalised
+    /// here) within `max_range_m`, against the ground, static solids, closed
+    /// door panels and `people`. `None` when nothing is hit or the input is not
+    /// finite.
+    pub fn raycast(
+        &self,
+        origin: [f64; 3],
+        dir: [f64; 3],
+        max_range_m: f64,
+        people: &[PersonShape],
+    ) -> Option<Hit> {
+        let norm = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
+        if !(norm > 0.0 && norm.is_finite() && origin.iter().all(|c| c.is_finite())) {
+            return None;
+        }
+        let ray = Ray {
+            o: origin,
+            d: [dir[0] / norm, dir[1] / norm, dir[2] / norm],
+        };
+        let prepared = self.prepare_people(people);
+        self.cast(&ray, max_range_m, &prepared)
+    }
+
+    pub(crate) fn prepare_people(&self, people: &[PersonShape]) -> Vec<PreparedPerson> {
+        people
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| {
+                p.position.iter().all(|c| c.is_finite())
+                    && p.radius_m.is_finite()
+                    && p.radius_m > 0.0
+                    && p.height_m.is_finite()
+            })
+            .map(|(index, p)| PreparedPerson {
+                center: p.position,
+                radius_m: p.radius_m,
+                top_z_m: self.ground_height_at(p.position) + p.height_m,
+                index,
+            })
+            .collect()
+    }
+
+    /// The hot path: `ray.d` is unit length, people are prepared.
+    pub(crate) fn cast(&self, ray: &Ray, max_range_m: f64, people: &[PreparedPerson]) -> Option<Hit> {
+        if !(max_range_m > 0.0) {
+            return None;
+        }
+        let mut best_t = max_range_m;
+        let mut best_kind = None;
+        if let Some((t, kind)) = self.ground.first_hit(ray, best_t) {
+            best_t = t;
+            best_kind = Some(kind);
+        }
+        let solids = &self.solids;
+        self.grid.traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
+            for &i in items {
+                if let Some(s) = solids.solids.get(i as usize) {
+                    if let Some(t) = solids.first_hit(s, ray, best) {
+                        best = t;
+                        best_kind = Some(s.kind);
+                        best_t = t;
+                    }
+                }
+            }
+            best
+        });
+        for panel in &self.door_panels {
+            if let Some(t) = prism_first_hit(&panel.corners, panel.top_z_m, ray, best_t) {
+                best_t = t;
+                best_kind = Some(HitKind::Door);
+            }
+        }
+        for p in people {
+            if let Some(t) = cylinder_first_hit(p.center, p.radius_m, p.top_z_m, ray, best_t) {
+                best_t = t;
+                best_kind = Some(HitKind::Person(p.index));
+            }
+        }
+        best_kind.map(|kind| Hit {
+            range_m: best_t,
+            kind,
+        })
+    }
+}
