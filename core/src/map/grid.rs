@@ -102,6 +102,7 @@ impl OccupancyGrid {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests fail loudly by design
 mod tests {
     use super::*;
 

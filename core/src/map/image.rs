@@ -69,6 +69,9 @@ fn decode_png(bytes: &[u8]) -> Result<Raster, DecodeError> {
             ));
         }
     };
+    if info.line_size == 0 {
+        return Err(DecodeError::Corrupt("PNG has empty rows".into()));
+    }
     let sixteen = info.bit_depth == png::BitDepth::Sixteen;
     let bytes_per_sample = if sixteen { 2 } else { 1 };
     let row_len = info.width as usize * channels * bytes_per_sample;
@@ -224,6 +227,7 @@ fn decode_pnm(bytes: &[u8], kind: u8) -> Result<Raster, DecodeError> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests fail loudly by design
 mod tests {
     use super::*;
 

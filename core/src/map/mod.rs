@@ -78,4 +78,5 @@ pub fn grid_from_raster(raster: &Raster, meta: &MapMeta) -> OccupancyGrid {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests fail loudly by design
 mod tests;

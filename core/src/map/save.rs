@@ -203,6 +203,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MapError> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests fail loudly by design
 mod tests {
     use super::*;
     use crate::geom::Pose2;
