@@ -10,14 +10,9 @@ pub fn schema_json(kind: ConfigKind) -> String {
         ConfigKind::Profile => schemars::schema_for!(super::Profile),
         ConfigKind::Robot => schemars::schema_for!(super::Robot),
         ConfigKind::Site => schemars::schema_for!(super::Site),
-        ConfigKind::World => world_schema(),
+        ConfigKind::World => schemars::schema_for!(crate::sim::WorldConfig),
     };
     let mut text = serde_json::to_string_pretty(&schema).unwrap_or_default();
     text.push('\n');
     text
-}
-
-fn world_schema() -> schemars::Schema {
-    // The simulator's world file is defined in `sim`; until it lands, an open schema.
-    schemars::json_schema!({ "title": "World", "type": "object" })
 }

@@ -97,19 +97,19 @@ pub(super) fn route_error(e: &RouteError, src: &Source) -> Diagnostic {
     d
 }
 
-/// The world file: parsed and checked by the simulator's schema.
+/// The world file: parsed with our diagnostics, then checked by the
+/// simulator's own domain rules, each issue placed at its field.
 pub(super) fn check_world_file(v: &mut Validator, src: &Source) {
-    match crate::sim::world_config::WorldConfig::from_toml(&src.text, &src.path) {
-        Ok(_) => {}
-        Err(e) => v.push(world_error(&e, src)),
-    }
-}
-
-fn world_error(e: &crate::sim::world_config::WorldError, src: &Source) -> Diagnostic {
-    let d = Diagnostic::error(&src.path, e.code(), e.to_string());
-    match e.line_col() {
-        Some((line, column)) => d.at_line_col(&src.text, line, column),
-        None => d,
+    let world: crate::sim::WorldConfig = match src.parse() {
+        Ok(w) => w,
+        Err(d) => return v.push(d),
+    };
+    if let Err(issues) = world.validate() {
+        for issue in issues {
+            // `walls[2].polyline` → `walls.2.polyline` for the locator.
+            let dotted = issue.field.replace('[', ".").replace(']', "");
+            v.push(src.error_at(&dotted, "world::invalid-field", issue.to_string()));
+        }
     }
 }
 
