@@ -1,1 +1,23 @@
-//! See SPEC.md; filled in by its issue.
+//! Perception (SPEC §4.5): the RS16 packet driver, the range image and the
+//! pipeline after Bogoslavskyi & Stachniss — hole repair, ground removal in a
+//! gravity-aligned frame, β-criterion segmentation, oriented boxes and the
+//! human-size filter — plus the `perceive` file format and a test-scene ray caster.
+
+pub mod boxes;
+pub mod file_io;
+pub mod ground;
+pub mod params;
+pub mod pipeline;
+pub mod range_image;
+pub mod rs16;
+pub mod segment;
+pub mod testscene;
+
+pub use boxes::OrientedBox;
+pub use file_io::{
+    ClusterReport, PerceiveFileError, PerceiveReport, StageTimings, load_range_image,
+    perceive_with_timings,
+};
+pub use params::PerceptionParams;
+pub use pipeline::{Cluster, Perception, PerceptionOutput};
+pub use range_image::{RangeImage, RangeImageError};

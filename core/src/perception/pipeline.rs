@@ -1,0 +1,195 @@
+//! The perception stage (SPEC §4.5): range image → hole repair → ground removal
+//! in the level frame → β segmentation → oriented boxes → human-size filter.
+//! Pure and clock-free; all buffers are kept between calls.
+
+use super::boxes::{OrientedBox, convex_hull, min_area_rectangle};
+use super::ground::{angle_image, label_ground, level_points, smooth_columns};
+use super::params::PerceptionParams;
+use super::range_image::{RangeImage, RangeImageError, repair_small_holes};
+use super::segment::Segmenter;
+use crate::geom::Vec2;
+
+/// One object above the ground.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cluster {
+    /// Mean footprint position, level robot frame (x forward, y left).
+    pub centroid: Vec2,
+    pub obb: OrientedBox,
+    /// max z − min z of the cluster's points.
+    pub height_m: f64,
+    pub point_count: usize,
+    pub is_human: bool,
+}
+
+/// What the stage hands to tracking and the costmap.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PerceptionOutput {
+    /// Per pixel (row-major like the image): labelled ground.
+    pub ground_mask: Vec<bool>,
+    /// Non-ground returns (row-major order), level robot frame: x forward,
+    /// y left, z up from the floor.
+    pub obstacle_points: Vec<[f32; 3]>,
+    /// Clusters in row-major order of their first pixel.
+    pub clusters: Vec<Cluster>,
+    /// Set when the image was unusable; everything else is then empty (degraded).
+    pub input_error: Option<RangeImageError>,
+}
+
+/// The stages in order, exposed so timing wrappers can call them one by one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Stage {
+    Repair,
+    Ground,
+    Segment,
+    Boxes,
+}
+
+/// The perception stage with its reused buffers.
+#[derive(Debug, Clone, Default)]
+pub struct Perception {
+    params: PerceptionParams,
+    ranges_m: Vec<f32>,
+    points: Vec<[f32; 3]>,
+    alpha: Vec<f32>,
+    alpha_smooth: Vec<f32>,
+    queue: Vec<usize>,
+    segmenter: Segmenter,
+    labels: Vec<u32>,
+    segment_count: u32,
+    /// Counting-sort buckets: pixel indices grouped by label.
+    label_start: Vec<usize>,
+    by_label: Vec<usize>,
+    footprint: Vec<Vec2>,
+    hull: Vec<Vec2>,
+}
+
+impl Perception {
+    pub fn new(params: PerceptionParams) -> Self {
+        Self {
+            params,
+            ..Self::default()
+        }
+    }
+
+    pub fn params(&self) -> &PerceptionParams {
+        &self.params
+    }
+
+    /// Runs the whole pipeline on one scan.
+    pub fn process(&mut self, image: &RangeImage) -> PerceptionOutput {
+        let mut out = PerceptionOutput::default();
+        self.process_into(image, &mut out);
+        out
+    }
+
+    /// As [`Perception::process`], reusing `out`'s allocations (the hot path).
+    pub fn process_into(&mut self, image: &RangeImage, out: &mut PerceptionOutput) {
+        if !self.begin(image, out) {
+            return;
+        }
+        for stage in [Stage::Repair, Stage::Ground, Stage::Segment, Stage::Boxes] {
+            self.run_stage(stage, image, out);
+        }
+    }
+
+    /// Validates and clears; `false` leaves `out` degraded with the error.
+    pub(crate) fn begin(&mut self, image: &RangeImage, out: &mut PerceptionOutput) -> bool {
+        out.ground_mask.clear();
+        out.obstacle_points.clear();
+        out.clusters.clear();
+        out.input_error = image.validate().err();
+        out.input_error.is_none()
+    }
+
+    pub(crate) fn run_stage(&mut self, stage: Stage, image: &RangeImage, out: &mut PerceptionOutput) {
+        let (rows, cols) = (image.rows, image.cols);
+        let p = &self.params;
+        match stage {
+            Stage::Repair => {
+                repair_small_holes(&image.ranges_m, rows, cols, p.hole_max_neighbour_diff_m, &mut self.ranges_m);
+            }
+            Stage::Ground => {
+                level_points(image, &self.ranges_m, &mut self.points);
+                angle_image(&self.points, &self.ranges_m, rows, cols, &mut self.alpha);
+                smooth_columns(&self.alpha, rows, cols, &mut self.alpha_smooth);
+                label_ground(
+                    &self.alpha_smooth,
+                    &self.ranges_m,
+                    rows,
+                    cols,
+                    p.ground_start_max_alpha_rad,
+                    p.ground_max_delta_alpha_rad,
+                    &mut out.ground_mask,
+                    &mut self.queue,
+                );
+                out.obstacle_points.extend(
+                    self.ranges_m
+                        .iter()
+                        .zip(&out.ground_mask)
+                        .zip(&self.points)
+                        .filter(|((d, g), _)| **d > 0.0 && !**g)
+                        .map(|(_, pt)| *pt),
+                );
+            }
+            Stage::Segment => {
+                self.segment_count =
+                    self.segmenter.label(image, &self.ranges_m, &out.ground_mask, p.segment_theta_rad, &mut self.labels);
+            }
+            Stage::Boxes => self.build_clusters(out),
+        }
+    }
+
+    fn build_clusters(&mut self, out: &mut PerceptionOutput) {
+        let n = self.segment_count as usize;
+        // Counting sort of pixels by label keeps row-major order inside a label.
+        self.label_start.clear();
+        self.label_start.resize(n + 2, 0);
+        for &l in &self.labels {
+            self.label_start[l as usize + 1] += 1;
+        }
+        for k in 1..self.label_start.len() {
+            self.label_start[k] += self.label_start[k - 1];
+        }
+        self.by_label.clear();
+        self.by_label.resize(self.labels.len(), 0);
+        let mut cursor = self.label_start.clone();
+        for (i, &l) in self.labels.iter().enumerate() {
+            self.by_label[cursor[l as usize]] = i;
+            cursor[l as usize] += 1;
+        }
+        for label in 1..=n {
+            let pixels = &self.by_label[self.label_start[label]..self.label_start[label + 1]];
+            if pixels.len() < self.params.min_cluster_points {
+                continue;
+            }
+            self.footprint.clear();
+            let (mut z_min, mut z_max, mut sum) = (f64::MAX, f64::MIN, Vec2::zeros());
+            for &i in pixels {
+                let [x, y, z] = self.points[i];
+                let xy = Vec2::new(f64::from(x), f64::from(y));
+                sum += xy;
+                self.footprint.push(xy);
+                z_min = z_min.min(f64::from(z));
+                z_max = z_max.max(f64::from(z));
+            }
+            convex_hull(&mut self.footprint, &mut self.hull);
+            // A cluster has ≥ 1 pixel here, so its hull is non-empty.
+            let Some(obb) = min_area_rectangle(&self.hull) else {
+                continue;
+            };
+            let height_m = z_max - z_min;
+            let is_human = self.params.is_human_sized(
+                2.0 * obb.half_extents_m.x,
+                2.0 * obb.half_extents_m.y,
+                height_m,
+            );
+            out.clusters.push(Cluster {
+                centroid: sum / pixels.len() as f64,
+                obb,
+                height_m,
+                point_count: pixels.len(),
+                is_human,
+            });
+        }
+    }
+}
