@@ -73,7 +73,10 @@ pub fn angle_image(points: &[[f32; 3]], ranges_m: &[f32], rows: usize, cols: usi
 
 /// Savitzky–Golay smoothing (window 5, quadratic) down each column. Near the
 /// ends of a column or next to a missing α the raw value is kept, so the filter
-/// never bridges a hole.
+/// never bridges a hole. Our addition: the result is clamped to the window's
+/// range, because the filter's negative side lobes ring at a floor→wall step
+/// (e.g. 0°,0°,0°,3°,90° smooths to −7°) and would cut the floor pixel next to
+/// every obstacle out of the ground; on smooth data the clamp is inactive.
 pub fn smooth_columns(alpha: &[f32], rows: usize, cols: usize, out: &mut Vec<f32>) {
     out.clear();
     out.extend_from_slice(alpha);
@@ -83,14 +86,17 @@ pub fn smooth_columns(alpha: &[f32], rows: usize, cols: usize, out: &mut Vec<f32
     for r in 2..rows - 2 {
         for c in 0..cols {
             let mut acc = 0.0;
+            let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
             let mut complete = true;
             for (k, w) in SG5.iter().enumerate() {
                 let v = alpha[(r + k - 2) * cols + c];
                 complete &= v.is_finite();
                 acc += w * v;
+                lo = lo.min(v);
+                hi = hi.max(v);
             }
             if complete {
-                out[r * cols + c] = acc / 35.0;
+                out[r * cols + c] = (acc / 35.0).clamp(lo, hi);
             }
         }
     }

@@ -108,6 +108,36 @@ pub struct RenderedScan {
 }
 
 impl Scene {
+    /// A crowded flat floor: `people` cylinders placed at random (seeded) between
+    /// 1.5 m and 10 m around the sensor, centres at least 0.9 m apart, gently
+    /// pitching (±3° at 1 Hz).
+    pub fn crowd(people: usize, seed: u64) -> Self {
+        use rand::Rng;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut cylinders: Vec<Cylinder> = Vec::with_capacity(people);
+        // Bounded attempts: a dense request yields fewer people, never a hang.
+        for _ in 0..people * 200 {
+            if cylinders.len() == people {
+                break;
+            }
+            let r = rng.random_range(1.5..10.0_f64);
+            let a = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+            let p = Vec2::new(r * a.cos(), r * a.sin());
+            if cylinders.iter().all(|c| (c.center - p).norm() >= 0.9) {
+                cylinders.push(Cylinder::person(p.x, p.y));
+            }
+        }
+        Self {
+            cylinders,
+            pitch: PitchMotion {
+                amplitude_rad: 3f64.to_radians(),
+                frequency_hz: 1.0,
+                ..PitchMotion::default()
+            },
+            ..Self::default()
+        }
+    }
+
     /// Ray-casts a 16 × 1800 RS16 scan.
     pub fn render(&self, seed: u64) -> RenderedScan {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
