@@ -33,9 +33,18 @@ fn pitch_oscillation_on_flat_ground_keeps_ground() {
         }
     }
     let share = missed as f64 / floor as f64;
-    println!("floor pixels {floor}, labelled obstacle {missed} ({:.4}%)", 100.0 * share);
-    assert!(floor > 50_000, "the scene must put many rays on the floor: {floor}");
-    assert!(share < 0.01, "{missed} of {floor} floor pixels labelled obstacle");
+    println!(
+        "floor pixels {floor}, labelled obstacle {missed} ({:.4}%)",
+        100.0 * share
+    );
+    assert!(
+        floor > 50_000,
+        "the scene must put many rays on the floor: {floor}"
+    );
+    assert!(
+        share < 0.01,
+        "{missed} of {floor} floor pixels labelled obstacle"
+    );
 }
 
 #[test]

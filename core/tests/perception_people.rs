@@ -6,7 +6,11 @@ use budde_core::perception::testscene::{Cylinder, PitchMotion, Scene};
 use budde_core::perception::{Perception, PerceptionOutput, PerceptionParams};
 
 fn humans(out: &PerceptionOutput) -> Vec<Vec2> {
-    out.clusters.iter().filter(|c| c.is_human).map(|c| c.obb.center).collect()
+    out.clusters
+        .iter()
+        .filter(|c| c.is_human)
+        .map(|c| c.obb.center)
+        .collect()
 }
 
 #[test]
@@ -64,9 +68,19 @@ fn crowd_of_people_is_detected() {
     // extra human clusters: match each detection to its nearest person (< 0.35 m).
     let matched = h
         .iter()
-        .filter(|d| scene.cylinders.iter().any(|c| (c.center - **d).norm() < 0.35))
+        .filter(|d| {
+            scene
+                .cylinders
+                .iter()
+                .any(|c| (c.center - **d).norm() < 0.35)
+        })
         .count();
-    println!("crowd: {} people, {} human clusters, {} matched", scene.cylinders.len(), h.len(), matched);
+    println!(
+        "crowd: {} people, {} human clusters, {} matched",
+        scene.cylinders.len(),
+        h.len(),
+        matched
+    );
     assert_eq!(matched, h.len(), "false human detections");
     assert!(h.len() >= 18, "only {} of 24 people found", h.len());
 }
@@ -82,10 +96,23 @@ fn same_seed_gives_bit_identical_output() {
         (first, second)
     };
     let bits = |o: &PerceptionOutput| {
-        let mut v: Vec<u64> = o.obstacle_points.iter().flat_map(|p| p.map(|x| u64::from(x.to_bits()))).collect();
+        let mut v: Vec<u64> = o
+            .obstacle_points
+            .iter()
+            .flat_map(|p| p.map(|x| u64::from(x.to_bits())))
+            .collect();
         v.extend(o.ground_mask.iter().map(|&g| u64::from(g)));
         for c in &o.clusters {
-            v.extend([c.centroid.x, c.centroid.y, c.obb.center.x, c.obb.yaw_rad, c.height_m].map(f64::to_bits));
+            v.extend(
+                [
+                    c.centroid.x,
+                    c.centroid.y,
+                    c.obb.center.x,
+                    c.obb.yaw_rad,
+                    c.height_m,
+                ]
+                .map(f64::to_bits),
+            );
             v.push(c.point_count as u64);
         }
         v
@@ -95,5 +122,9 @@ fn same_seed_gives_bit_identical_output() {
     assert_eq!(bits(&a1), bits(&b1));
     assert_eq!(bits(&a2), bits(&b2));
     let (c1, _) = run(78);
-    assert_ne!(bits(&a1), bits(&c1), "a different seed must change the noise");
+    assert_ne!(
+        bits(&a1),
+        bits(&c1),
+        "a different seed must change the noise"
+    );
 }

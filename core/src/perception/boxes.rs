@@ -3,7 +3,6 @@
 //! edges is always flush with the optimal rectangle, so trying every edge
 //! direction is exact), plus the cluster's height (max z − min z).
 
-
 use crate::geom::Vec2;
 
 /// A rectangle on the floor: `half_extents_m.x` along `yaw_rad`, the longer side.
@@ -44,7 +43,8 @@ pub fn convex_hull(points: &mut [Vec2], hull: &mut Vec<Vec2>) {
     }
     let lower_len = hull.len() + 1;
     for &p in points.iter().rev().skip(1) {
-        while hull.len() >= lower_len && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+        while hull.len() >= lower_len && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+        {
             hull.pop();
         }
         hull.push(p);
@@ -139,13 +139,18 @@ mod tests {
         // minimum-area box is that rectangle. Tolerance 1e-9 m / rad.
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let (yaw, c) = (0.6_f64, Vec2::new(2.0, -1.0));
-        let rot = |u: f64, v: f64| c + Vec2::new(yaw.cos() * u - yaw.sin() * v, yaw.sin() * u + yaw.cos() * v);
+        let rot = |u: f64, v: f64| {
+            c + Vec2::new(yaw.cos() * u - yaw.sin() * v, yaw.sin() * u + yaw.cos() * v)
+        };
         let mut pts: Vec<Vec2> = [(-0.4, -0.15), (0.4, -0.15), (0.4, 0.15), (-0.4, 0.15)]
             .iter()
             .map(|&(u, v)| rot(u, v))
             .collect();
         for _ in 0..200 {
-            pts.push(rot(rng.random_range(-0.4..0.4), rng.random_range(-0.15..0.15)));
+            pts.push(rot(
+                rng.random_range(-0.4..0.4),
+                rng.random_range(-0.15..0.15),
+            ));
         }
         let mut hull = Vec::new();
         convex_hull(&mut pts, &mut hull);
@@ -179,7 +184,11 @@ mod tests {
     #[test]
     fn degenerate_hulls() {
         assert!(min_area_rectangle(&[]).is_none());
-        let mut pts = vec![Vec2::new(1.0, 1.0), Vec2::new(3.0, 1.0), Vec2::new(2.0, 1.0)];
+        let mut pts = vec![
+            Vec2::new(1.0, 1.0),
+            Vec2::new(3.0, 1.0),
+            Vec2::new(2.0, 1.0),
+        ];
         let mut hull = Vec::new();
         convex_hull(&mut pts, &mut hull);
         let b = min_area_rectangle(&hull).expect("segment");

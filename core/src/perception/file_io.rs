@@ -75,7 +75,10 @@ fn read(path: &Path) -> Result<Vec<u8>, PerceiveFileError> {
 }
 
 /// Loads a range image and its metadata.
-pub fn load_range_image(bin_path: &Path, meta_path: &Path) -> Result<RangeImage, PerceiveFileError> {
+pub fn load_range_image(
+    bin_path: &Path,
+    meta_path: &Path,
+) -> Result<RangeImage, PerceiveFileError> {
     let meta_bytes = read(meta_path)?;
     let meta: RangeImageMeta =
         serde_json::from_slice(&meta_bytes).map_err(|e| PerceiveFileError::Json {
@@ -90,19 +93,43 @@ pub fn load_range_image(bin_path: &Path, meta_path: &Path) -> Result<RangeImage,
         ("col_angles_deg", meta.cols, meta.col_angles_deg.len()),
     ] {
         if expected != actual {
-            return Err(PerceiveFileError::MetaLength { path: m, field, expected, actual });
+            return Err(PerceiveFileError::MetaLength {
+                path: m,
+                field,
+                expected,
+                actual,
+            });
         }
     }
-    let scalars = [("pitch_deg", meta.pitch_deg), ("sensor_height_m", meta.sensor_height_m)];
-    let angles = meta.row_angles_deg.iter().enumerate().map(|(i, v)| (format!("row_angles_deg[{i}]"), *v));
-    let angles = angles.chain(meta.col_angles_deg.iter().enumerate().map(|(i, v)| (format!("col_angles_deg[{i}]"), *v)));
-    for (field, v) in scalars.iter().map(|(f, v)| (f.to_string(), *v)).chain(angles) {
+    let scalars = [
+        ("pitch_deg", meta.pitch_deg),
+        ("sensor_height_m", meta.sensor_height_m),
+    ];
+    let angles = meta
+        .row_angles_deg
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (format!("row_angles_deg[{i}]"), *v));
+    let angles = angles.chain(
+        meta.col_angles_deg
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (format!("col_angles_deg[{i}]"), *v)),
+    );
+    for (field, v) in scalars
+        .iter()
+        .map(|(f, v)| (f.to_string(), *v))
+        .chain(angles)
+    {
         if !v.is_finite() {
             return Err(PerceiveFileError::MetaNotFinite { path: m, field });
         }
     }
     let bytes = read(bin_path)?;
-    let expected_bytes = meta.rows.checked_mul(meta.cols).and_then(|n| n.checked_mul(4));
+    let expected_bytes = meta
+        .rows
+        .checked_mul(meta.cols)
+        .and_then(|n| n.checked_mul(4));
     if expected_bytes != Some(bytes.len()) || meta.rows == 0 || meta.cols == 0 {
         return Err(PerceiveFileError::SizeMismatch {
             path: bin_path.to_path_buf(),
@@ -145,7 +172,10 @@ pub struct StageTimings {
 }
 
 /// Runs the pipeline stage by stage and times each (same result as `process`).
-pub fn perceive_with_timings(perception: &mut Perception, image: &RangeImage) -> (PerceptionOutput, StageTimings) {
+pub fn perceive_with_timings(
+    perception: &mut Perception,
+    image: &RangeImage,
+) -> (PerceptionOutput, StageTimings) {
     let mut out = PerceptionOutput::default();
     let mut timings = StageTimings::default();
     if !perception.begin(image, &mut out) {

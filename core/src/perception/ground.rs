@@ -29,7 +29,11 @@ pub fn level_points(image: &RangeImage, ranges_m: &[f32], points: &mut Vec<[f32;
     let (rows, cols) = (image.rows, image.cols);
     points.clear();
     points.resize(rows * cols, [0.0; 3]);
-    let row_trig: Vec<(f64, f64)> = image.row_elevation_rad.iter().map(|e| e.sin_cos()).collect();
+    let row_trig: Vec<(f64, f64)> = image
+        .row_elevation_rad
+        .iter()
+        .map(|e| e.sin_cos())
+        .collect();
     for c in 0..cols {
         let m = level_from_sensor(image.col_pitch_rad[c], image.col_roll_rad[c]);
         let (sa, ca) = image.col_azimuth_rad[c].sin_cos();
@@ -41,7 +45,11 @@ pub fn level_points(image: &RangeImage, ranges_m: &[f32], points: &mut Vec<[f32;
             }
             let v = [d * ce * ca, d * ce * sa, d * se];
             let p = |k: usize| m[k][0] * v[0] + m[k][1] * v[1] + m[k][2] * v[2];
-            points[i] = [p(0) as f32, p(1) as f32, (p(2) + image.sensor_height_m) as f32];
+            points[i] = [
+                p(0) as f32,
+                p(1) as f32,
+                (p(2) + image.sensor_height_m) as f32,
+            ];
         }
     }
 }
@@ -49,7 +57,13 @@ pub fn level_points(image: &RangeImage, ranges_m: &[f32], points: &mut Vec<[f32;
 /// α of pixel (r, c): the slope between it and the pixel below, atan2(|Δz|, |Δρ|)
 /// with ρ the horizontal distance; NaN when either has no return. The bottom row
 /// takes the α of the pair above it.
-pub fn angle_image(points: &[[f32; 3]], ranges_m: &[f32], rows: usize, cols: usize, alpha: &mut Vec<f32>) {
+pub fn angle_image(
+    points: &[[f32; 3]],
+    ranges_m: &[f32],
+    rows: usize,
+    cols: usize,
+    alpha: &mut Vec<f32>,
+) {
     alpha.clear();
     alpha.resize(rows * cols, f32::NAN);
     if rows < 2 {
@@ -124,7 +138,9 @@ pub fn label_ground(
             continue;
         };
         let i = r * cols + c;
-        if ground[i] || !(smoothed_alpha[i] < start_max_alpha_rad) {
+        // A NaN α (no pair above) never seeds.
+        let seeds = smoothed_alpha[i] < start_max_alpha_rad;
+        if ground[i] || !seeds {
             continue;
         }
         ground[i] = true;
@@ -171,7 +187,9 @@ mod tests {
             assert!((o - a).abs() < 1e-4, "{o} vs {a}");
         }
         // And it damps an alternating ±1 sequence to (17 − 2·12 − 2·3)/35 = −13/35.
-        let zigzag: Vec<f32> = (0..rows).map(|r| if r % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let zigzag: Vec<f32> = (0..rows)
+            .map(|r| if r % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
         smooth_columns(&zigzag, rows, 1, &mut out);
         assert!((out[4] - (-13.0 / 35.0)).abs() < 1e-6);
     }
@@ -203,7 +221,11 @@ mod tests {
             .map(|&e| {
                 let floor = -1.0 / e.sin();
                 let wall = 6.0 / e.cos();
-                (if e < 0.0 && floor * e.cos() < 6.0 { floor } else { wall }) as f32
+                (if e < 0.0 && floor * e.cos() < 6.0 {
+                    floor
+                } else {
+                    wall
+                }) as f32
             })
             .collect();
         let mut points = Vec::new();
@@ -213,7 +235,16 @@ mod tests {
         let mut smooth = Vec::new();
         smooth_columns(&alpha, 16, 1, &mut smooth);
         let (mut ground, mut queue) = (Vec::new(), Vec::new());
-        label_ground(&smooth, &img.ranges_m, 16, 1, 0.52, 0.087, &mut ground, &mut queue);
+        label_ground(
+            &smooth,
+            &img.ranges_m,
+            16,
+            1,
+            0.52,
+            0.087,
+            &mut ground,
+            &mut queue,
+        );
         for (r, p) in points.iter().enumerate() {
             if p[2].abs() < 1e-3 {
                 assert!(ground[r], "row {r} at z {} should be ground", p[2]);

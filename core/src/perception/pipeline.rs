@@ -101,12 +101,23 @@ impl Perception {
         out.input_error.is_none()
     }
 
-    pub(crate) fn run_stage(&mut self, stage: Stage, image: &RangeImage, out: &mut PerceptionOutput) {
+    pub(crate) fn run_stage(
+        &mut self,
+        stage: Stage,
+        image: &RangeImage,
+        out: &mut PerceptionOutput,
+    ) {
         let (rows, cols) = (image.rows, image.cols);
         let p = &self.params;
         match stage {
             Stage::Repair => {
-                repair_small_holes(&image.ranges_m, rows, cols, p.hole_max_neighbour_diff_m, &mut self.ranges_m);
+                repair_small_holes(
+                    &image.ranges_m,
+                    rows,
+                    cols,
+                    p.hole_max_neighbour_diff_m,
+                    &mut self.ranges_m,
+                );
             }
             Stage::Ground => {
                 level_points(image, &self.ranges_m, &mut self.points);
@@ -132,8 +143,13 @@ impl Perception {
                 );
             }
             Stage::Segment => {
-                self.segment_count =
-                    self.segmenter.label(image, &self.ranges_m, &out.ground_mask, p.segment_theta_rad, &mut self.labels);
+                self.segment_count = self.segmenter.label(
+                    image,
+                    &self.ranges_m,
+                    &out.ground_mask,
+                    p.segment_theta_rad,
+                    &mut self.labels,
+                );
             }
             Stage::Boxes => self.build_clusters(out),
         }

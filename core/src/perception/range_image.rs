@@ -91,7 +91,7 @@ impl RangeImage {
                 cols: self.cols,
             });
         }
-        let expected_pixels = self.rows.checked_mul(self.cols).unwrap_or(usize::MAX);
+        let expected_pixels = self.rows.saturating_mul(self.cols);
         let checks: [(&'static str, usize, usize); 5] = [
             ("ranges_m", expected_pixels, self.ranges_m.len()),
             ("row_elevation_rad", self.rows, self.row_elevation_rad.len()),
@@ -144,11 +144,7 @@ pub fn repair_small_holes(
     out: &mut Vec<f32>,
 ) -> usize {
     out.clear();
-    out.extend(
-        ranges_m
-            .iter()
-            .map(|&d| if is_return(d) { d } else { 0.0 }),
-    );
+    out.extend(ranges_m.iter().map(|&d| if is_return(d) { d } else { 0.0 }));
     if cols < 3 {
         return 0;
     }

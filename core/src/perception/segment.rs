@@ -37,13 +37,16 @@ impl Segmenter {
     ) -> u32 {
         let (rows, cols) = (image.rows, image.cols);
         self.row_step.clear();
-        self.row_step.extend(image.row_elevation_rad.windows(2).map(|w| {
-            let (s, c) = (w[0] - w[1]).abs().sin_cos();
-            (s as f32, c as f32)
-        }));
+        self.row_step
+            .extend(image.row_elevation_rad.windows(2).map(|w| {
+                let (s, c) = (w[0] - w[1]).abs().sin_cos();
+                (s as f32, c as f32)
+            }));
         self.col_step.clear();
         self.col_step.extend((0..cols).map(|c| {
-            let d = crate::geom::wrap_angle(image.col_azimuth_rad[(c + 1) % cols] - image.col_azimuth_rad[c]);
+            let d = crate::geom::wrap_angle(
+                image.col_azimuth_rad[(c + 1) % cols] - image.col_azimuth_rad[c],
+            );
             let (s, co) = d.abs().sin_cos();
             (s as f32, co as f32)
         }));
@@ -104,7 +107,10 @@ mod tests {
             let dot = to_origin[0] * to_near[0] + to_origin[1] * to_near[1];
             let reference = cross.abs().atan2(dot);
             let got = beta_rad(a, b, psi.sin(), psi.cos());
-            assert!((got - reference).abs() < 1e-5, "{a},{b}: {got} vs {reference}");
+            assert!(
+                (got - reference).abs() < 1e-5,
+                "{a},{b}: {got} vs {reference}"
+            );
         }
         // Same range, small step: β ≈ 90° − ψ/2.
         let got = beta_rad(3.0, 3.0, psi.sin(), psi.cos());
@@ -127,7 +133,13 @@ mod tests {
         }
         let ground = vec![false; img.ranges_m.len()];
         let mut labels = Vec::new();
-        let n = Segmenter::default().label(&img, &img.ranges_m.clone(), &ground, 10f32.to_radians(), &mut labels);
+        let n = Segmenter::default().label(
+            &img,
+            &img.ranges_m.clone(),
+            &ground,
+            10f32.to_radians(),
+            &mut labels,
+        );
         assert_eq!(n, 2);
         assert_eq!(labels[4 * cols + 1798], labels[7 * cols + 1]);
         assert_ne!(labels[4 * cols + 1], labels[4 * cols + 2]);

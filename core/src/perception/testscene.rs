@@ -12,7 +12,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use super::ground::level_from_sensor;
-use super::range_image::{RS16_COLS, RS16_SCAN_PERIOD_S, RangeImage, clockwise_col_azimuths_rad, rs16_row_elevations_rad};
+use super::range_image::{
+    RS16_COLS, RS16_SCAN_PERIOD_S, RangeImage, clockwise_col_azimuths_rad, rs16_row_elevations_rad,
+};
 use crate::geom::Vec2;
 
 /// A vertical cylinder on the floor (a person: radius 0.25 m, height 1.7 m).
@@ -56,7 +58,8 @@ pub struct PitchMotion {
 impl PitchMotion {
     pub fn pitch_at(&self, t_s: f64) -> f64 {
         self.offset_rad
-            + self.amplitude_rad * (std::f64::consts::TAU * self.frequency_hz * t_s + self.phase_rad).sin()
+            + self.amplitude_rad
+                * (std::f64::consts::TAU * self.frequency_hz * t_s + self.phase_rad).sin()
     }
 }
 
@@ -96,8 +99,12 @@ impl Default for Scene {
 pub enum SurfaceHit {
     NoReturn,
     /// Floor at tread `level` (0 = the floor under the robot).
-    Floor { level: usize },
-    Cylinder { index: usize },
+    Floor {
+        level: usize,
+    },
+    Cylinder {
+        index: usize,
+    },
 }
 
 /// A rendered scan with its per-pixel truth (row-major like the image).
@@ -158,7 +165,8 @@ impl Scene {
                 let m = level_from_sensor(image.col_pitch_rad[c], image.col_roll_rad[c]);
                 let (sa, ca) = image.col_azimuth_rad[c].sin_cos();
                 let v = [ce * ca, ce * sa, se];
-                let dir: [f64; 3] = std::array::from_fn(|k| m[k][0] * v[0] + m[k][1] * v[1] + m[k][2] * v[2]);
+                let dir: [f64; 3] =
+                    std::array::from_fn(|k| m[k][0] * v[0] + m[k][1] * v[1] + m[k][2] * v[2]);
                 let (t, hit) = self.cast(dir);
                 let i = r * cols + c;
                 if hit == SurfaceHit::NoReturn || t > self.max_range_m {
@@ -184,16 +192,16 @@ impl Scene {
         let h = self.sensor_height_m;
         let mut best = (f64::INFINITY, SurfaceHit::NoReturn);
         for (index, cyl) in self.cylinders.iter().enumerate() {
-            if let Some(t) = ray_cylinder(h, dir, cyl) {
-                if t < best.0 {
-                    best = (t, SurfaceHit::Cylinder { index });
-                }
+            if let Some(t) = ray_cylinder(h, dir, cyl)
+                && t < best.0
+            {
+                best = (t, SurfaceHit::Cylinder { index });
             }
         }
-        if let Some((t, level)) = self.ray_floor(h, dir) {
-            if t < best.0 {
-                best = (t, SurfaceHit::Floor { level });
-            }
+        if let Some((t, level)) = self.ray_floor(h, dir)
+            && t < best.0
+        {
+            best = (t, SurfaceHit::Floor { level });
         }
         best
     }
@@ -260,7 +268,11 @@ mod tests {
         let d = f64::from(scan.image.range_at(15, 123));
         assert!((d - 1.0 / 15f64.to_radians().sin()).abs() < 1e-5);
         assert_eq!(scan.truth[15 * 1800 + 123], SurfaceHit::Floor { level: 0 });
-        assert_eq!(scan.truth[0], SurfaceHit::NoReturn, "upward laser sees nothing");
+        assert_eq!(
+            scan.truth[0],
+            SurfaceHit::NoReturn,
+            "upward laser sees nothing"
+        );
     }
 
     #[test]
@@ -268,7 +280,12 @@ mod tests {
         let scene = Scene {
             noise_sigma_m: 0.0,
             quantization_m: 0.0,
-            step_down: Some(StepDown { start_x_m: 2.0, tread_m: 0.3, rise_m: 0.17, steps: 3 }),
+            step_down: Some(StepDown {
+                start_x_m: 2.0,
+                tread_m: 0.3,
+                rise_m: 0.17,
+                steps: 3,
+            }),
             cylinders: vec![Cylinder::person(-2.0, 0.0)],
             ..Scene::default()
         };

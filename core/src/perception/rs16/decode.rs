@@ -2,9 +2,9 @@
 
 use super::difop::{DifopInfo, decode_difop};
 use super::layout::{
-    AZIMUTH_ONE_TURN, BLOCK_FLAG, BLOCK_LEN, BLOCKS_PER_PACKET, CHANNEL_LEN,
-    DISTANCE_RESOLUTION_M, LASERS, MSOP_HEADER, MSOP_HEADER_LEN, PacketError, check_len,
-    default_laser_elevation_rad, read_u16_be,
+    AZIMUTH_ONE_TURN, BLOCK_FLAG, BLOCK_LEN, BLOCKS_PER_PACKET, CHANNEL_LEN, DISTANCE_RESOLUTION_M,
+    LASERS, MSOP_HEADER, MSOP_HEADER_LEN, PacketError, check_len, default_laser_elevation_rad,
+    read_u16_be,
 };
 use crate::perception::range_image::{RS16_COLS, RangeImage, clockwise_col_azimuths_rad};
 
@@ -151,7 +151,10 @@ mod tests {
             })
         );
         p[o] = 0xFE;
-        assert_eq!(d.decode_msop(&p), Err(PacketError::BadBlockFlag { block: 3 }));
+        assert_eq!(
+            d.decode_msop(&p),
+            Err(PacketError::BadBlockFlag { block: 3 })
+        );
         p[1] = 0;
         assert_eq!(d.decode_msop(&p), Err(PacketError::BadHeader));
     }

@@ -26,7 +26,9 @@ pub fn encode_difop(rpm: u16, laser_elevation_rad: &[f64; LASERS]) -> Rs16Packet
     p[RPM_OFFSET..RPM_OFFSET + 2].copy_from_slice(&rpm.to_be_bytes());
     for (id, e) in laser_elevation_rad.iter().enumerate() {
         // 24 bits hold up to 1677°: any finite angle's magnitude fits after the clamp.
-        let raw = (e.to_degrees().abs() * 1e4).round().clamp(0.0, 16_777_215.0) as u32;
+        let raw = (e.to_degrees().abs() * 1e4)
+            .round()
+            .clamp(0.0, 16_777_215.0) as u32;
         let o = PITCH_CALI_OFFSET + 3 * id;
         p[o] = (raw >> 16) as u8;
         p[o + 1] = (raw >> 8) as u8;

@@ -3,9 +3,9 @@
 use thiserror::Error;
 
 use super::layout::{
-    AZIMUTH_ONE_TURN, BLOCK_FLAG, BLOCK_LEN, BLOCKS_PER_PACKET, CHANNEL_LEN,
-    DISTANCE_RESOLUTION_M, LASERS, MSOP_HEADER, MSOP_HEADER_LEN, MSOP_INDEX_OFFSET, MSOP_TAIL,
-    MSOP_TAIL_OFFSET, PACKET_LEN, Rs16Packet, laser_of_row,
+    AZIMUTH_ONE_TURN, BLOCK_FLAG, BLOCK_LEN, BLOCKS_PER_PACKET, CHANNEL_LEN, DISTANCE_RESOLUTION_M,
+    LASERS, MSOP_HEADER, MSOP_HEADER_LEN, MSOP_INDEX_OFFSET, MSOP_TAIL, MSOP_TAIL_OFFSET,
+    PACKET_LEN, Rs16Packet, laser_of_row,
 };
 use crate::perception::range_image::{RangeImage, RangeImageError, is_return};
 
@@ -27,7 +27,7 @@ const COLS_PER_PACKET: usize = BLOCKS_PER_PACKET * 2;
 /// azimuth is the first column's, as the clockwise packet azimuth (−atan2).
 pub fn encode_scan(image: &RangeImage, intensity: u8) -> Result<Vec<Rs16Packet>, EncodeError> {
     image.validate()?;
-    if image.rows != LASERS || image.cols % COLS_PER_PACKET != 0 {
+    if image.rows != LASERS || !image.cols.is_multiple_of(COLS_PER_PACKET) {
         return Err(EncodeError::NotRs16Layout {
             rows: image.rows,
             cols: image.cols,
@@ -42,7 +42,8 @@ pub fn encode_scan(image: &RangeImage, intensity: u8) -> Result<Vec<Rs16Packet>,
             let col0 = k * COLS_PER_PACKET + 2 * b;
             let o = MSOP_HEADER_LEN + b * BLOCK_LEN;
             p[o..o + 2].copy_from_slice(&BLOCK_FLAG);
-            p[o + 2..o + 4].copy_from_slice(&packet_azimuth_cdeg(image.col_azimuth_rad[col0]).to_be_bytes());
+            p[o + 2..o + 4]
+                .copy_from_slice(&packet_azimuth_cdeg(image.col_azimuth_rad[col0]).to_be_bytes());
             for seq in 0..2 {
                 let col = col0 + seq;
                 for row in 0..LASERS {
@@ -69,7 +70,11 @@ fn distance_raw(range_m: f32) -> u16 {
         return 0;
     }
     let raw = (f64::from(range_m) / DISTANCE_RESOLUTION_M).round();
-    if raw > f64::from(u16::MAX) { 0 } else { raw as u16 }
+    if raw > f64::from(u16::MAX) {
+        0
+    } else {
+        raw as u16
+    }
 }
 
 /// Clockwise packet azimuth in 0.01° of an atan2 azimuth.
