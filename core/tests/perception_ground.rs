@@ -115,5 +115,14 @@ fn descending_stairs_leave_the_near_floor_clear() {
             .filter(|p| p[0] < 3.0 && p[2].abs() < 0.1)
             .count();
         assert_eq!(on_floor, 0, "scan {k}");
+        let (treads, tread_obstacles) = scan
+            .truth
+            .iter()
+            .zip(&out.ground_mask)
+            .filter(|(t, _)| matches!(t, SurfaceHit::Floor { level } if *level > 0))
+            .fold((0, 0), |(n, o), (_, g)| (n + 1, o + usize::from(!g)));
+        println!(
+            "scan {k}: near floor {near_floor} all ground; lower treads {treads}, of which obstacle {tread_obstacles}"
+        );
     }
 }

@@ -60,6 +60,57 @@ fn two_people_side_by_side_are_two_clusters() {
 }
 
 #[test]
+fn non_human_shapes_are_rejected() {
+    // A 3 m-wide pillar (footprint > 1 m), a 4 cm pole (sides < 0.2 m) and a
+    // 0.4 m-high bollard (height < 0.5 m), next to one person as the control.
+    let pillar = Cylinder {
+        center: Vec2::new(5.0, 0.0),
+        radius_m: 1.5,
+        height_m: 3.0,
+    };
+    let pole = Cylinder {
+        center: Vec2::new(0.0, 2.5),
+        radius_m: 0.04,
+        height_m: 2.0,
+    };
+    let bollard = Cylinder {
+        center: Vec2::new(0.0, -2.0),
+        radius_m: 0.2,
+        height_m: 0.4,
+    };
+    let scene = Scene {
+        cylinders: vec![pillar, pole, bollard, Cylinder::person(-3.0, 0.0)],
+        ..Scene::default()
+    };
+    let out = Perception::new(PerceptionParams::default()).process(&scene.render(8).image);
+    let near = |p: Vec2| {
+        out.clusters
+            .iter()
+            .filter(|c| (c.centroid - p).norm() < 1.6)
+            .collect::<Vec<_>>()
+    };
+    let pillar_clusters = near(pillar.center);
+    assert!(!pillar_clusters.is_empty(), "the pillar is seen");
+    assert!(
+        pillar_clusters.iter().all(|c| !c.is_human),
+        "{pillar_clusters:#?}"
+    );
+    for shape in [pole, bollard] {
+        assert!(
+            out.clusters
+                .iter()
+                .filter(|c| (c.centroid - shape.center).norm() < 0.5)
+                .all(|c| !c.is_human),
+            "{shape:?}: {:#?}",
+            out.clusters
+        );
+    }
+    let h = humans(&out);
+    assert_eq!(h.len(), 1, "{:#?}", out.clusters);
+    assert!((h[0] - Vec2::new(-2.85, 0.0)).norm() < 0.1);
+}
+
+#[test]
 fn crowd_of_people_is_detected() {
     let scene = Scene::crowd(24, 9);
     let out = Perception::new(PerceptionParams::default()).process(&scene.render(9).image);
