@@ -18,6 +18,6 @@ pub use file_io::{
     ClusterReport, PerceiveFileError, PerceiveReport, StageTimings, load_range_image,
     perceive_with_timings,
 };
-pub use params::PerceptionParams;
+pub use params::{PerceptionParams, PerceptionParamsError};
 pub use pipeline::{Cluster, Perception, PerceptionOutput};
 pub use range_image::{RangeImage, RangeImageError};

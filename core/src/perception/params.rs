@@ -3,6 +3,21 @@
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A parameter set that cannot work.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PerceptionParamsError {
+    #[error("perception.{field} = {value} must be finite and ≥ 0")]
+    NotNonNegative { field: &'static str, value: f64 },
+    #[error("perception.{min_field} ({min}) exceeds perception.{max_field} ({max})")]
+    EmptyRange {
+        min_field: &'static str,
+        max_field: &'static str,
+        min: f64,
+        max: f64,
+    },
+}
 
 /// Perception pipeline parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -47,11 +62,118 @@ impl Default for PerceptionParams {
 }
 
 impl PerceptionParams {
+    /// Checks that every threshold is finite and non-negative and every range non-empty.
+    pub fn validate(&self) -> Result<(), PerceptionParamsError> {
+        let fields = [
+            (
+                "hole_max_neighbour_diff_m",
+                f64::from(self.hole_max_neighbour_diff_m),
+            ),
+            (
+                "ground_start_max_alpha_rad",
+                f64::from(self.ground_start_max_alpha_rad),
+            ),
+            (
+                "ground_max_delta_alpha_rad",
+                f64::from(self.ground_max_delta_alpha_rad),
+            ),
+            ("segment_theta_rad", f64::from(self.segment_theta_rad)),
+            ("human_min_side_m", self.human_min_side_m),
+            ("human_max_side_m", self.human_max_side_m),
+            ("human_min_height_m", self.human_min_height_m),
+            ("human_max_height_m", self.human_max_height_m),
+        ];
+        for (field, value) in fields {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(PerceptionParamsError::NotNonNegative { field, value });
+            }
+        }
+        for (min_field, min, max_field, max) in [
+            (
+                "human_min_side_m",
+                self.human_min_side_m,
+                "human_max_side_m",
+                self.human_max_side_m,
+            ),
+            (
+                "human_min_height_m",
+                self.human_min_height_m,
+                "human_max_height_m",
+                self.human_max_height_m,
+            ),
+        ] {
+            if min > max {
+                return Err(PerceptionParamsError::EmptyRange {
+                    min_field,
+                    max_field,
+                    min,
+                    max,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Whether a footprint (full side lengths) and height look like a person.
     pub fn is_human_sized(&self, long_side_m: f64, short_side_m: f64, height_m: f64) -> bool {
         let side_ok = |s: f64| (self.human_min_side_m..=self.human_max_side_m).contains(&s);
         side_ok(long_side_m)
             && side_ok(short_side_m)
             && (self.human_min_height_m..=self.human_max_height_m).contains(&height_m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_bad_values_are_named() {
+        assert!(PerceptionParams::default().validate().is_ok());
+        let p = PerceptionParams {
+            segment_theta_rad: f32::NAN,
+            ..PerceptionParams::default()
+        };
+        assert!(matches!(
+            p.validate(),
+            Err(PerceptionParamsError::NotNonNegative {
+                field: "segment_theta_rad",
+                ..
+            })
+        ));
+        let p = PerceptionParams {
+            human_min_height_m: 2.5,
+            ..PerceptionParams::default()
+        };
+        assert!(matches!(
+            p.validate(),
+            Err(PerceptionParamsError::EmptyRange {
+                min_field: "human_min_height_m",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn toml_rejects_unknown_keys_and_fills_defaults() {
+        let p: PerceptionParams = toml::from_str("segment_theta_rad = 0.2").expect("valid");
+        assert_eq!(p.segment_theta_rad, 0.2);
+        assert_eq!(
+            p.min_cluster_points,
+            PerceptionParams::default().min_cluster_points
+        );
+        let err =
+            toml::from_str::<PerceptionParams>("segment_theta = 0.2").expect_err("unknown key");
+        assert!(err.to_string().contains("segment_theta"), "{err}");
+    }
+
+    #[test]
+    fn human_filter_bounds_are_inclusive() {
+        let p = PerceptionParams::default();
+        assert!(p.is_human_sized(0.5, 0.25, 1.5));
+        assert!(p.is_human_sized(1.0, 0.2, 2.0));
+        assert!(!p.is_human_sized(1.01, 0.3, 1.5));
+        assert!(!p.is_human_sized(0.5, 0.19, 1.5));
+        assert!(!p.is_human_sized(0.5, 0.3, 0.49));
     }
 }
