@@ -1,0 +1,179 @@
+//! Tunable parameters of the perception pipeline (SPEC §4.5, defaults §4.14 style:
+//! ours unless the paper gives them; all configurable).
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A parameter set that cannot work.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PerceptionParamsError {
+    #[error("perception.{field} = {value} must be finite and ≥ 0")]
+    NotNonNegative { field: &'static str, value: f64 },
+    #[error("perception.{min_field} ({min}) exceeds perception.{max_field} ({max})")]
+    EmptyRange {
+        min_field: &'static str,
+        max_field: &'static str,
+        min: f64,
+        max: f64,
+    },
+}
+
+/// Perception pipeline parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct PerceptionParams {
+    /// Largest range difference of the two neighbours for a single-pixel hole to
+    /// be filled with their mean. Example: `0.3`.
+    pub hole_max_neighbour_diff_m: f32,
+    /// Ground BFS starts at a column's lowest return only if its α is below
+    /// this. Example: `0.5236` (30°).
+    pub ground_start_max_alpha_rad: f32,
+    /// Ground BFS joins a neighbour while |Δα| is below this. Example: `0.0873` (5°).
+    pub ground_max_delta_alpha_rad: f32,
+    /// Segmentation joins neighbours when β exceeds θ. Example: `0.1745` (10°).
+    pub segment_theta_rad: f32,
+    /// Segments with fewer points are dropped as noise. Example: `10`.
+    pub min_cluster_points: usize,
+    /// Human filter: both footprint sides at least this. Example: `0.2`.
+    pub human_min_side_m: f64,
+    /// Human filter: both footprint sides at most this. Example: `1.0`.
+    pub human_max_side_m: f64,
+    /// Human filter: height (max z − min z) at least this. Example: `0.5`.
+    pub human_min_height_m: f64,
+    /// Human filter: height at most this. Example: `2.0`.
+    pub human_max_height_m: f64,
+}
+
+impl Default for PerceptionParams {
+    fn default() -> Self {
+        Self {
+            hole_max_neighbour_diff_m: 0.3,
+            ground_start_max_alpha_rad: 30f32.to_radians(),
+            ground_max_delta_alpha_rad: 5f32.to_radians(),
+            segment_theta_rad: 10f32.to_radians(),
+            min_cluster_points: 10,
+            human_min_side_m: 0.2,
+            human_max_side_m: 1.0,
+            human_min_height_m: 0.5,
+            human_max_height_m: 2.0,
+        }
+    }
+}
+
+impl PerceptionParams {
+    /// Checks that every threshold is finite and non-negative and every range non-empty.
+    pub fn validate(&self) -> Result<(), PerceptionParamsError> {
+        let fields = [
+            (
+                "hole_max_neighbour_diff_m",
+                f64::from(self.hole_max_neighbour_diff_m),
+            ),
+            (
+                "ground_start_max_alpha_rad",
+                f64::from(self.ground_start_max_alpha_rad),
+            ),
+            (
+                "ground_max_delta_alpha_rad",
+                f64::from(self.ground_max_delta_alpha_rad),
+            ),
+            ("segment_theta_rad", f64::from(self.segment_theta_rad)),
+            ("human_min_side_m", self.human_min_side_m),
+            ("human_max_side_m", self.human_max_side_m),
+            ("human_min_height_m", self.human_min_height_m),
+            ("human_max_height_m", self.human_max_height_m),
+        ];
+        for (field, value) in fields {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(PerceptionParamsError::NotNonNegative { field, value });
+            }
+        }
+        for (min_field, min, max_field, max) in [
+            (
+                "human_min_side_m",
+                self.human_min_side_m,
+                "human_max_side_m",
+                self.human_max_side_m,
+            ),
+            (
+                "human_min_height_m",
+                self.human_min_height_m,
+                "human_max_height_m",
+                self.human_max_height_m,
+            ),
+        ] {
+            if min > max {
+                return Err(PerceptionParamsError::EmptyRange {
+                    min_field,
+                    max_field,
+                    min,
+                    max,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether a footprint (full side lengths) and height look like a person.
+    pub fn is_human_sized(&self, long_side_m: f64, short_side_m: f64, height_m: f64) -> bool {
+        let side_ok = |s: f64| (self.human_min_side_m..=self.human_max_side_m).contains(&s);
+        side_ok(long_side_m)
+            && side_ok(short_side_m)
+            && (self.human_min_height_m..=self.human_max_height_m).contains(&height_m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_bad_values_are_named() {
+        assert!(PerceptionParams::default().validate().is_ok());
+        let p = PerceptionParams {
+            segment_theta_rad: f32::NAN,
+            ..PerceptionParams::default()
+        };
+        assert!(matches!(
+            p.validate(),
+            Err(PerceptionParamsError::NotNonNegative {
+                field: "segment_theta_rad",
+                ..
+            })
+        ));
+        let p = PerceptionParams {
+            human_min_height_m: 2.5,
+            ..PerceptionParams::default()
+        };
+        assert!(matches!(
+            p.validate(),
+            Err(PerceptionParamsError::EmptyRange {
+                min_field: "human_min_height_m",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn toml_rejects_unknown_keys_and_fills_defaults() {
+        let p: PerceptionParams = toml::from_str("segment_theta_rad = 0.2").expect("valid");
+        assert_eq!(p.segment_theta_rad, 0.2);
+        assert_eq!(
+            p.min_cluster_points,
+            PerceptionParams::default().min_cluster_points
+        );
+        let err =
+            toml::from_str::<PerceptionParams>("segment_theta = 0.2").expect_err("unknown key");
+        assert!(err.to_string().contains("segment_theta"), "{err}");
+    }
+
+    #[test]
+    fn human_filter_bounds_are_inclusive() {
+        let p = PerceptionParams::default();
+        assert!(p.is_human_sized(0.5, 0.25, 1.5));
+        assert!(p.is_human_sized(1.0, 0.2, 2.0));
+        assert!(!p.is_human_sized(1.01, 0.3, 1.5));
+        assert!(!p.is_human_sized(0.5, 0.19, 1.5));
+        assert!(!p.is_human_sized(0.5, 0.3, 0.49));
+    }
+}
