@@ -10,7 +10,9 @@
 pub mod assignment;
 pub mod kalman;
 pub mod tracker;
+pub mod user;
 
 pub use assignment::{AssignmentError, solve_assignment};
 pub use kalman::{CvKalman, KalmanError, KalmanParams};
 pub use tracker::{Detection, StepQuality, Track, Tracker, TrackerParams, UpdateReport};
+pub use user::{UserEstimate, UserRoi, UserSelector, UserSelectorParams};
