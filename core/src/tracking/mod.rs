@@ -9,10 +9,14 @@
 
 pub mod assignment;
 pub mod kalman;
+pub mod score;
 pub mod tracker;
 pub mod user;
 
 pub use assignment::{AssignmentError, solve_assignment};
 pub use kalman::{CvKalman, KalmanError, KalmanParams};
+pub use score::{
+    Hypothesis, ScoreParams, TrackingScorer, TrackingScores, TruthPerson, confirmed_hypotheses,
+};
 pub use tracker::{Detection, StepQuality, Track, Tracker, TrackerParams, UpdateReport};
 pub use user::{UserEstimate, UserRoi, UserSelector, UserSelectorParams};
