@@ -2,6 +2,8 @@
 //! σ = 0.05 m, 5 % missed detections): the paper's side-by-side walk, a
 //! standing user from the first scan, a 20-person crowd (MOTA), determinism.
 
+#![allow(clippy::unwrap_used)] // test code: a failed unwrap is a failed test
+
 mod tracking_common;
 
 use budde_core::geom::{Pose2, Vec2};
@@ -109,10 +111,13 @@ fn standing_user_selected_from_first_scan() {
     }
 }
 
+/// A track as (id, x, y, vx, vy bit patterns, confirmed).
+type TrackBits = (u64, u64, u64, u64, u64, bool);
+
 struct CrowdRun {
     scores: TrackingScores,
     /// Every tick's tracks as bit patterns, for the determinism check.
-    trace: Vec<Vec<(u64, u64, u64, u64, u64, bool)>>,
+    trace: Vec<Vec<TrackBits>>,
 }
 
 fn crowd_run(seed: u64, ticks: usize) -> CrowdRun {

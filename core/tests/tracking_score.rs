@@ -1,6 +1,8 @@
 //! CLEAR MOT and user-selection scores against hand-computed small sequences
 //! (SPEC §4.6 "Metrics"). All tolerances 1e-12 (exact arithmetic up to rounding).
 
+#![allow(clippy::unwrap_used)] // test code: a failed unwrap is a failed test
+
 use budde_core::geom::{Pose2, Vec2};
 use budde_core::tracking::{Hypothesis, ScoreParams, TrackingScorer, TruthPerson};
 

@@ -63,10 +63,10 @@ pub fn solve_assignment(
     let mut result = vec![None; rows];
     if rows <= cols {
         for (col, row) in hungarian(rows, cols, at).into_iter().enumerate() {
-            if let Some(r) = row {
-                if costs[r * cols + col].is_finite() {
-                    result[r] = Some(col);
-                }
+            if let Some(r) = row
+                && costs[r * cols + col].is_finite()
+            {
+                result[r] = Some(col);
             }
         }
     } else {
@@ -75,10 +75,10 @@ pub fn solve_assignment(
             .into_iter()
             .enumerate()
         {
-            if let Some(c) = col {
-                if costs[row * cols + c].is_finite() {
-                    result[row] = Some(c);
-                }
+            if let Some(c) = col
+                && costs[row * cols + c].is_finite()
+            {
+                result[row] = Some(c);
             }
         }
     }
@@ -147,6 +147,7 @@ fn hungarian(n: usize, m: usize, a: impl Fn(usize, usize) -> f64) -> Vec<Option<
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 mod tests {
     use super::*;
     use proptest::prelude::*;

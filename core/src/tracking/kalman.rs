@@ -169,6 +169,7 @@ impl CvKalman {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 mod tests {
     use super::*;
     use rand::SeedableRng;

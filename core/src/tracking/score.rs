@@ -196,11 +196,12 @@ impl TrackingScorer {
             let Some(&prev_h) = self.previous.get(&o.truth_id) else {
                 continue;
             };
-            if let Some(j) = hyps.iter().position(|h| h.track_id == prev_h) {
-                if !hyp_used[j] && (hyps[j].position - o.position).norm() <= gate {
-                    obj_match[i] = Some(j);
-                    hyp_used[j] = true;
-                }
+            if let Some(j) = hyps.iter().position(|h| h.track_id == prev_h)
+                && !hyp_used[j]
+                && (hyps[j].position - o.position).norm() <= gate
+            {
+                obj_match[i] = Some(j);
+                hyp_used[j] = true;
             }
         }
         // 2. Optimal matching of the rest.

@@ -237,13 +237,13 @@ impl Tracker {
         let mut costs = vec![f64::INFINITY; rows * cols];
         for (i, t) in self.tracks.iter().enumerate() {
             for (j, d) in valid.iter().enumerate() {
-                if let Ok((d2, ln_det_s)) = t.filter.mahalanobis_sq(d.position) {
-                    if d2 <= self.params.gate_chi2 {
-                        // Negative log-likelihood (up to a constant): the ln det S
-                        // term keeps coasting tracks with wide gates from winning
-                        // detections that a well-localised track explains better.
-                        costs[i * cols + j] = d2 + ln_det_s;
-                    }
+                if let Ok((d2, ln_det_s)) = t.filter.mahalanobis_sq(d.position)
+                    && d2 <= self.params.gate_chi2
+                {
+                    // Negative log-likelihood (up to a constant): the ln det S
+                    // term keeps coasting tracks with wide gates from winning
+                    // detections that a well-localised track explains better.
+                    costs[i * cols + j] = d2 + ln_det_s;
                 }
             }
         }
@@ -274,6 +274,7 @@ impl Tracker {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 mod tests {
     use super::*;
 

@@ -185,12 +185,13 @@ impl UserSelector {
         let heading = Vec2::new(robot.yaw_rad.cos(), robot.yaw_rad.sin());
         let local = robot.inverse_transform_point(chosen.position);
         let speed_along_mps = chosen.velocity.dot(&heading);
-        if let Some(prev) = self.prev_speed_along_mps {
-            if dt_s.is_finite() && dt_s > 0.0 {
-                let raw = (speed_along_mps - prev) / dt_s;
-                let alpha = dt_s / (self.params.accel_tau_s.max(0.0) + dt_s);
-                self.accel_along_mps2 += alpha * (raw - self.accel_along_mps2);
-            }
+        if let Some(prev) = self.prev_speed_along_mps
+            && dt_s.is_finite()
+            && dt_s > 0.0
+        {
+            let raw = (speed_along_mps - prev) / dt_s;
+            let alpha = dt_s / (self.params.accel_tau_s.max(0.0) + dt_s);
+            self.accel_along_mps2 += alpha * (raw - self.accel_along_mps2);
         }
         self.prev_speed_along_mps = Some(speed_along_mps);
 
@@ -226,6 +227,7 @@ fn confidence(t: &Track) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 mod tests {
     use super::*;
     use crate::tracking::{Detection, Tracker, TrackerParams};
