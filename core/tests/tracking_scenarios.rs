@@ -189,3 +189,44 @@ fn same_seed_identical_tracks() {
     assert_eq!(a.scores, b.scores);
     assert_ne!(a.trace, crowd_run(6, 200).trace);
 }
+
+/// The user is occluded for 1.5 s (15 scans): the track coasts, dies after
+/// `max_misses`, `ticks_since_seen` counts the gap, and the user is
+/// re-acquired on the first scan after it; a bystander 0.9 m to the side
+/// (just outside the switch margin) is not taken during the coast.
+#[test]
+fn reacquires_user_after_occlusion() {
+    let robot = Pose2::new(0.0, 0.0, 0.0);
+    let user = Vec2::new(-1.5, 0.0);
+    let bystander = Vec2::new(-1.5, 0.9);
+    let mut tracker = Tracker::new(TrackerParams::default());
+    let mut selector = UserSelector::new(UserSelectorParams::default());
+    let mut detector = Detector::new(4, 0.05, 0.0);
+    let mut first_id = None;
+    for k in 0..60 {
+        let occluded = (20..35).contains(&k);
+        let people: Vec<Vec2> = if occluded {
+            vec![bystander]
+        } else {
+            vec![user, bystander]
+        };
+        let tracks = tracker.update(&detector.detect(&people), DT_S);
+        let est = selector.select(tracks, &robot, DT_S);
+        if k < 20 {
+            first_id.get_or_insert(est.unwrap().track_id);
+        }
+        if (20..25).contains(&k) {
+            // Coasting on the user's own (predicted) track.
+            assert_eq!(est.map(|e| e.track_id), first_id, "tick {k}");
+            assert_eq!(selector.ticks_since_seen(), k - 19, "tick {k}");
+        }
+        if k == 34 {
+            assert_eq!(selector.ticks_since_seen(), 15);
+        }
+        if k >= 35 {
+            let est = est.unwrap();
+            assert!((est.position - user).norm() < 0.2, "tick {k}: {est:?}");
+            assert_eq!(selector.ticks_since_seen(), 0);
+        }
+    }
+}

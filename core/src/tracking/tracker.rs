@@ -48,6 +48,9 @@ pub struct TrackerParams {
     pub min_hits: u32,
     /// Consecutive misses after which a confirmed track is deleted. Example: `5` (0.5 s at 10 Hz).
     pub max_misses: u32,
+    /// Consecutive misses after which a tentative track is deleted. Example: `1`
+    /// (one missed scan does not kill a newborn user track and change its id).
+    pub tentative_max_misses: u32,
     /// Longest step the filters are predicted over; longer gaps are clamped, m s. Example: `1.0`.
     pub max_dt_s: f64,
 }
@@ -59,6 +62,7 @@ impl Default for TrackerParams {
             gate_chi2: 9.21,
             min_hits: 2,
             max_misses: 5,
+            tentative_max_misses: 1,
             max_dt_s: 1.0,
         }
     }
@@ -213,14 +217,15 @@ impl Tracker {
             t.sync();
         }
 
-        let max_misses = self.params.max_misses;
-        // A tentative track that misses once is most likely clutter.
+        let (max_misses, tentative_max_misses) =
+            (self.params.max_misses, self.params.tentative_max_misses);
         self.tracks.retain(|t| {
-            if t.confirmed {
-                t.misses <= max_misses
+            let limit = if t.confirmed {
+                max_misses
             } else {
-                t.misses == 0
-            }
+                tentative_max_misses
+            };
+            t.misses <= limit
         });
 
         for (det, used) in valid.iter().zip(&detection_used) {
@@ -303,10 +308,17 @@ mod tests {
     }
 
     #[test]
-    fn tentative_dies_on_first_miss() {
+    fn tentative_survives_one_miss_then_dies() {
         let mut tr = Tracker::new(TrackerParams::default());
         tr.update(&[det(3.0, 3.0)], 0.1);
+        assert_eq!(tr.update(&[], 0.1).len(), 1);
         assert!(tr.update(&[], 0.1).is_empty());
+        // Re-hit after one miss: same id, confirmed on its second hit.
+        tr.update(&[det(3.0, 3.0)], 0.1);
+        tr.update(&[], 0.1);
+        let t = tr.update(&[det(3.0, 3.0)], 0.1);
+        assert_eq!(t.len(), 1);
+        assert!(t[0].confirmed && t[0].id == 2);
     }
 
     /// A target at constant velocity: the estimate converges to the true

@@ -10,8 +10,11 @@
 //!   best candidate's.
 //! - **First scan**: a tentative track measured this tick counts as a candidate
 //!   (with lower confidence), so a standing user is usable immediately.
-//! - **Re-acquisition**: when the current track leaves the ROI or dies, the
-//!   best candidate is taken, as on start-up.
+//! - **Re-acquisition**: when the current track leaves the ROI or dies, for
+//!   `reacquire_window_ticks` only candidates within `reacquire_radius_m` of the
+//!   user's last position (robot frame) are taken, so the robot does not latch
+//!   onto a bystander while the user is occluded; after the window the plain
+//!   rule applies again, as on start-up.
 
 use serde::{Deserialize, Serialize};
 
@@ -60,6 +63,10 @@ pub struct UserSelectorParams {
     pub accel_tau_s: f64,
     /// Whether tentative tracks measured this tick may be selected (needed for the first scan). Example: `true`.
     pub select_tentative: bool,
+    /// After losing the user, only candidates this close to their last position (robot frame) are taken, m. Example: `0.6`.
+    pub reacquire_radius_m: f64,
+    /// How long the re-acquisition restriction lasts, ticks. Example: `20` (2 s, longer than T5's 1 s).
+    pub reacquire_window_ticks: u32,
 }
 
 impl Default for UserSelectorParams {
@@ -72,6 +79,8 @@ impl Default for UserSelectorParams {
             switch_margin_m: 0.5,
             accel_tau_s: 0.3,
             select_tentative: true,
+            reacquire_radius_m: 0.6,
+            reacquire_window_ticks: 20,
         }
     }
 }
@@ -100,6 +109,8 @@ pub struct UserEstimate {
 pub struct UserSelector {
     params: UserSelectorParams,
     current_id: Option<u64>,
+    /// Robot-frame position of the user when last selected.
+    last_user_local: Option<Vec2>,
     prev_speed_along_mps: Option<f64>,
     accel_along_mps2: f64,
     ticks_since_seen: u32,
@@ -110,6 +121,7 @@ impl UserSelector {
         Self {
             params,
             current_id: None,
+            last_user_local: None,
             prev_speed_along_mps: None,
             accel_along_mps2: 0.0,
             ticks_since_seen: 0,
@@ -152,7 +164,7 @@ impl UserSelector {
         }
         let target = Vec2::new(-self.params.d0_m, 0.0);
         // (cost to the d0 point, track); iteration in id order keeps ties deterministic.
-        let candidates: Vec<(f64, &Track)> = tracks
+        let mut candidates: Vec<(f64, &Track)> = tracks
             .iter()
             .filter(|t| t.confirmed || (self.params.select_tentative && t.is_measured()))
             .filter(|t| t.position.x.is_finite() && t.position.y.is_finite())
@@ -164,6 +176,18 @@ impl UserSelector {
                     .then(|| ((local - target).norm(), t))
             })
             .collect();
+        let current_is_candidate = candidates
+            .iter()
+            .any(|(_, t)| Some(t.id) == self.current_id);
+        if let (Some(_), Some(last)) = (self.current_id, self.last_user_local)
+            && !current_is_candidate
+            && self.ticks_since_seen < self.params.reacquire_window_ticks
+        {
+            candidates.retain(|(_, t)| {
+                (robot.inverse_transform_point(t.position) - last).norm()
+                    <= self.params.reacquire_radius_m
+            });
+        }
         let best = candidates
             .iter()
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.id.cmp(&b.1.id)))?;
@@ -181,6 +205,7 @@ impl UserSelector {
             self.accel_along_mps2 = 0.0;
         }
         self.current_id = Some(chosen.id);
+        self.last_user_local = Some(robot.inverse_transform_point(chosen.position));
 
         let heading = Vec2::new(robot.yaw_rad.cos(), robot.yaw_rad.sin());
         let local = robot.inverse_transform_point(chosen.position);
@@ -208,6 +233,7 @@ impl UserSelector {
 
     fn reset(&mut self) {
         self.current_id = None;
+        self.last_user_local = None;
         self.prev_speed_along_mps = None;
         self.accel_along_mps2 = 0.0;
     }
