@@ -56,12 +56,26 @@ const STAIRS: [(Rect, f64); 4] = [
 fn walls() -> Vec<Vec<[f64; 2]>> {
     vec![
         // Entrance building, with the door gap x 26–30 on its south side.
-        vec![[26.0, 62.0], [5.0, 62.0], [5.0, 95.0], [45.0, 95.0], [45.0, 62.0], [30.0, 62.0]],
+        vec![
+            [26.0, 62.0],
+            [5.0, 62.0],
+            [5.0, 95.0],
+            [45.0, 95.0],
+            [45.0, 62.0],
+            [30.0, 62.0],
+        ],
         // The vestibule between the outer and the inner automatic doors.
         vec![[26.0, 65.5], [22.0, 65.5], [22.0, 62.0]],
         vec![[30.0, 65.5], [34.0, 65.5], [34.0, 62.0]],
         // Blocco Sud, with its door gap y 36–40 on the west side.
-        vec![[96.0, 40.0], [96.0, 60.0], [146.0, 60.0], [146.0, 8.0], [96.0, 8.0], [96.0, 36.0]],
+        vec![
+            [96.0, 40.0],
+            [96.0, 60.0],
+            [146.0, 60.0],
+            [146.0, 8.0],
+            [96.0, 8.0],
+            [96.0, 36.0],
+        ],
         // The wall between the cashiers' hall and the return corridor.
         vec![[102.0, 50.0], [134.0, 50.0]],
         // The cardiology ward, entered through an opening x 133–137.
@@ -140,7 +154,11 @@ fn door(name: &str, a: [f64; 2], b: [f64; 2]) -> DoorConfig {
 fn world() -> WorldConfig {
     let mut regions: Vec<GroundRegionConfig> = GRASS
         .iter()
-        .map(|r| GroundRegionConfig { kind: GroundKind::Grass, polygon: rect_polygon(*r), height_m: 0.0 })
+        .map(|r| GroundRegionConfig {
+            kind: GroundKind::Grass,
+            polygon: rect_polygon(*r),
+            height_m: 0.0,
+        })
         .collect();
     regions.extend(STAIRS.iter().map(|(r, h)| GroundRegionConfig {
         kind: GroundKind::StepDown,
@@ -156,10 +174,17 @@ fn world() -> WorldConfig {
     };
     WorldConfig {
         name: "niguarda".into(),
-        ground: GroundConfig { height_m: 0.0, regions },
+        ground: GroundConfig {
+            height_m: 0.0,
+            regions,
+        },
         walls: walls()
             .into_iter()
-            .map(|polyline| WallConfig { polyline, height_m: WALL_HEIGHT_M, thickness_m: WALL_THICKNESS_M })
+            .map(|polyline| WallConfig {
+                polyline,
+                height_m: WALL_HEIGHT_M,
+                thickness_m: WALL_THICKNESS_M,
+            })
             .collect(),
         objects: objects(),
         doors: vec![
@@ -169,14 +194,42 @@ fn world() -> WorldConfig {
         ],
         crowd: CrowdConfig {
             flows: vec![
-                flow("cashiers-queue", ([99.0, 43.0], [101.0, 45.0]), ([113.0, 43.0], [115.0, 45.0]), 6.0),
-                flow("hall-crossing", ([108.0, 30.0], [110.0, 31.0]), ([108.0, 44.0], [110.0, 45.0]), 3.0),
-                flow("sidewalk-east", ([40.0, 36.5], [42.0, 39.0]), ([88.0, 36.5], [90.0, 39.0]), 2.0),
-                flow("sidewalk-west", ([88.0, 36.5], [90.0, 39.0]), ([40.0, 36.5], [42.0, 39.0]), 2.0),
+                flow(
+                    "cashiers-queue",
+                    ([99.0, 43.0], [101.0, 45.0]),
+                    ([113.0, 43.0], [115.0, 45.0]),
+                    6.0,
+                ),
+                flow(
+                    "hall-crossing",
+                    ([108.0, 30.0], [110.0, 31.0]),
+                    ([108.0, 44.0], [110.0, 45.0]),
+                    3.0,
+                ),
+                flow(
+                    "sidewalk-east",
+                    ([40.0, 36.5], [42.0, 39.0]),
+                    ([88.0, 36.5], [90.0, 39.0]),
+                    2.0,
+                ),
+                flow(
+                    "sidewalk-west",
+                    ([88.0, 36.5], [90.0, 39.0]),
+                    ([40.0, 36.5], [42.0, 39.0]),
+                    2.0,
+                ),
             ],
             wanderers: vec![
-                WandererConfig { area: [[100.0, 30.0], [118.0, 45.0]], count: 8, speed_mps: [0.3, 1.0] },
-                WandererConfig { area: [[8.0, 66.0], [44.0, 93.0]], count: 6, speed_mps: [0.3, 1.0] },
+                WandererConfig {
+                    area: [[100.0, 30.0], [118.0, 45.0]],
+                    count: 8,
+                    speed_mps: [0.3, 1.0],
+                },
+                WandererConfig {
+                    area: [[8.0, 66.0], [44.0, 93.0]],
+                    count: 6,
+                    speed_mps: [0.3, 1.0],
+                },
             ],
         },
     }
@@ -188,7 +241,11 @@ fn navigability(world: &WorldConfig) -> OccupancyGrid {
     let w = (WIDTH_M / RESOLUTION_M).round() as u32;
     let h = (HEIGHT_M / RESOLUTION_M).round() as u32;
     let mut grid = OccupancyGrid::filled(w, h, RESOLUTION_M, Pose2::new(0.0, 0.0, 0.0), 100);
-    let paint = |grid: &mut OccupancyGrid, lo: [f64; 2], hi: [f64; 2], inside: &dyn Fn(Vec2) -> bool, v: i8| {
+    let paint = |grid: &mut OccupancyGrid,
+                 lo: [f64; 2],
+                 hi: [f64; 2],
+                 inside: &dyn Fn(Vec2) -> bool,
+                 v: i8| {
         let cx0 = ((lo[0] / RESOLUTION_M).floor().max(0.0)) as u32;
         let cy0 = ((lo[1] / RESOLUTION_M).floor().max(0.0)) as u32;
         let cx1 = ((hi[0] / RESOLUTION_M).ceil() as u32).min(w);
@@ -201,17 +258,27 @@ fn navigability(world: &WorldConfig) -> OccupancyGrid {
             }
         }
     };
-    let in_rect = |r: Rect| move |p: Vec2| p.x >= r.0[0] && p.x <= r.1[0] && p.y >= r.0[1] && p.y <= r.1[1];
+    let in_rect =
+        |r: Rect| move |p: Vec2| p.x >= r.0[0] && p.x <= r.1[0] && p.y >= r.0[1] && p.y <= r.1[1];
     for r in FREE {
         paint(&mut grid, r.0, r.1, &in_rect(r), 0);
     }
     for wall in &world.walls {
         for seg in wall.polyline.windows(2) {
-            let (a, b) = (Vec2::new(seg[0][0], seg[0][1]), Vec2::new(seg[1][0], seg[1][1]));
+            let (a, b) = (
+                Vec2::new(seg[0][0], seg[0][1]),
+                Vec2::new(seg[1][0], seg[1][1]),
+            );
             let half = wall.thickness_m / 2.0 + RESOLUTION_M / 2.0;
             let lo = [a.x.min(b.x) - half, a.y.min(b.y) - half];
             let hi = [a.x.max(b.x) + half, a.y.max(b.y) + half];
-            paint(&mut grid, lo, hi, &|p| distance_to_segment(p, a, b) <= half, 100);
+            paint(
+                &mut grid,
+                lo,
+                hi,
+                &|p| distance_to_segment(p, a, b) <= half,
+                100,
+            );
         }
     }
     for o in &world.objects {
@@ -219,12 +286,21 @@ fn navigability(world: &WorldConfig) -> OccupancyGrid {
             (ObjectShape::Circle, Some(c), Some(r)) => {
                 let r = r + RESOLUTION_M / 2.0;
                 let c = Vec2::new(c[0], c[1]);
-                paint(&mut grid, [c.x - r, c.y - r], [c.x + r, c.y + r], &|p| (p - c).norm() <= r, 100);
+                paint(
+                    &mut grid,
+                    [c.x - r, c.y - r],
+                    [c.x + r, c.y + r],
+                    &|p| (p - c).norm() <= r,
+                    100,
+                );
             }
             _ => {
                 let xs = o.polygon.iter().map(|p| p[0]);
                 let ys = o.polygon.iter().map(|p| p[1]);
-                let lo = [xs.clone().fold(f64::MAX, f64::min), ys.clone().fold(f64::MAX, f64::min)];
+                let lo = [
+                    xs.clone().fold(f64::MAX, f64::min),
+                    ys.clone().fold(f64::MAX, f64::min),
+                ];
                 let hi = [xs.fold(f64::MIN, f64::max), ys.fold(f64::MIN, f64::max)];
                 paint(&mut grid, lo, hi, &in_rect((lo, hi)), 100);
             }
@@ -246,7 +322,10 @@ fn distance_to_segment(p: Vec2, a: Vec2, b: Vec2) -> f64 {
 fn sampled(corners: &[[f64; 2]]) -> Vec<Vec2> {
     let mut out = vec![Vec2::new(corners[0][0], corners[0][1])];
     for seg in corners.windows(2) {
-        let (a, b) = (Vec2::new(seg[0][0], seg[0][1]), Vec2::new(seg[1][0], seg[1][1]));
+        let (a, b) = (
+            Vec2::new(seg[0][0], seg[0][1]),
+            Vec2::new(seg[1][0], seg[1][1]),
+        );
         let n = (b - a).norm().ceil().max(1.0) as usize;
         for k in 1..=n {
             out.push(a + (b - a) * (k as f64 / n as f64));
@@ -266,7 +345,14 @@ struct EdgeSpec {
 }
 
 fn edge(from: u64, to: u64, corners: &[[f64; 2]], env: &'static str, two_way: bool) -> EdgeSpec {
-    EdgeSpec { from, to, corners: corners.to_vec(), environment: env, two_way, cues: Vec::new() }
+    EdgeSpec {
+        from,
+        to,
+        corners: corners.to_vec(),
+        environment: env,
+        two_way,
+        cues: Vec::new(),
+    }
 }
 
 fn routes(map_sha256: &str) -> Result<RouteGraph, Box<dyn std::error::Error>> {
@@ -285,10 +371,19 @@ fn routes(map_sha256: &str) -> Result<RouteGraph, Box<dyn std::error::Error>> {
         (11, [99.0, 53.0], None),
     ];
     let mut specs = vec![
-        edge(0, 1, &[[28.0, 72.0], [14.0, 82.0], [12.0, 84.0]], "indoor", true),
+        edge(
+            0,
+            1,
+            &[[28.0, 72.0], [14.0, 82.0], [12.0, 84.0]],
+            "indoor",
+            true,
+        ),
         edge(0, 2, &[[28.0, 72.0], [28.0, 68.0]], "indoor", true),
         EdgeSpec {
-            cues: vec![("door", 2.5, "automatic double doors"), ("door", 6.0, "second door, then outside")],
+            cues: vec![
+                ("door", 2.5, "automatic double doors"),
+                ("door", 6.0, "second door, then outside"),
+            ],
             ..edge(2, 3, &[[28.0, 68.0], [28.0, 58.0]], "indoor", true)
         },
         edge(3, 4, &[[28.0, 58.0], [28.0, 38.0]], "outdoor", true),
@@ -304,12 +399,24 @@ fn routes(map_sha256: &str) -> Result<RouteGraph, Box<dyn std::error::Error>> {
         edge(6, 7, &[[100.0, 38.0], [120.0, 38.0]], "indoor", false),
         edge(7, 8, &[[120.0, 38.0], [135.0, 38.0]], "indoor", false),
         edge(8, 9, &[[135.0, 38.0], [135.0, 18.0]], "indoor", true),
-        edge(8, 10, &[[135.0, 38.0], [137.0, 40.0], [137.0, 53.0]], "indoor", false),
+        edge(
+            8,
+            10,
+            &[[135.0, 38.0], [137.0, 40.0], [137.0, 53.0]],
+            "indoor",
+            false,
+        ),
         EdgeSpec {
             cues: vec![("stairs", 27.0, "descending stairs on your right")],
             ..edge(10, 11, &[[137.0, 53.0], [99.0, 53.0]], "indoor", false)
         },
-        edge(11, 6, &[[99.0, 53.0], [99.0, 40.0], [100.0, 38.0]], "indoor", false),
+        edge(
+            11,
+            6,
+            &[[99.0, 53.0], [99.0, 40.0], [100.0, 38.0]],
+            "indoor",
+            false,
+        ),
     ];
     let mut graph = RouteGraph::new("niguarda");
     for (id, p, name) in nodes {
@@ -333,10 +440,21 @@ fn routes(map_sha256: &str) -> Result<RouteGraph, Box<dyn std::error::Error>> {
         let length: f64 = forward.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
         let cue = |kind: &str, st: f64, text: &str| json!({ "kind": kind, "station_m": st, "text": text });
         let fwd_cues = s.cues.iter().map(|(k, st, t)| cue(k, *st, t)).collect();
-        add(&mut graph, s.from, s.to, forward.clone(), s.environment, fwd_cues)?;
+        add(
+            &mut graph,
+            s.from,
+            s.to,
+            forward.clone(),
+            s.environment,
+            fwd_cues,
+        )?;
         if s.two_way {
             let back: Vec<Vec2> = forward.iter().rev().copied().collect();
-            let back_cues = s.cues.iter().map(|(k, st, t)| cue(k, length - st, t)).collect();
+            let back_cues = s
+                .cues
+                .iter()
+                .map(|(k, st, t)| cue(k, length - st, t))
+                .collect();
             add(&mut graph, s.to, s.from, back, s.environment, back_cues)?;
         }
     }
@@ -344,10 +462,14 @@ fn routes(map_sha256: &str) -> Result<RouteGraph, Box<dyn std::error::Error>> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out: PathBuf = std::env::args().nth(1).map_or_else(|| PathBuf::from("maps/niguarda"), PathBuf::from);
+    let out: PathBuf = std::env::args()
+        .nth(1)
+        .map_or_else(|| PathBuf::from("maps/niguarda"), PathBuf::from);
     std::fs::create_dir_all(&out)?;
     let world = world();
-    world.validate().map_err(|issues| format!("generated world is invalid: {issues:?}"))?;
+    world
+        .validate()
+        .map_err(|issues| format!("generated world is invalid: {issues:?}"))?;
     let grid = navigability(&world);
     save_map(&grid, &out.join("navigability.yaml"), ImageFormat::Png)?;
     let png = std::fs::read(out.join("navigability.png"))?;
@@ -355,7 +477,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let header = "#:schema ../../schemas/world.schema.json\n\
         # The simulator's world of the demo site niguarda (synthetic, modelled on the\n\
         # paper's final demo). Generated by `cargo run -p budde-core --example gen_niguarda`.\n\n";
-    write(&out.join("world.toml"), &format!("{header}{}", toml::to_string(&world)?))?;
+    write(
+        &out.join("world.toml"),
+        &format!("{header}{}", toml::to_string(&world)?),
+    )?;
     let graph = routes(&sha)?;
     graph.save(&out.join("routes.geojson"))?;
     println!(

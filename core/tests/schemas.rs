@@ -39,7 +39,10 @@ fn schemas_describe_every_profile_field_with_an_example() {
     assert!(props.contains_key("d0_m") && props.contains_key("force_ref_n"));
     for (name, p) in props {
         let desc = p["description"].as_str().unwrap_or_default();
-        assert!(desc.contains("Example"), "field {name} lacks an example: {desc:?}");
+        assert!(
+            desc.contains("Example"),
+            "field {name} lacks an example: {desc:?}"
+        );
     }
 }
 
@@ -56,13 +59,24 @@ fn every_bundled_toml_names_its_schema() {
             } else if p.extension().is_some_and(|x| x == "toml") {
                 let text = std::fs::read_to_string(&p).expect("read");
                 let first = text.lines().next().unwrap_or_default();
-                assert!(first.starts_with("#:schema "), "{} has no #:schema line", p.display());
+                assert!(
+                    first.starts_with("#:schema "),
+                    "{} has no #:schema line",
+                    p.display()
+                );
                 let rel = first.trim_start_matches("#:schema ").trim();
                 let target = p.parent().expect("parent").join(rel);
-                assert!(target.exists(), "{} names a missing schema {rel}", p.display());
+                assert!(
+                    target.exists(),
+                    "{} names a missing schema {rel}",
+                    p.display()
+                );
                 seen += 1;
             }
         }
     }
-    assert!(seen >= 7, "expected the bundled missions, profiles, robot, site and world; saw {seen}");
+    assert!(
+        seen >= 7,
+        "expected the bundled missions, profiles, robot, site and world; saw {seen}"
+    );
 }

@@ -45,11 +45,19 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
-            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
         }
     };
     match cli.command {
         Command::Validate { paths, json } => cmd::validate::run(paths, json),
-        Command::Plan { mission, profile, json } => cmd::plan::run(&mission, profile, json),
+        Command::Plan {
+            mission,
+            profile,
+            json,
+        } => cmd::plan::run(&mission, profile, json),
     }
 }

@@ -13,6 +13,14 @@ pub fn shown(path: &Path) -> PathBuf {
         .unwrap_or_else(|| path.to_path_buf())
 }
 
+/// A message with the working folder's absolute prefix taken out of any path.
+pub fn shown_message(message: &str) -> String {
+    match std::env::current_dir() {
+        Ok(cwd) => message.replace(&format!("{}/", cwd.display()), ""),
+        Err(_) => message.to_string(),
+    }
+}
+
 /// Renders one diagnostic as miette does, with the snippet from its file.
 pub fn render(d: &Diagnostic) -> String {
     let file = shown(&d.file);
@@ -21,7 +29,7 @@ pub fn render(d: &Diagnostic) -> String {
     } else {
         file.display().to_string()
     };
-    let mut md = MietteDiagnostic::new(format!("{location}: {}", d.message))
+    let mut md = MietteDiagnostic::new(format!("{location}: {}", shown_message(&d.message)))
         .with_code(d.code.clone())
         .with_severity(match d.severity {
             Severity::Error => miette::Severity::Error,
@@ -30,12 +38,19 @@ pub fn render(d: &Diagnostic) -> String {
     if let Some(h) = &d.help {
         md = md.with_help(h.clone());
     }
-    let text = d.span.as_ref().and_then(|_| std::fs::read_to_string(&d.file).ok());
+    let text = d
+        .span
+        .as_ref()
+        .and_then(|_| std::fs::read_to_string(&d.file).ok());
     match (&d.span, text) {
         (Some(span), Some(text)) if span.start <= text.len() => {
-            let len = span.end.saturating_sub(span.start).min(text.len() - span.start);
+            let len = span
+                .end
+                .saturating_sub(span.start)
+                .min(text.len() - span.start);
             md = md.with_label(LabeledSpan::at(span.start..span.start + len, "here"));
-            let report = Report::new(md).with_source_code(NamedSource::new(file.display().to_string(), text));
+            let report = Report::new(md)
+                .with_source_code(NamedSource::new(file.display().to_string(), text));
             format!("{report:?}")
         }
         _ => format!("{:?}", Report::new(md)),

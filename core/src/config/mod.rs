@@ -51,21 +51,31 @@ impl ConfigKind {
     /// Which kind a file is: its `#:schema` directive first (taplo's), then the
     /// folder it sits in, then the keys it has.
     pub fn detect(path: &Path, text: &str) -> Option<ConfigKind> {
-        if let Some(first) = text.lines().find(|l| l.trim_start().starts_with("#:schema")) {
+        if let Some(first) = text
+            .lines()
+            .find(|l| l.trim_start().starts_with("#:schema"))
+        {
             for k in Self::ALL {
                 if first.contains(k.schema_file()) {
                     return Some(k);
                 }
             }
         }
-        let file = path.file_name().and_then(|f| f.to_str()).unwrap_or_default();
+        let file = path
+            .file_name()
+            .and_then(|f| f.to_str())
+            .unwrap_or_default();
         if file == "site.toml" {
             return Some(ConfigKind::Site);
         }
         if file == "world.toml" {
             return Some(ConfigKind::World);
         }
-        for dir in path.ancestors().skip(1).filter_map(|a| a.file_name()?.to_str()) {
+        for dir in path
+            .ancestors()
+            .skip(1)
+            .filter_map(|a| a.file_name()?.to_str())
+        {
             match dir {
                 "profiles" => return Some(ConfigKind::Profile),
                 "robots" => return Some(ConfigKind::Robot),
@@ -106,8 +116,12 @@ impl Source {
                 text,
             })
             .map_err(|e| {
-                Diagnostic::error(path, "io::read", format!("cannot read {}: {e}", path.display()))
-                    .with_help("check that the file exists and is readable")
+                Diagnostic::error(
+                    path,
+                    "io::read",
+                    format!("cannot read {}: {e}", path.display()),
+                )
+                .with_help("check that the file exists and is readable")
             })
     }
 

@@ -61,7 +61,10 @@ fn classify(message: &str) -> (&'static str, Option<String>) {
     } else if message.starts_with("invalid value") || message.starts_with("invalid length") {
         ("config::invalid-value", None)
     } else if message.starts_with("duplicate key") {
-        ("config::duplicate-key", Some("remove one of the two".into()))
+        (
+            "config::duplicate-key",
+            Some("remove one of the two".into()),
+        )
     } else if message.contains("invalid")
         || message.contains("expected")
         || message.contains("unclosed")

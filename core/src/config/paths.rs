@@ -50,7 +50,8 @@ pub fn resolve(from: &Path, written: &str, root: &Path) -> Result<PathBuf, PathE
 
 /// `path` shown relative to `root` when it is inside it.
 pub fn relative_to(path: &Path, root: &Path) -> PathBuf {
-    path.strip_prefix(root).map_or_else(|_| path.to_path_buf(), Path::to_path_buf)
+    path.strip_prefix(root)
+        .map_or_else(|_| path.to_path_buf(), Path::to_path_buf)
 }
 
 fn absolute(p: &Path) -> PathBuf {

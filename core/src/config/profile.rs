@@ -14,7 +14,9 @@ pub enum Vision {
 }
 
 /// How much the robot talks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum CueVerbosity {
     /// Start, arrival and stop reasons only. Example: `cue_verbosity = "minimal"`

@@ -109,7 +109,11 @@ impl World {
             let quad = [min, Vec2::new(max.x, min.y), max, Vec2::new(min.x, max.y)];
             solids.push_polygon(&quad, wall_height_m, HitKind::Wall, true);
         }
-        Ok(World::assemble(solids, Ground::new(0.0, Vec::new()), Vec::new()))
+        Ok(World::assemble(
+            solids,
+            Ground::new(0.0, Vec::new()),
+            Vec::new(),
+        ))
     }
 }
 

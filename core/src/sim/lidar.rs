@@ -121,7 +121,10 @@ pub struct SimScan {
 impl SimScan {
     /// Range of pixel `(row, col)`, 0.0 = no return or out of bounds.
     pub fn range_m(&self, row: usize, col: usize) -> f32 {
-        self.ranges_m.get(row * self.cols + col).copied().unwrap_or(0.0)
+        self.ranges_m
+            .get(row * self.cols + col)
+            .copied()
+            .unwrap_or(0.0)
     }
 }
 
@@ -230,16 +233,27 @@ impl Rs16Sim {
             let pose = pose_at_column(c);
             col_pitch_rad.push(pose.pitch_rad);
             col_roll_rad.push(pose.roll_rad);
-            let finite = [pose.x_m, pose.y_m, pose.yaw_rad, pose.pitch_rad, pose.roll_rad, pose.ground_z_m]
-                .iter()
-                .all(|x| x.is_finite());
+            let finite = [
+                pose.x_m,
+                pose.y_m,
+                pose.yaw_rad,
+                pose.pitch_rad,
+                pose.roll_rad,
+                pose.ground_z_m,
+            ]
+            .iter()
+            .all(|x| x.is_finite());
             if !finite {
                 continue;
             }
             let body = rotation(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
             let sensor_rot = mat_mul(&body, &mount_rot);
             let offset = mat_vec(&body, [mount.x_m, mount.y_m, mount.z_m]);
-            let o = [pose.x_m + offset[0], pose.y_m + offset[1], pose.ground_z_m + offset[2]];
+            let o = [
+                pose.x_m + offset[0],
+                pose.y_m + offset[1],
+                pose.ground_z_m + offset[2],
+            ];
             let (sa, ca) = self.col_sin_cos[c];
             // The column's rays lie in one plane of the sensor frame: rotate its
             // two basis vectors once, combine per laser.
@@ -279,7 +293,11 @@ impl Rs16Sim {
             None => range_m,
         };
         let q = self.params.quantization_m;
-        let quantized = if q > 0.0 { (noisy / q).round() * q } else { noisy };
+        let quantized = if q > 0.0 {
+            (noisy / q).round() * q
+        } else {
+            noisy
+        };
         if quantized < self.params.min_range_m || quantized > self.params.max_range_m {
             0.0
         } else {

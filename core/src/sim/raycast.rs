@@ -6,9 +6,7 @@
 
 use crate::geom::Vec2;
 
-use super::primitives::{
-    Aabb2, Ray, cylinder_first_hit, point_polygon_distance, prism_first_hit,
-};
+use super::primitives::{Aabb2, Ray, cylinder_first_hit, point_polygon_distance, prism_first_hit};
 use super::world::World;
 
 /// What a ray hit.
@@ -54,8 +52,15 @@ pub(crate) struct PreparedPerson {
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum SolidShape {
     /// Vertices `first .. first + len` of [`Solids::vertices`].
-    Polygon { first: u32, len: u32, convex: bool },
-    Circle { center: Vec2, radius_m: f64 },
+    Polygon {
+        first: u32,
+        len: u32,
+        convex: bool,
+    },
+    Circle {
+        center: Vec2,
+        radius_m: f64,
+    },
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -157,11 +162,15 @@ fn convex_overlaps_box(verts: &[Vec2], cell: &Aabb2) -> bool {
         let (pmin, pmax) = verts
             .iter()
             .map(proj)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
         let (cmin, cmax) = corners
             .iter()
             .map(proj)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
         if pmax < cmin || cmax < pmin {
             return false;
         }
@@ -185,7 +194,12 @@ const MAX_CELLS: f64 = 4.0e6;
 
 impl UniformGrid {
     pub fn build(solids: &Solids) -> UniformGrid {
-        let Some(bounds) = solids.solids.iter().map(|s| s.bbox).reduce(|a, b| a.union(&b)) else {
+        let Some(bounds) = solids
+            .solids
+            .iter()
+            .map(|s| s.bbox)
+            .reduce(|a, b| a.union(&b))
+        else {
             return UniformGrid {
                 bounds: Aabb2 {
                     min: Vec2::zeros(),
@@ -267,7 +281,9 @@ impl UniformGrid {
         {
             return None;
         }
-        let f = |v: f64, lo: f64, n: usize| (((v - lo) / self.cell_m).floor().max(0.0) as usize).min(n - 1);
+        let f = |v: f64, lo: f64, n: usize| {
+            (((v - lo) / self.cell_m).floor().max(0.0) as usize).min(n - 1)
+        };
         Some((
             f(b.min.x, self.bounds.min.x, self.nx),
             f(b.max.x, self.bounds.min.x, self.nx),
@@ -279,7 +295,13 @@ impl UniformGrid {
     /// Walks the cells pierced by `o + d t`, `t ∈ [0, t_max]` (Amanatides–Woo).
     /// `visit(items, best)` tests a cell's items and returns the new best `t`;
     /// the walk stops once the best hit lies inside the cells already visited.
-    pub fn traverse(&self, o: Vec2, d: Vec2, t_max: f64, mut visit: impl FnMut(&[u32], f64) -> f64) {
+    pub fn traverse(
+        &self,
+        o: Vec2,
+        d: Vec2,
+        t_max: f64,
+        mut visit: impl FnMut(&[u32], f64) -> f64,
+    ) {
         let Some((t0, t1)) = self.bounds.ray_interval(o, d) else {
             return;
         };
@@ -294,7 +316,10 @@ impl UniformGrid {
         let mut iy = (rel.y.floor().max(0.0) as usize).min(self.ny - 1);
         let axis = |d: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
             if d > 0.0 {
-                ((lo + (i + 1) as f64 * self.cell_m - ok) / d, self.cell_m / d)
+                (
+                    (lo + (i + 1) as f64 * self.cell_m - ok) / d,
+                    self.cell_m / d,
+                )
             } else if d < 0.0 {
                 ((lo + i as f64 * self.cell_m - ok) / d, -self.cell_m / d)
             } else {
@@ -385,7 +410,12 @@ impl World {
     }
 
     /// The hot path: `ray.d` is unit length, people are prepared.
-    pub(crate) fn cast(&self, ray: &Ray, max_range_m: f64, people: &[PreparedPerson]) -> Option<Hit> {
+    pub(crate) fn cast(
+        &self,
+        ray: &Ray,
+        max_range_m: f64,
+        people: &[PreparedPerson],
+    ) -> Option<Hit> {
         if !(max_range_m > 0.0) {
             return None;
         }
@@ -396,18 +426,19 @@ impl World {
             best_kind = Some(kind);
         }
         let solids = &self.solids;
-        self.grid.traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
-            for &i in items {
-                if let Some(s) = solids.solids.get(i as usize) {
-                    if let Some(t) = solids.first_hit(s, ray, best) {
-                        best = t;
-                        best_kind = Some(s.kind);
-                        best_t = t;
+        self.grid
+            .traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
+                for &i in items {
+                    if let Some(s) = solids.solids.get(i as usize) {
+                        if let Some(t) = solids.first_hit(s, ray, best) {
+                            best = t;
+                            best_kind = Some(s.kind);
+                            best_t = t;
+                        }
                     }
                 }
-            }
-            best
-        });
+                best
+            });
         for panel in &self.door_panels {
             if let Some(t) = prism_first_hit(&panel.corners, panel.top_z_m, ray, best_t) {
                 best_t = t;

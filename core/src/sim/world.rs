@@ -46,10 +46,9 @@ fn v(p: [f64; 2]) -> Vec2 {
 impl World {
     /// Builds the world from a validated-here configuration.
     pub fn from_config(config: &WorldConfig) -> Result<World, WorldError> {
-        config.validate().map_err(|issues| WorldError::Invalid {
-            path: None,
-            issues,
-        })?;
+        config
+            .validate()
+            .map_err(|issues| WorldError::Invalid { path: None, issues })?;
         let regions = config
             .ground
             .regions

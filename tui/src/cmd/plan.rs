@@ -104,7 +104,9 @@ pub fn run(mission: &Path, profile: Option<PathBuf>, json: bool) -> ExitCode {
                     .iter()
                     .map(|id| NodeOut {
                         id: *id,
-                        name: graph.node_by_id(*id).and_then(|n| n.name().map(str::to_string)),
+                        name: graph
+                            .node_by_id(*id)
+                            .and_then(|n| n.name().map(str::to_string)),
                     })
                     .collect(),
                 edges: l.edge_ids.clone(),
@@ -117,7 +119,10 @@ pub fn run(mission: &Path, profile: Option<PathBuf>, json: bool) -> ExitCode {
         pois: plan
             .pois
             .iter()
-            .map(|(name, s)| PoiOut { name: name.clone(), station_m: round3(*s) })
+            .map(|(name, s)| PoiOut {
+                name: name.clone(),
+                station_m: round3(*s),
+            })
             .collect(),
         cues: plan
             .cues
@@ -138,7 +143,10 @@ pub fn run(mission: &Path, profile: Option<PathBuf>, json: bool) -> ExitCode {
 }
 
 fn print_human(p: &PlanOut) {
-    println!("mission {} on site {} (profile {}, {} m/s)", p.mission, p.site, p.profile, p.speed_cap_mps);
+    println!(
+        "mission {} on site {} (profile {}, {} m/s)",
+        p.mission, p.site, p.profile, p.speed_cap_mps
+    );
     for (i, l) in p.legs.iter().enumerate() {
         let nodes: Vec<String> = l
             .nodes
@@ -155,8 +163,19 @@ fn print_human(p: &PlanOut) {
             nodes.join(" → ")
         );
     }
-    println!("  total {:.1} m, ~{:.0} s at the speed cap", p.length_m, p.expected_duration_s);
+    println!(
+        "  total {:.1} m, ~{:.0} s at the speed cap",
+        p.length_m, p.expected_duration_s
+    );
     for c in &p.cues {
-        println!("  cue at {:>6.1} m: {}{}", c.station_m, c.kind, c.text.as_deref().map(|t| format!(" — {t}")).unwrap_or_default());
+        println!(
+            "  cue at {:>6.1} m: {}{}",
+            c.station_m,
+            c.kind,
+            c.text
+                .as_deref()
+                .map(|t| format!(" — {t}"))
+                .unwrap_or_default()
+        );
     }
 }

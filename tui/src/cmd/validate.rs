@@ -1,7 +1,7 @@
 //! `budde validate [PATH...] [--json]` (issue 2 item 6). Exit 0 valid (warnings
 //! allowed), 1 invalid, 2 usage or I/O.
 
-use crate::render::{render, shown};
+use crate::render::{render, shown, shown_message};
 use budde_core::config::validate::validate_paths;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -14,13 +14,17 @@ struct JsonDiagnostic<'a> {
     column: usize,
     severity: budde_core::config::Severity,
     code: &'a str,
-    message: &'a str,
+    message: String,
     #[serde(skip_serializing_if = "Option::is_none")]
-    help: Option<&'a str>,
+    help: Option<String>,
 }
 
 pub fn run(paths: Vec<PathBuf>, json: bool) -> ExitCode {
-    let paths = if paths.is_empty() { vec![PathBuf::from("missions")] } else { paths };
+    let paths = if paths.is_empty() {
+        vec![PathBuf::from("missions")]
+    } else {
+        paths
+    };
     for p in &paths {
         if !p.exists() {
             eprintln!("error: {} does not exist", p.display());
@@ -39,11 +43,14 @@ pub fn run(paths: Vec<PathBuf>, json: bool) -> ExitCode {
                 column: d.column,
                 severity: d.severity,
                 code: &d.code,
-                message: &d.message,
-                help: d.help.as_deref(),
+                message: shown_message(&d.message),
+                help: d.help.as_deref().map(shown_message),
             })
             .collect();
-        println!("{}", serde_json::to_string_pretty(&list).unwrap_or_else(|_| "[]".into()));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&list).unwrap_or_else(|_| "[]".into())
+        );
     } else {
         for d in &report.diagnostics {
             eprintln!("{}", render(d));
@@ -55,5 +62,9 @@ pub fn run(paths: Vec<PathBuf>, json: bool) -> ExitCode {
             report.warning_count()
         );
     }
-    if report.error_count() > 0 { ExitCode::from(1) } else { ExitCode::SUCCESS }
+    if report.error_count() > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
 }

@@ -1,8 +1,8 @@
 //! Checks of numbers inside one file, and of a profile against the robot that
 //! will guide with it (SPEC §4.14 limits, issue 2 item 6).
 
-use crate::config::{Profile, Robot, Source};
 use crate::config::diagnostic::Diagnostic;
+use crate::config::{Profile, Robot, Source};
 
 /// The guiding speed cap of the product (paper): no profile may exceed it.
 pub const GUIDING_SPEED_CAP_MPS: f64 = 1.5;
@@ -15,13 +15,21 @@ pub const HANDLE_FORCE_MIN_N: f64 = 1.0;
 pub(super) fn positive(src: &Source, key: &str, value: f64, out: &mut Vec<Diagnostic>) {
     if !value.is_finite() {
         out.push(
-            src.error_at(key, "value::not-finite", format!("`{key}` must be a finite number, found {value}"))
-                .with_help("write a plain decimal number, e.g. 1.5"),
+            src.error_at(
+                key,
+                "value::not-finite",
+                format!("`{key}` must be a finite number, found {value}"),
+            )
+            .with_help("write a plain decimal number, e.g. 1.5"),
         );
     } else if value <= 0.0 {
         out.push(
-            src.error_at(key, "value::not-positive", format!("`{key}` must be greater than zero, found {value}"))
-                .with_help("distances, times and gains of this kind are positive"),
+            src.error_at(
+                key,
+                "value::not-positive",
+                format!("`{key}` must be greater than zero, found {value}"),
+            )
+            .with_help("distances, times and gains of this kind are positive"),
         );
     }
 }
@@ -47,7 +55,10 @@ pub fn check_profile(src: &Source, p: &Profile, out: &mut Vec<Diagnostic>) {
         out.push(src.error_at(
             "low_speed_start_s",
             "value::negative",
-            format!("`low_speed_start_s` must be zero or more, found {}", p.low_speed_start_s),
+            format!(
+                "`low_speed_start_s` must be zero or more, found {}",
+                p.low_speed_start_s
+            ),
         ));
     }
     if p.speed_cap_mps.is_finite() && p.speed_cap_mps > GUIDING_SPEED_CAP_MPS {
@@ -80,7 +91,10 @@ pub fn check_profile(src: &Source, p: &Profile, out: &mut Vec<Diagnostic>) {
         );
     }
     let curved = p.force_ref_n + p.curve_force_change_n;
-    if p.force_ref_n.is_finite() && p.curve_force_change_n.is_finite() && curved < HANDLE_FORCE_MIN_N {
+    if p.force_ref_n.is_finite()
+        && p.curve_force_change_n.is_finite()
+        && curved < HANDLE_FORCE_MIN_N
+    {
         out.push(src.warning_at(
             "curve_force_change_n",
             "profile::curve-force-low",
@@ -101,14 +115,20 @@ pub fn check_profile(src: &Source, p: &Profile, out: &mut Vec<Diagnostic>) {
         out.push(src.warning_at(
             "d0_m",
             "profile::d0-very-short",
-            format!("d0 = {} m leaves little room between the user and the robot", p.d0_m),
+            format!(
+                "d0 = {} m leaves little room between the user and the robot",
+                p.d0_m
+            ),
         ));
     }
     if p.low_speed_start_s > 30.0 {
         out.push(src.warning_at(
             "low_speed_start_s",
             "profile::low-speed-long",
-            format!("{} s of LOW SPEED after each start is unusually long", p.low_speed_start_s),
+            format!(
+                "{} s of LOW SPEED after each start is unusually long",
+                p.low_speed_start_s
+            ),
         ));
     }
 }
@@ -152,7 +172,10 @@ pub fn check_profile_against_robot(
         out.push(src.error_at(
             "d0_m",
             "profile::d0-inside-robot",
-            format!("d0 = {} m would put the user within {body_m} m of the axle", p.d0_m),
+            format!(
+                "d0 = {} m would put the user within {body_m} m of the axle",
+                p.d0_m
+            ),
         ));
     }
     if p.force_ref_n > robot.tether.load_cell_max_n {

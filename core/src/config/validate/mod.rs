@@ -65,7 +65,9 @@ fn toml_files(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
         for e in entries.flatten() {
             let p = e.path();
             if p.is_dir() {
@@ -94,7 +96,9 @@ pub struct Validator {
 
 impl std::fmt::Debug for Validator {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Validator").field("files", &self.files).finish_non_exhaustive()
+        f.debug_struct("Validator")
+            .field("files", &self.files)
+            .finish_non_exhaustive()
     }
 }
 
@@ -104,11 +108,20 @@ impl Validator {
         diagnostics.sort_by(|a, b| {
             (&a.file, a.line, a.column, &a.code).cmp(&(&b.file, b.line, b.column, &b.code))
         });
-        Report { diagnostics, files: self.files }
+        Report {
+            diagnostics,
+            files: self.files,
+        }
     }
 
     pub(crate) fn push(&mut self, d: Diagnostic) {
-        let key = (d.file.clone(), d.line, d.column, d.code.clone(), d.message.clone());
+        let key = (
+            d.file.clone(),
+            d.line,
+            d.column,
+            d.code.clone(),
+            d.message.clone(),
+        );
         if self.seen.insert(key) {
             self.diagnostics.push(d);
         }
@@ -200,7 +213,10 @@ impl Validator {
         if let Some(s) = self.sites.get(&key) {
             return s.clone();
         }
-        let loaded = self.read(&key).and_then(|src| site::load_site(self, src)).map(Rc::new);
+        let loaded = self
+            .read(&key)
+            .and_then(|src| site::load_site(self, src))
+            .map(Rc::new);
         self.sites.insert(key, loaded.clone());
         loaded
     }
@@ -251,8 +267,12 @@ impl Validator {
         };
         if m.stops.is_empty() {
             self.push(
-                src.error_at("stops", "mission::empty-stops", "a mission needs at least one stop")
-                    .with_help("add a `[[stops]]` table with `poi = \"…\"`"),
+                src.error_at(
+                    "stops",
+                    "mission::empty-stops",
+                    "a mission needs at least one stop",
+                )
+                .with_help("add a `[[stops]]` table with `poi = \"…\"`"),
             );
         }
         for (i, stop) in m.stops.iter().enumerate() {
@@ -260,17 +280,26 @@ impl Validator {
                 let at = format!("stops.{i}.cues.{j}");
                 match (cue.when, cue.distance_m) {
                     (crate::config::CueWhen::OnApproach, None) => self.push(
-                        src.error_at(&at, "mission::cue-distance", "an `on_approach` cue needs `distance_m`")
-                            .with_help("e.g. distance_m = 10.0"),
+                        src.error_at(
+                            &at,
+                            "mission::cue-distance",
+                            "an `on_approach` cue needs `distance_m`",
+                        )
+                        .with_help("e.g. distance_m = 10.0"),
                     ),
-                    (crate::config::CueWhen::OnApproach, Some(d)) if !(d.is_finite() && d > 0.0) => {
+                    (crate::config::CueWhen::OnApproach, Some(d))
+                        if !(d.is_finite() && d > 0.0) =>
+                    {
                         self.push(src.error_at(
                             &format!("{at}.distance_m"),
                             "value::not-positive",
                             format!("`distance_m` must be a positive number, found {d}"),
                         ));
                     }
-                    (crate::config::CueWhen::OnStart | crate::config::CueWhen::OnArrival, Some(_)) => {
+                    (
+                        crate::config::CueWhen::OnStart | crate::config::CueWhen::OnArrival,
+                        Some(_),
+                    ) => {
                         self.push(src.warning_at(
                             &format!("{at}.distance_m"),
                             "mission::cue-distance-ignored",
@@ -280,7 +309,11 @@ impl Validator {
                     _ => {}
                 }
                 if cue.text.trim().is_empty() {
-                    self.push(src.warning_at(&format!("{at}.text"), "mission::cue-empty", "this cue says nothing"));
+                    self.push(src.warning_at(
+                        &format!("{at}.text"),
+                        "mission::cue-empty",
+                        "this cue says nothing",
+                    ));
                 }
             }
         }
@@ -312,7 +345,10 @@ impl Validator {
     }
 
     fn clearance(&mut self, site: &LoadedSite, robot: &Robot, robot_path: &Path) {
-        if !self.clearance_done.insert((site.src.path.clone(), robot_path.to_path_buf())) {
+        if !self
+            .clearance_done
+            .insert((site.src.path.clone(), robot_path.to_path_buf()))
+        {
             return;
         }
         let mut out = Vec::new();
@@ -323,8 +359,12 @@ impl Validator {
     fn stops_and_legs(&mut self, src: &Source, m: &Mission, site: &LoadedSite) {
         let names: Vec<String> = site.graph.poi_names().map(|(n, _)| n.to_string()).collect();
         let mut known = true;
-        let pois = std::iter::once(("start".to_string(), &m.start))
-            .chain(m.stops.iter().enumerate().map(|(i, s)| (format!("stops.{i}.poi"), &s.poi)));
+        let pois = std::iter::once(("start".to_string(), &m.start)).chain(
+            m.stops
+                .iter()
+                .enumerate()
+                .map(|(i, s)| (format!("stops.{i}.poi"), &s.poi)),
+        );
         for (key, poi) in pois {
             if !names.iter().any(|n| n == poi) {
                 known = false;
@@ -333,8 +373,12 @@ impl Validator {
                     None => format!("POIs of site `{}`: {}", site.site.name, names.join(", ")),
                 };
                 self.push(
-                    src.error_at(&key, "mission::unknown-poi", format!("`{poi}` is not a POI of site `{}`", site.site.name))
-                        .with_help(help),
+                    src.error_at(
+                        &key,
+                        "mission::unknown-poi",
+                        format!("`{poi}` is not a POI of site `{}`", site.site.name),
+                    )
+                    .with_help(help),
                 );
             }
         }
@@ -342,11 +386,19 @@ impl Validator {
             return;
         }
         let stops: Vec<&str> = m.stops.iter().map(|s| s.poi.as_str()).collect();
-        if let Err(PlanError::Unreachable { leg, from, to, reachable }) =
-            MissionPlan::build(&site.graph, &m.start, &stops)
+        if let Err(PlanError::Unreachable {
+            leg,
+            from,
+            to,
+            reachable,
+        }) = MissionPlan::build(&site.graph, &m.start, &stops)
         {
             let key = format!("stops.{leg}.poi");
-            let shown = if reachable.is_empty() { "none".to_string() } else { reachable.join(", ") };
+            let shown = if reachable.is_empty() {
+                "none".to_string()
+            } else {
+                reachable.join(", ")
+            };
             self.push(
                 src.error_at(
                     &key,

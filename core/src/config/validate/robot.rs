@@ -44,14 +44,21 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
         out.push(src.warning_at(
             "model.ts_s",
             "robot::period",
-            format!("the stack ticks at 0.1 s; a model discretized at {} s will not match it", r.model.ts_s),
+            format!(
+                "the stack ticks at 0.1 s; a model discretized at {} s will not match it",
+                r.model.ts_s
+            ),
         ));
     }
     let c = &r.controller;
     if !matches!(c.kind, 1 | 2) {
         out.push(
-            src.error_at("controller.kind", "robot::controller-kind", format!("controller {} does not exist", c.kind))
-                .with_help("use 1 (no integrator) or 2 (with the anti-windup integrator)"),
+            src.error_at(
+                "controller.kind",
+                "robot::controller-kind",
+                format!("controller {} does not exist", c.kind),
+            )
+            .with_help("use 1 (no integrator) or 2 (with the anti-windup integrator)"),
         );
     }
     for (i, q) in c.q_diag.iter().enumerate() {
@@ -73,7 +80,12 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
                 .with_help("k5 has the sign of k2 (SPEC §4.3): a positive k5 makes the integrator destabilising"),
         );
     }
-    positive(src, "tether.stiffness_n_per_m", r.tether.stiffness_n_per_m, out);
+    positive(
+        src,
+        "tether.stiffness_n_per_m",
+        r.tether.stiffness_n_per_m,
+        out,
+    );
     positive(src, "tether.rest_length_m", r.tether.rest_length_m, out);
     positive(src, "tether.travel_m", r.tether.travel_m, out);
     positive(src, "tether.load_cell_max_n", r.tether.load_cell_max_n, out);
@@ -86,10 +98,20 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
         ));
     }
     positive(src, "limits.speed_max_mps", r.limits.speed_max_mps, out);
-    positive(src, "limits.yaw_rate_max_rps", r.limits.yaw_rate_max_rps, out);
+    positive(
+        src,
+        "limits.yaw_rate_max_rps",
+        r.limits.yaw_rate_max_rps,
+        out,
+    );
     positive(src, "limits.accel_max_mps2", r.limits.accel_max_mps2, out);
     positive(src, "limits.decel_max_mps2", r.limits.decel_max_mps2, out);
-    positive(src, "limits.yaw_accel_max_rps2", r.limits.yaw_accel_max_rps2, out);
+    positive(
+        src,
+        "limits.yaw_accel_max_rps2",
+        r.limits.yaw_accel_max_rps2,
+        out,
+    );
     if r.limits.speed_max_mps > super::limits::GUIDING_SPEED_CAP_MPS {
         out.push(src.warning_at(
             "limits.speed_max_mps",

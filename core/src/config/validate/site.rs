@@ -30,23 +30,32 @@ pub(super) fn load_site(v: &mut Validator, src: Source) -> Option<LoadedSite> {
         }
     };
     if !(site.route_margin_m.is_finite() && site.route_margin_m >= 0.0) {
-        v.push(src.error_at("route_margin_m", "value::negative", "`route_margin_m` must be zero or more"));
+        v.push(src.error_at(
+            "route_margin_m",
+            "value::negative",
+            "`route_margin_m` must be zero or more",
+        ));
     }
     let map_path = v.reference(&src, "map", &site.map);
     let routes_path = v.reference(&src, "routes", &site.routes);
-    let world_path = site.world.as_ref().and_then(|w| v.reference(&src, "world", w));
+    let world_path = site
+        .world
+        .as_ref()
+        .and_then(|w| v.reference(&src, "world", w));
     if let Some(w) = &world_path
         && let Some(wsrc) = v.read(w)
     {
         check_world_file(v, &wsrc);
     }
-    let map = map_path.as_ref().and_then(|p| match crate::map::load_map(p) {
-        Ok(m) => Some(m),
-        Err(e) => {
-            v.push(map_error(&e, &src, p));
-            None
-        }
-    });
+    let map = map_path
+        .as_ref()
+        .and_then(|p| match crate::map::load_map(p) {
+            Ok(m) => Some(m),
+            Err(e) => {
+                v.push(map_error(&e, &src, p));
+                None
+            }
+        });
     let graph = routes_path.as_ref().and_then(|p| {
         let rsrc = v.read(p)?;
         match RouteGraph::from_str(&rsrc.text, &rsrc.path.display().to_string()) {
@@ -55,8 +64,14 @@ pub(super) fn load_site(v: &mut Validator, src: Source) -> Option<LoadedSite> {
                     v.push(route_error(w, &rsrc));
                 }
                 if g.poi_names().next().is_none() {
-                    v.push(Diagnostic::error(&rsrc.path, "routes::no-poi", "the route graph has no named POI")
-                        .with_help("give nodes a `metadata.name` such as \"entrance\""));
+                    v.push(
+                        Diagnostic::error(
+                            &rsrc.path,
+                            "routes::no-poi",
+                            "the route graph has no named POI",
+                        )
+                        .with_help("give nodes a `metadata.name` such as \"entrance\""),
+                    );
                 }
                 Some((g, rsrc))
             }
@@ -67,29 +82,60 @@ pub(super) fn load_site(v: &mut Validator, src: Source) -> Option<LoadedSite> {
         }
     });
     let (map, (graph, routes_src)) = (map?, graph?);
-    Some(LoadedSite { site, src, map, map_path: map_path?, graph, routes_src, world_path })
+    Some(LoadedSite {
+        site,
+        src,
+        map,
+        map_path: map_path?,
+        graph,
+        routes_src,
+        world_path,
+    })
 }
 
 fn map_error(e: &MapError, site: &Source, map_path: &Path) -> Diagnostic {
-    let d = match e.location() {
-        Some((file, line, column)) => {
-            let text = std::fs::read_to_string(&file).unwrap_or_default();
-            Diagnostic::error(&file, e.code(), e.to_string()).at_line_col(&text, line, column)
+    let yaml_text = std::fs::read_to_string(map_path).unwrap_or_default();
+    let image_line = yaml_text
+        .lines()
+        .position(|l| l.trim_start().starts_with("image"))
+        .map(|i| i + 1);
+    let d = match (e.location(), image_line) {
+        // A missing or unreadable image is the YAML's `image:` line's fault.
+        (None, Some(line))
+            if matches!(
+                e.code(),
+                "map::missing-image" | "map::corrupt-image" | "map::unsupported-image"
+            ) =>
+        {
+            Diagnostic::error(map_path, e.code(), e.to_string()).at_line_col(&yaml_text, line, 1)
         }
-        None => site.error_at("map", e.code(), e.to_string()),
+        (loc, _) => match loc {
+            Some((file, line, column)) => {
+                let text = std::fs::read_to_string(&file).unwrap_or_default();
+                Diagnostic::error(&file, e.code(), e.to_string()).at_line_col(&text, line, column)
+            }
+            None => site.error_at("map", e.code(), e.to_string()),
+        },
     };
     d.with_help(match e.code() {
         "map::missing-image" => "the image path is relative to the map's YAML".to_string(),
-        "map::corrupt-image" => format!("re-export the image named by {}", map_path.display()),
+        "map::corrupt-image" => "re-export the image named by the YAML's `image:` key".to_string(),
         _ => "see the ROS map_server format (SPEC §3)".to_string(),
     })
 }
 
 pub(super) fn route_error(e: &RouteError, src: &Source) -> Diagnostic {
+    // The error's text starts with its own `file:line:col: `; ours carries that.
+    let text = e.to_string();
+    let message = e
+        .location()
+        .and_then(|l| text.strip_prefix(&format!("{l}: ")))
+        .unwrap_or(&text)
+        .to_string();
     let mut d = if e.is_warning() {
-        Diagnostic::warning(&src.path, e.code(), e.to_string())
+        Diagnostic::warning(&src.path, e.code(), message)
     } else {
-        Diagnostic::error(&src.path, e.code(), e.to_string())
+        Diagnostic::error(&src.path, e.code(), message)
     };
     if let Some(loc) = e.location() {
         d = d.at_line_col(&src.text, loc.line, loc.column);
@@ -163,7 +209,10 @@ fn edge_offset(text: &str, id: u64) -> Option<usize> {
     while let Some(i) = text[from..].find(&needle) {
         let at = from + i;
         let end_of_number = at + needle.len();
-        let whole = !text.as_bytes().get(end_of_number).is_some_and(u8::is_ascii_digit);
+        let whole = !text
+            .as_bytes()
+            .get(end_of_number)
+            .is_some_and(u8::is_ascii_digit);
         let start = text[..at].rfind("\"Feature\"").unwrap_or(0);
         let end = text[end_of_number..]
             .find("\"Feature\"")
