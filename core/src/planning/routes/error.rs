@@ -136,6 +136,19 @@ pub enum RouteError {
         id: u64,
         location: Option<Location>,
     },
+    /// Warning level: Nav2 tolerates repeated edge ids (its depot sample has
+    /// six); the edge is kept, and `edge_by_id` finds the first one.
+    #[error("{}edge id {id} is used again (first at line {first_line})", at(.location))]
+    #[diagnostic(
+        code("routes::duplicate-edge-id"),
+        severity(Warning),
+        help("give each edge its own id; Nav2 operations look edges up by id")
+    )]
+    DuplicateEdgeId {
+        id: u64,
+        first_line: usize,
+        location: Option<Location>,
+    },
     #[error("{}POI name {name:?} is used by nodes {first_id} and {id}", at(.location))]
     #[diagnostic(
         code("routes::duplicate-name"),
@@ -195,6 +208,7 @@ impl RouteError {
             Self::Json { .. } => "routes::json",
             Self::Schema { .. } => "routes::schema",
             Self::DuplicateId { .. } => "routes::duplicate-id",
+            Self::DuplicateEdgeId { .. } => "routes::duplicate-edge-id",
             Self::DuplicateName { .. } => "routes::duplicate-name",
             Self::MissingNode { .. } => "routes::missing-node",
             Self::BadGeometry { .. } => "routes::bad-geometry",
@@ -205,7 +219,10 @@ impl RouteError {
 
     /// Whether this is only a warning (the graph is still usable).
     pub fn is_warning(&self) -> bool {
-        matches!(self, Self::EdgeEndpointMismatch { .. })
+        matches!(
+            self,
+            Self::EdgeEndpointMismatch { .. } | Self::DuplicateEdgeId { .. }
+        )
     }
 
     /// Source location; `None` for I/O errors and builder calls (no source text).
@@ -215,6 +232,7 @@ impl RouteError {
             Self::Json { location, .. }
             | Self::Schema { location, .. }
             | Self::DuplicateId { location, .. }
+            | Self::DuplicateEdgeId { location, .. }
             | Self::DuplicateName { location, .. }
             | Self::MissingNode { location, .. }
             | Self::BadGeometry { location, .. }
@@ -230,6 +248,7 @@ impl RouteError {
             Self::Json { location, .. }
             | Self::Schema { location, .. }
             | Self::DuplicateId { location, .. }
+            | Self::DuplicateEdgeId { location, .. }
             | Self::DuplicateName { location, .. }
             | Self::MissingNode { location, .. }
             | Self::BadGeometry { location, .. }
@@ -241,6 +260,7 @@ impl RouteError {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // Tests: a broken fixture should fail loudly.
 mod tests {
     use super::*;
 

@@ -11,6 +11,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use petgraph::graph::EdgeIndex;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde_json::{Map, Value};
 
@@ -77,29 +78,39 @@ impl RouteGraph {
                 Parsed::Other(value) => graph.other_features.push(value),
             }
         }
-        // Where each edge's geometry is, for the endpoint warnings below.
-        let mut geometry_offsets = BTreeMap::new();
+        // Where each edge's geometry is (by index, as ids may repeat), for warnings.
+        let mut edge_offsets: BTreeMap<EdgeIndex, usize> = BTreeMap::new();
+        let mut first_offset_of_id: BTreeMap<u64, usize> = BTreeMap::new();
+        let mut warnings = Vec::new();
         for (mut edge, mark) in edges {
             let at = |offset: usize| Location::at_offset(file, text, offset);
             if edge.polyline.is_empty() {
                 edge.polyline = implicit_polyline(&graph, &edge);
             }
-            geometry_offsets.insert(edge.id, mark.geometry.unwrap_or(mark.start));
-            graph.insert_edge(edge).map_err(|e| locate(e, &mark, &at))?;
+            let id = edge.id;
+            let index = graph
+                .insert_edge(edge, true)
+                .map_err(|e| locate(e, &mark, &at))?;
+            if let Some(&first) = first_offset_of_id.get(&id) {
+                warnings.push(RouteError::DuplicateEdgeId {
+                    id,
+                    first_line: Location::at_offset(file, text, first).line,
+                    location: Some(at(mark.id_or_start())),
+                });
+            }
+            first_offset_of_id.entry(id).or_insert(mark.id_or_start());
+            edge_offsets.insert(index, mark.geometry.unwrap_or(mark.start));
         }
-        graph.warnings = graph
-            .endpoint_mismatches(ENDPOINT_TOLERANCE_M)
-            .into_iter()
-            .map(|w| {
-                let offset = match &w {
-                    RouteError::EdgeEndpointMismatch { edge_id, .. } => {
-                        geometry_offsets.get(edge_id).copied().unwrap_or(0)
-                    }
-                    _ => 0,
-                };
-                w.with_location(Location::at_offset(file, text, offset))
-            })
-            .collect();
+        warnings.extend(
+            graph
+                .endpoint_mismatches_by_index(ENDPOINT_TOLERANCE_M)
+                .into_iter()
+                .map(|(index, w)| {
+                    let offset = edge_offsets.get(&index).copied().unwrap_or(0);
+                    w.with_location(Location::at_offset(file, text, offset))
+                }),
+        );
+        graph.warnings = warnings;
         Ok(graph)
     }
 
@@ -123,7 +134,7 @@ impl RouteGraph {
     }
 
     /// Pretty GeoJSON (4-space indent, as Nav2 writes), nodes first, then edges.
-    #[allow(clippy::inherent_to_string_shadow_display)] // No Display: this is a file format.
+    #[allow(clippy::inherent_to_string)] // No Display: this is a file format.
     pub fn to_string(&self) -> String {
         let mut out = Vec::new();
         let formatter = serde_json::ser::PrettyFormatter::with_indent(b"    ");

@@ -137,6 +137,7 @@ fn record_key(stack: &[Frame], marks: &mut [FeatureMarks], key: &str, offset: us
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // Tests: a broken fixture should fail loudly.
 mod tests {
     use super::*;
 

@@ -178,10 +178,8 @@ pub(crate) fn validate_edge_metadata(
                     }
                 }
             }
-            "recorded_at" | "provenance" => {
-                if !value.is_string() {
-                    return Err(problem(key, "expected a string"));
-                }
+            "recorded_at" | "provenance" if !value.is_string() => {
+                return Err(problem(key, "expected a string"));
             }
             "map_sha256" => match value.as_str() {
                 Some(s) if s.len() == 64 && s.bytes().all(|b| b.is_ascii_hexdigit()) => {}

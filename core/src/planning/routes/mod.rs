@@ -157,15 +157,18 @@ impl RouteGraph {
         if !metadata.is_empty() {
             properties.insert("metadata".into(), Value::Object(metadata));
         }
-        self.insert_edge(RouteEdge {
-            id,
-            start_id,
-            end_id,
-            polyline,
-            properties,
-            geometry_kind: EdgeGeometryKind::LineString,
-            extra_members: Map::new(),
-        })
+        self.insert_edge(
+            RouteEdge {
+                id,
+                start_id,
+                end_id,
+                polyline,
+                properties,
+                geometry_kind: EdgeGeometryKind::LineString,
+                extra_members: Map::new(),
+            },
+            false,
+        )
     }
 
     pub(crate) fn insert_node(&mut self, node: RouteNode) -> Result<NodeIndex, RouteError> {
@@ -210,9 +213,15 @@ impl RouteGraph {
         Ok(index)
     }
 
-    pub(crate) fn insert_edge(&mut self, edge: RouteEdge) -> Result<EdgeIndex, RouteError> {
+    /// Inserts a validated edge. With `allow_duplicate_id` (Nav2 files) a
+    /// repeated id is accepted: the id map keeps pointing at the first edge.
+    pub(crate) fn insert_edge(
+        &mut self,
+        edge: RouteEdge,
+        allow_duplicate_id: bool,
+    ) -> Result<EdgeIndex, RouteError> {
         let id = edge.id;
-        if self.edge_index.contains_key(&id) {
+        if !allow_duplicate_id && self.edge_index.contains_key(&id) {
             return Err(RouteError::DuplicateId {
                 kind: ElementKind::Edge,
                 id,
@@ -259,17 +268,24 @@ impl RouteGraph {
             },
         )?;
         let index = self.graph.add_edge(start, end, edge);
-        self.edge_index.insert(id, index);
+        self.edge_index.entry(id).or_insert(index);
         Ok(index)
     }
 
     /// Removes an edge by id and returns it (`None` if there is no such edge).
     pub fn remove_edge(&mut self, id: u64) -> Option<RouteEdge> {
         let index = self.edge_index.remove(&id)?;
+        let last = EdgeIndex::new(self.graph.edge_count().checked_sub(1)?);
         let removed = self.graph.remove_edge(index)?;
         // petgraph moves the last edge into the freed index: re-point its id.
-        if let Some(moved) = self.graph.edge_weight(index) {
+        if let Some(moved) = self.graph.edge_weight(index)
+            && self.edge_index.get(&moved.id) == Some(&last)
+        {
             self.edge_index.insert(moved.id, index);
+        }
+        // A loaded file may repeat the id: the next edge with it takes over.
+        if let Some(other) = self.graph.edge_indices().find(|&e| self.graph[e].id == id) {
+            self.edge_index.insert(id, other);
         }
         Some(removed)
     }
@@ -338,8 +354,19 @@ impl RouteGraph {
     /// Edges whose polyline ends are more than `tolerance_m` from their nodes
     /// (warnings; without locations, since the graph may not come from a file).
     pub fn endpoint_mismatches(&self, tolerance_m: f64) -> Vec<RouteError> {
+        self.endpoint_mismatches_by_index(tolerance_m)
+            .into_iter()
+            .map(|(_, w)| w)
+            .collect()
+    }
+
+    pub(crate) fn endpoint_mismatches_by_index(
+        &self,
+        tolerance_m: f64,
+    ) -> Vec<(EdgeIndex, RouteError)> {
         let mut found = Vec::new();
-        for edge in self.edges() {
+        for index in self.graph.edge_indices() {
+            let edge = &self.graph[index];
             let ends = [
                 (EdgeEnd::Start, edge.start_id, edge.polyline.first()),
                 (EdgeEnd::End, edge.end_id, edge.polyline.last()),
@@ -350,13 +377,16 @@ impl RouteGraph {
                 };
                 let gap_m = (node.position - point).norm();
                 if gap_m > tolerance_m {
-                    found.push(RouteError::EdgeEndpointMismatch {
-                        edge_id: edge.id,
-                        end,
-                        node_id,
-                        gap_m,
-                        location: None,
-                    });
+                    found.push((
+                        index,
+                        RouteError::EdgeEndpointMismatch {
+                            edge_id: edge.id,
+                            end,
+                            node_id,
+                            gap_m,
+                            location: None,
+                        },
+                    ));
                 }
             }
         }

@@ -2,7 +2,9 @@
 //! directional and weighted by their polyline length (not Nav2's `cost`).
 
 use petgraph::algo::astar;
+use petgraph::graph::EdgeIndex;
 use petgraph::visit::Bfs;
+use petgraph::visit::EdgeRef;
 
 use super::RouteGraph;
 
@@ -11,6 +13,8 @@ use super::RouteGraph;
 pub struct Route {
     pub node_ids: Vec<u64>,
     pub edge_ids: Vec<u64>,
+    /// The same edges as graph indices (exact even where a Nav2 file repeats an edge id).
+    pub edge_indices: Vec<EdgeIndex>,
     pub length_m: f64,
 }
 
@@ -31,20 +35,29 @@ impl RouteGraph {
             |_| 0.0,
         )?;
         let mut edge_ids = Vec::with_capacity(nodes.len().saturating_sub(1));
+        let mut edge_indices = Vec::with_capacity(edge_ids.capacity());
         let mut length_m = 0.0;
         for pair in nodes.windows(2) {
-            // Among parallel edges the search used the shortest; ties go to the smaller id.
+            // Among parallel edges the search used the shortest; ties go to the
+            // smaller id, then the earlier edge.
             let edge = self
                 .graph
                 .edges_connecting(pair[0], pair[1])
-                .map(|e| e.weight())
-                .min_by(|a, b| a.length_m().total_cmp(&b.length_m()).then(a.id.cmp(&b.id)))?;
-            length_m += edge.length_m();
-            edge_ids.push(edge.id);
+                .min_by(|a, b| {
+                    let (wa, wb) = (a.weight(), b.weight());
+                    wa.length_m()
+                        .total_cmp(&wb.length_m())
+                        .then(wa.id.cmp(&wb.id))
+                        .then(a.id().cmp(&b.id()))
+                })?;
+            length_m += edge.weight().length_m();
+            edge_ids.push(edge.weight().id);
+            edge_indices.push(edge.id());
         }
         Some(Route {
             node_ids: nodes.iter().map(|&n| self.graph[n].id).collect(),
             edge_ids,
+            edge_indices,
             length_m,
         })
     }

@@ -1,5 +1,7 @@
 //! Unit tests of the route graph: builder, metadata, located errors, search.
 
+#![allow(clippy::unwrap_used)] // Tests: a broken fixture should fail loudly.
+
 use proptest::prelude::*;
 use serde_json::{Map, Value, json};
 
@@ -12,9 +14,11 @@ fn meta(v: Value) -> Map<String, Value> {
 /// entrance (0,0) → junction (10,0) → cardiology (10,5), plus a way back.
 fn small_graph() -> RouteGraph {
     let mut g = RouteGraph::new("test");
-    g.add_node(1, Vec2::new(0.0, 0.0), Some("entrance")).unwrap();
+    g.add_node(1, Vec2::new(0.0, 0.0), Some("entrance"))
+        .unwrap();
     g.add_node(2, Vec2::new(10.0, 0.0), None).unwrap();
-    g.add_node(3, Vec2::new(10.0, 5.0), Some("cardiology")).unwrap();
+    g.add_node(3, Vec2::new(10.0, 5.0), Some("cardiology"))
+        .unwrap();
     let m = meta(json!({
         "environment": "indoor",
         "speed_limit_mps": 0.8,
@@ -26,10 +30,22 @@ fn small_graph() -> RouteGraph {
     }));
     g.add_edge(10, 1, 2, vec![Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0)], m)
         .unwrap();
-    g.add_edge(11, 2, 3, vec![Vec2::new(10.0, 0.0), Vec2::new(10.0, 5.0)], Map::new())
-        .unwrap();
-    g.add_edge(12, 3, 1, vec![Vec2::new(10.0, 5.0), Vec2::new(0.0, 0.0)], Map::new())
-        .unwrap();
+    g.add_edge(
+        11,
+        2,
+        3,
+        vec![Vec2::new(10.0, 0.0), Vec2::new(10.0, 5.0)],
+        Map::new(),
+    )
+    .unwrap();
+    g.add_edge(
+        12,
+        3,
+        1,
+        vec![Vec2::new(10.0, 5.0), Vec2::new(0.0, 0.0)],
+        Map::new(),
+    )
+    .unwrap();
     g
 }
 
@@ -51,13 +67,19 @@ fn builder_lookups_and_typed_metadata() {
     assert_eq!(e.map_sha256().map(str::len), Some(64));
     assert_eq!(
         e.localization_quality(),
-        Some(LocalizationQuality { min: 0.7, mean: 0.9 })
+        Some(LocalizationQuality {
+            min: 0.7,
+            mean: 0.9
+        })
     );
     assert_eq!(e.generated_by(), Some("drawn by generator"));
     assert_eq!(g.edge_by_id(11).unwrap().environment(), None);
     assert!(g.edge_by_id(11).unwrap().cues().is_empty());
     assert_eq!(g.next_free_node_id(), 13);
-    assert_eq!(g.poi_names().collect::<Vec<_>>(), vec![("cardiology", 3), ("entrance", 1)]);
+    assert_eq!(
+        g.poi_names().collect::<Vec<_>>(),
+        vec![("cardiology", 3), ("entrance", 1)]
+    );
     assert!(g.endpoint_mismatches(ENDPOINT_TOLERANCE_M).is_empty());
 }
 
@@ -69,12 +91,30 @@ fn code<T>(r: Result<T, RouteError>) -> Option<&'static str> {
 fn builder_rejects_bad_input() {
     let mut g = small_graph();
     let line = vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0)];
-    assert_eq!(code(g.add_node(1, Vec2::zeros(), None)), Some("routes::duplicate-id"));
-    assert_eq!(code(g.add_node(4, Vec2::zeros(), Some("entrance"))), Some("routes::duplicate-name"));
-    assert_eq!(code(g.add_node(5, Vec2::new(f64::NAN, 0.0), None)), Some("routes::bad-geometry"));
-    assert_eq!(code(g.add_edge(10, 1, 2, line.clone(), Map::new())), Some("routes::duplicate-id"));
-    assert_eq!(code(g.add_edge(20, 1, 99, line.clone(), Map::new())), Some("routes::missing-node"));
-    assert_eq!(code(g.add_edge(21, 1, 2, vec![Vec2::zeros()], Map::new())), Some("routes::bad-geometry"));
+    assert_eq!(
+        code(g.add_node(1, Vec2::zeros(), None)),
+        Some("routes::duplicate-id")
+    );
+    assert_eq!(
+        code(g.add_node(4, Vec2::zeros(), Some("entrance"))),
+        Some("routes::duplicate-name")
+    );
+    assert_eq!(
+        code(g.add_node(5, Vec2::new(f64::NAN, 0.0), None)),
+        Some("routes::bad-geometry")
+    );
+    assert_eq!(
+        code(g.add_edge(10, 1, 2, line.clone(), Map::new())),
+        Some("routes::duplicate-id")
+    );
+    assert_eq!(
+        code(g.add_edge(20, 1, 99, line.clone(), Map::new())),
+        Some("routes::missing-node")
+    );
+    assert_eq!(
+        code(g.add_edge(21, 1, 2, vec![Vec2::zeros()], Map::new())),
+        Some("routes::bad-geometry")
+    );
     let bad = [
         json!({ "environment": "inside" }),
         json!({ "speed_limit_mps": -1.0 }),
@@ -104,7 +144,10 @@ fn remove_edge_keeps_id_maps_consistent() {
     }
     assert!(g.remove_edge(10).is_none());
     assert_eq!(g.shortest_path(1, 3), None);
-    assert_eq!(g.shortest_path(2, 1).map(|r| r.edge_ids), Some(vec![11, 12]));
+    assert_eq!(
+        g.shortest_path(2, 1).map(|r| r.edge_ids),
+        Some(vec![11, 12])
+    );
 }
 
 #[test]
@@ -112,8 +155,14 @@ fn one_way_edges_are_respected() {
     let mut g = RouteGraph::new("one-way");
     g.add_node(0, Vec2::new(0.0, 0.0), Some("a")).unwrap();
     g.add_node(1, Vec2::new(3.0, 4.0), Some("b")).unwrap();
-    g.add_edge(2, 0, 1, vec![Vec2::new(0.0, 0.0), Vec2::new(3.0, 4.0)], Map::new())
-        .unwrap();
+    g.add_edge(
+        2,
+        0,
+        1,
+        vec![Vec2::new(0.0, 0.0), Vec2::new(3.0, 4.0)],
+        Map::new(),
+    )
+    .unwrap();
     let r = g.shortest_path(0, 1).unwrap();
     // 3-4-5 triangle: the straight edge is 5 m.
     assert!((r.length_m - 5.0).abs() < 1e-12);
@@ -133,11 +182,20 @@ fn save_and_reload_keep_everything() {
     g.save(&path).unwrap();
     let back = RouteGraph::load(&path).unwrap();
     assert!(back.warnings().is_empty());
-    assert_eq!(back.nodes().collect::<Vec<_>>(), g.nodes().collect::<Vec<_>>());
-    assert_eq!(back.edges().collect::<Vec<_>>(), g.edges().collect::<Vec<_>>());
+    assert_eq!(
+        back.nodes().collect::<Vec<_>>(),
+        g.nodes().collect::<Vec<_>>()
+    );
+    assert_eq!(
+        back.edges().collect::<Vec<_>>(),
+        g.edges().collect::<Vec<_>>()
+    );
     assert_eq!(back.collection_members, g.collection_members);
     // Atomic save leaves no temporary file behind.
-    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names, vec![std::ffi::OsString::from("routes.geojson")]);
 }
 
@@ -167,7 +225,10 @@ fn assert_error(text: &str, code: &str, line: usize) {
     assert_eq!(e.code(), code, "{e}");
     let loc = e.location().unwrap_or_else(|| panic!("no location: {e}"));
     assert_eq!((loc.file.as_str(), loc.line), ("bad.geojson", line), "{e}");
-    assert!(e.to_string().starts_with(&format!("bad.geojson:{line}:")), "{e}");
+    assert!(
+        e.to_string().starts_with(&format!("bad.geojson:{line}:")),
+        "{e}"
+    );
 }
 
 #[test]
@@ -202,9 +263,40 @@ fn schema_errors_are_located() {
 #[test]
 fn duplicate_ids_and_names_are_located() {
     assert_error(&collection(&[N0, N1, E2, N1]), "routes::duplicate-id", 7);
-    assert_error(&collection(&[N0, N1, E2, E2]), "routes::duplicate-id", 7);
     let also_a = r#"{"type": "Feature", "properties": {"id": 5, "metadata": {"name": "a"}}, "geometry": {"type": "Point", "coordinates": [0, 0]}}"#;
     assert_error(&collection(&[N0, N1, also_a]), "routes::duplicate-name", 6);
+}
+
+#[test]
+fn repeated_edge_id_is_a_located_warning_as_nav2_tolerates_it() {
+    let back = r#"{"type": "Feature", "properties": {"id": 2, "startid": 1, "endid": 0}, "geometry": {"type": "LineString", "coordinates": [[1, 0], [0, 0]]}}"#;
+    let mut g = RouteGraph::from_str(&collection(&[N0, N1, E2, back]), "dup.geojson").unwrap();
+    assert_eq!(g.edge_count(), 2);
+    let w = g.warnings();
+    assert_eq!(w.len(), 1);
+    assert_eq!(w[0].code(), "routes::duplicate-edge-id");
+    assert!(w[0].is_warning());
+    assert_eq!(w[0].location().map(|l| l.line), Some(7));
+    assert!(matches!(
+        w[0],
+        RouteError::DuplicateEdgeId {
+            id: 2,
+            first_line: 6,
+            ..
+        }
+    ));
+    // The first edge answers to the id; the search still uses both.
+    assert_eq!(g.edge_by_id(2).map(|e| e.start_id), Some(0));
+    assert_eq!(g.shortest_path(1, 0).map(|r| r.edge_ids), Some(vec![2]));
+    // Removing the first hands the id to the second.
+    assert_eq!(g.remove_edge(2).map(|e| e.start_id), Some(0));
+    assert_eq!(g.edge_by_id(2).map(|e| e.start_id), Some(1));
+    // The builder keeps refusing repeated ids.
+    let line = vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0)];
+    assert_eq!(
+        code(g.add_edge(2, 0, 1, line, Map::new())),
+        Some("routes::duplicate-id")
+    );
 }
 
 #[test]
@@ -214,7 +306,14 @@ fn missing_node_points_at_the_missing_end() {
     let text = collection(&[N0, N1, edge]);
     assert_error(&text, "routes::missing-node", 9);
     let e = error_of(&text);
-    assert!(matches!(e, RouteError::MissingNode { node_id: 9, end: EdgeEnd::End, .. }));
+    assert!(matches!(
+        e,
+        RouteError::MissingNode {
+            node_id: 9,
+            end: EdgeEnd::End,
+            ..
+        }
+    ));
 }
 
 #[test]
@@ -246,7 +345,9 @@ fn endpoint_mismatch_is_a_located_warning() {
     assert_eq!(w[0].code(), "routes::edge-endpoint-mismatch");
     assert!(w[0].is_warning());
     assert_eq!(w[0].location().map(|l| l.line), Some(6));
-    assert!(matches!(w[0], RouteError::EdgeEndpointMismatch { gap_m, end: EdgeEnd::End, .. } if (gap_m - 0.5).abs() < 1e-12));
+    assert!(
+        matches!(w[0], RouteError::EdgeEndpointMismatch { gap_m, end: EdgeEnd::End, .. } if (gap_m - 0.5).abs() < 1e-12)
+    );
 }
 
 #[test]
@@ -269,7 +370,14 @@ fn nav2_saver_output_without_coordinates_gets_straight_edges() {
 
 /// Minimum over all simple paths of the summed edge lengths (exhaustive DFS).
 fn brute_force_min(g: &RouteGraph, from: u64, to: u64) -> Option<f64> {
-    fn dfs(g: &RouteGraph, at: u64, to: u64, seen: &mut Vec<u64>, so_far: f64, best: &mut Option<f64>) {
+    fn dfs(
+        g: &RouteGraph,
+        at: u64,
+        to: u64,
+        seen: &mut Vec<u64>,
+        so_far: f64,
+        best: &mut Option<f64>,
+    ) {
         if at == to {
             *best = Some(best.map_or(so_far, |b| b.min(so_far)));
             return;
@@ -287,10 +395,7 @@ fn brute_force_min(g: &RouteGraph, from: u64, to: u64) -> Option<f64> {
     best
 }
 
-fn random_graph(
-    points: &[(f64, f64)],
-    edges: &[(usize, usize, (f64, f64))],
-) -> RouteGraph {
+fn random_graph(points: &[(f64, f64)], edges: &[(usize, usize, (f64, f64))]) -> RouteGraph {
     let mut g = RouteGraph::new("random");
     for (i, &(x, y)) in points.iter().enumerate() {
         g.add_node(i as u64, Vec2::new(x, y), None).unwrap();
