@@ -22,7 +22,8 @@ use crate::geom::Vec2;
 
 impl RouteGraph {
     /// Reads a route graph file.
-    pub fn load(path: &Path) -> Result<Self, RouteError> {
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, RouteError> {
+        let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| RouteError::Io {
             path: path.display().to_string(),
             action: "read",
@@ -115,7 +116,8 @@ impl RouteGraph {
     }
 
     /// Writes the graph atomically (temporary file in the same directory, then rename).
-    pub fn save(&self, path: &Path) -> Result<(), RouteError> {
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), RouteError> {
+        let path = path.as_ref();
         let io = |action, e: std::io::Error| RouteError::Io {
             path: path.display().to_string(),
             action,
@@ -320,7 +322,9 @@ impl Serialize for CollectionOut<'_> {
                 .get("type")
                 .unwrap_or(&Value::from("FeatureCollection")),
         )?;
-        for (k, v) in g.collection_members.iter().filter(|(k, _)| *k != "type") {
+        // `features` is ours to write, whatever a caller put in the members.
+        let kept = |k: &&String| *k != "type" && *k != "features";
+        for (k, v) in g.collection_members.iter().filter(|(k, _)| kept(k)) {
             map.serialize_entry(k, v)?;
         }
         struct Features<'a>(&'a RouteGraph);
