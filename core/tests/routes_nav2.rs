@@ -88,13 +88,13 @@ fn nav2_graphs_load_with_the_counts_in_the_file() {
             .iter()
             .filter(|f| matches!(geometry_type(f), "LineString" | "MultiLineString"))
             .count();
-        let g = RouteGraph::load(&nav2(name)).unwrap();
+        let g = RouteGraph::load(nav2(name)).unwrap();
         assert_eq!((g.node_count(), g.edge_count()), (nodes, edges), "{name}");
         assert!(g.other_features.is_empty());
     }
     let expected = [(34, 78), (96, 172), (9, 24)];
     for (name, counts) in GRAPHS.iter().zip(expected) {
-        let g = RouteGraph::load(&nav2(name)).unwrap();
+        let g = RouteGraph::load(nav2(name)).unwrap();
         assert_eq!((g.node_count(), g.edge_count()), counts, "{name}");
     }
 }
@@ -102,7 +102,7 @@ fn nav2_graphs_load_with_the_counts_in_the_file() {
 #[test]
 fn nav2_quirks_become_located_warnings() {
     // depot repeats edge ids 10006, 10007, 10012, 10013, 10020, 10021 (node 33 duplicates node 6).
-    let depot = RouteGraph::load(&nav2("depot_graph.geojson")).unwrap();
+    let depot = RouteGraph::load(nav2("depot_graph.geojson")).unwrap();
     let dup: Vec<usize> = depot
         .warnings()
         .iter()
@@ -128,7 +128,7 @@ fn nav2_quirks_become_located_warnings() {
         let e = node_xy[&f["properties"]["endid"].as_u64().unwrap()];
         expected += usize::from(far(p[0], s)) + usize::from(far(p[p.len() - 1], e));
     }
-    let warehouse = RouteGraph::load(&nav2("warehouse_graph.geojson")).unwrap();
+    let warehouse = RouteGraph::load(nav2("warehouse_graph.geojson")).unwrap();
     assert!(expected > 0);
     assert_eq!(warehouse.warnings().len(), expected);
     assert!(
@@ -139,7 +139,7 @@ fn nav2_quirks_become_located_warnings() {
                 && w.location().is_some_and(|l| l.line > 1))
     );
     assert!(
-        RouteGraph::load(&nav2("sample_graph.geojson"))
+        RouteGraph::load(nav2("sample_graph.geojson"))
             .unwrap()
             .warnings()
             .is_empty()
@@ -151,7 +151,7 @@ fn save_and_reload_keep_ids_coordinates_and_properties() {
     let dir = tempfile::tempdir().unwrap();
     for name in GRAPHS {
         let original = raw(name);
-        let g = RouteGraph::load(&nav2(name)).unwrap();
+        let g = RouteGraph::load(nav2(name)).unwrap();
         let out = dir.path().join(name);
         g.save(&out).unwrap();
         let saved: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
@@ -192,7 +192,7 @@ fn save_and_reload_keep_ids_coordinates_and_properties() {
 
 #[test]
 fn sample_graph_metadata_and_operations_are_kept_verbatim() {
-    let g = RouteGraph::load(&nav2("sample_graph.geojson")).unwrap();
+    let g = RouteGraph::load(nav2("sample_graph.geojson")).unwrap();
     let n0 = g.node_by_id(0).unwrap();
     assert_eq!(n0.properties["frame"], "map");
     assert_eq!(
@@ -250,7 +250,7 @@ fn shortest_paths_match_floyd_warshall_on_all_pairs() {
     for name in GRAPHS {
         let v = raw(name);
         let (ids, d) = floyd_warshall(&v);
-        let g = RouteGraph::load(&nav2(name)).unwrap();
+        let g = RouteGraph::load(nav2(name)).unwrap();
         let mut reachable_pairs = 0;
         for (i, &a) in ids.iter().enumerate() {
             let reach = g.reachable_from(a);
@@ -277,7 +277,7 @@ fn shortest_paths_match_floyd_warshall_on_all_pairs() {
     }
     // Closed form on Nav2's 3 × 3 unit grid: corner to corner is 4 m (Manhattan),
     // although edge 9 has cost 10 (Nav2's cost is not our weight).
-    let g = RouteGraph::load(&nav2("sample_graph.geojson")).unwrap();
+    let g = RouteGraph::load(nav2("sample_graph.geojson")).unwrap();
     let r = g.shortest_path(0, 8).unwrap();
     assert!((r.length_m - 4.0).abs() < 1e-12);
     assert_eq!(r.edge_ids.len(), 4);
