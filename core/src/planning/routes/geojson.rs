@@ -1,4 +1,4 @@
-//! Reading and writing Nav2 Route Server GeoJSON (SPEC §3 "Route graph").
+//! Reading Nav2 Route Server GeoJSON (SPEC §3 "Route graph").
 //!
 //! Follows Nav2's `nav2_route` loader: Point features are nodes; LineString and
 //! MultiLineString features are edges. Unlike Nav2 (which draws an edge as the
@@ -12,8 +12,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use petgraph::graph::EdgeIndex;
-use serde::ser::{Serialize, SerializeMap, Serializer};
-use serde_json::{Map, Value};
+use serde_json::Value;
 
 use super::error::{ElementKind, Location, RouteError};
 use super::locate::{FeatureMarks, locate_features};
@@ -113,40 +112,6 @@ impl RouteGraph {
         );
         graph.warnings = warnings;
         Ok(graph)
-    }
-
-    /// Writes the graph atomically (temporary file in the same directory, then rename).
-    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), RouteError> {
-        let path = path.as_ref();
-        let io = |action, e: std::io::Error| RouteError::Io {
-            path: path.display().to_string(),
-            action,
-            message: e.to_string(),
-        };
-        let file_name = path
-            .file_name()
-            .map_or_else(|| "routes".into(), |n| n.to_string_lossy().into_owned());
-        let tmp = path.with_file_name(format!(".{file_name}.tmp"));
-        std::fs::write(&tmp, self.to_string()).map_err(|e| io("write", e))?;
-        std::fs::rename(&tmp, path).map_err(|e| {
-            // Best effort: do not leave the temporary file behind.
-            let _ = std::fs::remove_file(&tmp);
-            io("rename into place", e)
-        })
-    }
-
-    /// Pretty GeoJSON (4-space indent, as Nav2 writes), nodes first, then edges.
-    #[allow(clippy::inherent_to_string)] // No Display: this is a file format.
-    pub fn to_string(&self) -> String {
-        let mut out = Vec::new();
-        let formatter = serde_json::ser::PrettyFormatter::with_indent(b"    ");
-        let mut ser = serde_json::Serializer::with_formatter(&mut out, formatter);
-        // Serializing Values and maps of Values into memory cannot fail.
-        if CollectionOut(self).serialize(&mut ser).is_err() {
-            return String::new();
-        }
-        out.push(b'\n');
-        String::from_utf8(out).unwrap_or_default()
     }
 }
 
@@ -302,123 +267,4 @@ fn multi_line(value: &Value) -> Option<Vec<Vec2>> {
         }
     }
     Some(out)
-}
-
-struct CollectionOut<'a>(&'a RouteGraph);
-struct NodeOut<'a>(&'a RouteNode);
-struct EdgeOut<'a>(&'a RouteEdge);
-
-fn coords(p: &Vec2) -> [f64; 2] {
-    [p.x, p.y]
-}
-
-impl Serialize for CollectionOut<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let g = self.0;
-        let mut map = s.serialize_map(None)?;
-        map.serialize_entry(
-            "type",
-            g.collection_members
-                .get("type")
-                .unwrap_or(&Value::from("FeatureCollection")),
-        )?;
-        // `features` is ours to write, whatever a caller put in the members.
-        let kept = |k: &&String| *k != "type" && *k != "features";
-        for (k, v) in g.collection_members.iter().filter(|(k, _)| kept(k)) {
-            map.serialize_entry(k, v)?;
-        }
-        struct Features<'a>(&'a RouteGraph);
-        impl Serialize for Features<'_> {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                use serde::ser::SerializeSeq;
-                let g = self.0;
-                let mut seq = s.serialize_seq(None)?;
-                for n in g.nodes() {
-                    seq.serialize_element(&NodeOut(n))?;
-                }
-                for e in g.edges() {
-                    seq.serialize_element(&EdgeOut(e))?;
-                }
-                for f in &g.other_features {
-                    seq.serialize_element(f)?;
-                }
-                seq.end()
-            }
-        }
-        map.serialize_entry("features", &Features(g))?;
-        map.end()
-    }
-}
-
-/// `properties` with the ids first, then the kept members.
-struct PropsOut<'a> {
-    ids: Vec<(&'static str, u64)>,
-    rest: &'a Map<String, Value>,
-}
-
-impl Serialize for PropsOut<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let mut map = s.serialize_map(None)?;
-        for (k, v) in &self.ids {
-            map.serialize_entry(k, v)?;
-        }
-        for (k, v) in self.rest {
-            if !self.ids.iter().any(|(id_key, _)| id_key == k) {
-                map.serialize_entry(k, v)?;
-            }
-        }
-        map.end()
-    }
-}
-
-impl Serialize for NodeOut<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let n = self.0;
-        let mut map = s.serialize_map(None)?;
-        map.serialize_entry("type", "Feature")?;
-        for (k, v) in &n.extra_members {
-            map.serialize_entry(k, v)?;
-        }
-        map.serialize_entry(
-            "properties",
-            &PropsOut {
-                ids: vec![("id", n.id)],
-                rest: &n.properties,
-            },
-        )?;
-        map.serialize_entry(
-            "geometry",
-            &serde_json::json!({ "type": "Point", "coordinates": coords(&n.position) }),
-        )?;
-        map.end()
-    }
-}
-
-impl Serialize for EdgeOut<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let e = self.0;
-        let points: Vec<[f64; 2]> = e.polyline.iter().map(coords).collect();
-        let geometry = match e.geometry_kind {
-            EdgeGeometryKind::LineString => {
-                serde_json::json!({ "type": "LineString", "coordinates": points })
-            }
-            EdgeGeometryKind::MultiLineString => {
-                serde_json::json!({ "type": "MultiLineString", "coordinates": [points] })
-            }
-        };
-        let mut map = s.serialize_map(None)?;
-        map.serialize_entry("type", "Feature")?;
-        for (k, v) in &e.extra_members {
-            map.serialize_entry(k, v)?;
-        }
-        map.serialize_entry(
-            "properties",
-            &PropsOut {
-                ids: vec![("id", e.id), ("startid", e.start_id), ("endid", e.end_id)],
-                rest: &e.properties,
-            },
-        )?;
-        map.serialize_entry("geometry", &geometry)?;
-        map.end()
-    }
 }

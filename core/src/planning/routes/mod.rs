@@ -15,6 +15,7 @@
 
 mod error;
 mod geojson;
+mod geojson_write;
 mod locate;
 pub mod metadata;
 mod search;
