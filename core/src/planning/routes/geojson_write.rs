@@ -24,7 +24,14 @@ impl RouteGraph {
             .file_name()
             .map_or_else(|| "routes".into(), |n| n.to_string_lossy().into_owned());
         let tmp = path.with_file_name(format!(".{file_name}.tmp"));
-        std::fs::write(&tmp, self.to_string()).map_err(|e| io("write", e))?;
+        // Flushed to disk before the rename, so a power cut leaves the old or the new file.
+        let write = || -> std::io::Result<()> {
+            use std::io::Write;
+            let mut file = std::fs::File::create(&tmp)?;
+            file.write_all(self.to_string().as_bytes())?;
+            file.sync_all()
+        };
+        write().map_err(|e| io("write", e))?;
         std::fs::rename(&tmp, path).map_err(|e| {
             // Best effort: do not leave the temporary file behind.
             let _ = std::fs::remove_file(&tmp);

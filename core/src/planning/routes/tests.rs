@@ -358,6 +358,63 @@ fn io_error_names_the_path() {
 }
 
 #[test]
+fn save_into_a_missing_directory_is_an_io_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = small_graph()
+        .save(dir.path().join("no/such/dir/routes.geojson"))
+        .unwrap_err();
+    assert_eq!(e.code(), "routes::io");
+    assert!(e.location().is_none());
+}
+
+#[test]
+fn miette_codes_match_the_stable_codes() {
+    use miette::Diagnostic;
+    let texts = [
+        "{",
+        "[]",
+        &collection(&[N0, N1, N1]),
+        &collection(&[N0, N0.replace("\"id\": 0", "\"id\": 9").as_str()]),
+        &collection(&[N0, E2]),
+        &collection(&[N0, N1, &E2.replace("[[0, 0], [1, 0]]", "[[0, 0]]")]),
+        &collection(&[
+            N0,
+            N1,
+            &E2.replace(
+                "\"endid\": 1",
+                "\"endid\": 1, \"metadata\": {\"environment\": 1}",
+            ),
+        ]),
+    ];
+    let mut codes = Vec::new();
+    for t in texts {
+        let e = error_of(t);
+        assert_eq!(
+            Diagnostic::code(&e).map(|c| c.to_string()),
+            Some(e.code().to_string())
+        );
+        codes.push(e.code());
+    }
+    assert_eq!(
+        codes,
+        vec![
+            "routes::json",
+            "routes::schema",
+            "routes::duplicate-id",
+            "routes::duplicate-name",
+            "routes::missing-node",
+            "routes::bad-geometry",
+            "routes::bad-metadata",
+        ]
+    );
+    let w = RouteGraph::from_str(&collection(&[N0, N1, E2, E2]), "w").unwrap();
+    assert_eq!(
+        Diagnostic::severity(&w.warnings()[0]),
+        Some(miette::Severity::Warning)
+    );
+}
+
+#[test]
 fn nav2_saver_output_without_coordinates_gets_straight_edges() {
     let bare = r#"{"type": "Feature", "properties": {"id": 2, "startid": 0, "endid": 1}, "geometry": {"type": "MultiLineString"}}"#;
     let g = RouteGraph::from_str(&collection(&[N0, N1, bare]), "nav2.geojson").unwrap();
