@@ -223,3 +223,73 @@ proptest! {
         prop_assert!((proj.station_m - s).abs() < 1e-9, "{} vs {}", proj.station_m, s);
     }
 }
+
+/// Random graphs whose edges end exactly at their nodes, every node a POI,
+/// every edge with a cue at a random fraction of its length.
+fn random_poi_graph(
+    points: &[(f64, f64)],
+    edges: &[(usize, usize, (f64, f64), f64)],
+) -> RouteGraph {
+    let mut g = RouteGraph::new("random");
+    let n = points.len();
+    for (i, &(x, y)) in points.iter().enumerate() {
+        g.add_node(i as u64, Vec2::new(x, y), Some(&format!("p{i}")))
+            .unwrap();
+    }
+    for (k, &(a, b, (mx, my), fraction)) in edges.iter().enumerate() {
+        let (a, b) = (a % n, b % n);
+        let line = vec![
+            Vec2::new(points[a].0, points[a].1),
+            Vec2::new(mx, my),
+            Vec2::new(points[b].0, points[b].1),
+        ];
+        let length_m: f64 = line.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+        let cue = json!({ "cues": [ { "kind": "door", "station_m": fraction * length_m } ] });
+        g.add_edge(100 + k as u64, a as u64, b as u64, line, meta(cue))
+            .unwrap();
+    }
+    g
+}
+
+proptest! {
+    /// On any plan that builds: stations increase, the joined length is the sum
+    /// of the legs, each POI's station maps back to its node, cues lie on the plan
+    /// in order, one per edge walked. Tolerance 1e-9 m (float summation order).
+    #[test]
+    fn plan_invariants_on_random_graphs(
+        points in prop::collection::vec((-20.0..20.0f64, -20.0..20.0f64), 2..7),
+        edges in prop::collection::vec((0usize..7, 0usize..7, (-20.0..20.0f64, -20.0..20.0f64), 0.0..1.0f64), 1..20),
+        stops in prop::collection::vec(0usize..7, 1..4),
+        start in 0usize..7,
+    ) {
+        let g = random_poi_graph(&points, &edges);
+        let n = points.len();
+        let start = format!("p{}", start % n);
+        let stops: Vec<String> = stops.iter().map(|s| format!("p{}", s % n)).collect();
+        let stop_refs: Vec<&str> = stops.iter().map(String::as_str).collect();
+        match MissionPlan::build(&g, &start, &stop_refs) {
+            Err(PlanError::Unreachable { leg, from, to, reachable }) => {
+                let from_id: u64 = from[1..].parse().unwrap();
+                let to_id: u64 = to[1..].parse().unwrap();
+                prop_assert!(leg < stops.len());
+                prop_assert!(!g.reachable_from(from_id).contains(&to_id));
+                prop_assert!(reachable.contains(&from));
+            }
+            Err(e) => prop_assert!(false, "unexpected {e}"),
+            Ok(plan) => {
+                prop_assert!(plan.stations_m.windows(2).all(|w| w[1] > w[0]));
+                let legs: f64 = plan.legs.iter().map(|l| l.length_m).sum();
+                prop_assert!((plan.length_m() - legs).abs() < 1e-9, "{} vs {}", plan.length_m(), legs);
+                prop_assert!(plan.pois.windows(2).all(|w| w[1].1 >= w[0].1));
+                for (name, station_m) in &plan.pois {
+                    let node = g.node_by_name(name).unwrap();
+                    prop_assert!((plan.point_at(*station_m) - node.position).norm() < 1e-9);
+                }
+                let walked: usize = plan.legs.iter().map(|l| l.edge_ids.len()).sum();
+                prop_assert_eq!(plan.cues.len(), walked);
+                prop_assert!(plan.cues.windows(2).all(|w| w[1].station_m >= w[0].station_m));
+                prop_assert!(plan.cues.iter().all(|c| (0.0..=plan.length_m() + 1e-9).contains(&c.station_m)));
+            }
+        }
+    }
+}
