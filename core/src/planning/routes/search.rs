@@ -13,7 +13,8 @@ use super::RouteGraph;
 pub struct Route {
     pub node_ids: Vec<u64>,
     pub edge_ids: Vec<u64>,
-    /// The same edges as graph indices (exact even where a Nav2 file repeats an edge id).
+    /// The same edges as graph indices (exact even where a Nav2 file repeats an
+    /// edge id); valid until the graph is edited.
     pub edge_indices: Vec<EdgeIndex>,
     pub length_m: f64,
 }
