@@ -1,5 +1,7 @@
 //! Unit tests of the route graph: builder, metadata, located errors, search.
 
+#![allow(clippy::unwrap_used)] // Tests: a broken fixture should fail loudly.
+
 use proptest::prelude::*;
 use serde_json::{Map, Value, json};
 
@@ -261,9 +263,40 @@ fn schema_errors_are_located() {
 #[test]
 fn duplicate_ids_and_names_are_located() {
     assert_error(&collection(&[N0, N1, E2, N1]), "routes::duplicate-id", 7);
-    assert_error(&collection(&[N0, N1, E2, E2]), "routes::duplicate-id", 7);
     let also_a = r#"{"type": "Feature", "properties": {"id": 5, "metadata": {"name": "a"}}, "geometry": {"type": "Point", "coordinates": [0, 0]}}"#;
     assert_error(&collection(&[N0, N1, also_a]), "routes::duplicate-name", 6);
+}
+
+#[test]
+fn repeated_edge_id_is_a_located_warning_as_nav2_tolerates_it() {
+    let back = r#"{"type": "Feature", "properties": {"id": 2, "startid": 1, "endid": 0}, "geometry": {"type": "LineString", "coordinates": [[1, 0], [0, 0]]}}"#;
+    let mut g = RouteGraph::from_str(&collection(&[N0, N1, E2, back]), "dup.geojson").unwrap();
+    assert_eq!(g.edge_count(), 2);
+    let w = g.warnings();
+    assert_eq!(w.len(), 1);
+    assert_eq!(w[0].code(), "routes::duplicate-edge-id");
+    assert!(w[0].is_warning());
+    assert_eq!(w[0].location().map(|l| l.line), Some(7));
+    assert!(matches!(
+        w[0],
+        RouteError::DuplicateEdgeId {
+            id: 2,
+            first_line: 6,
+            ..
+        }
+    ));
+    // The first edge answers to the id; the search still uses both.
+    assert_eq!(g.edge_by_id(2).map(|e| e.start_id), Some(0));
+    assert_eq!(g.shortest_path(1, 0).map(|r| r.edge_ids), Some(vec![2]));
+    // Removing the first hands the id to the second.
+    assert_eq!(g.remove_edge(2).map(|e| e.start_id), Some(0));
+    assert_eq!(g.edge_by_id(2).map(|e| e.start_id), Some(1));
+    // The builder keeps refusing repeated ids.
+    let line = vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0)];
+    assert_eq!(
+        code(g.add_edge(2, 0, 1, line, Map::new())),
+        Some("routes::duplicate-id")
+    );
 }
 
 #[test]
@@ -322,6 +355,63 @@ fn io_error_names_the_path() {
     let e = RouteGraph::load(std::path::Path::new("does/not/exist.geojson")).unwrap_err();
     assert_eq!(e.code(), "routes::io");
     assert!(e.to_string().contains("does/not/exist.geojson"));
+}
+
+#[test]
+fn save_into_a_missing_directory_is_an_io_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = small_graph()
+        .save(dir.path().join("no/such/dir/routes.geojson"))
+        .unwrap_err();
+    assert_eq!(e.code(), "routes::io");
+    assert!(e.location().is_none());
+}
+
+#[test]
+fn miette_codes_match_the_stable_codes() {
+    use miette::Diagnostic;
+    let texts = [
+        "{",
+        "[]",
+        &collection(&[N0, N1, N1]),
+        &collection(&[N0, N0.replace("\"id\": 0", "\"id\": 9").as_str()]),
+        &collection(&[N0, E2]),
+        &collection(&[N0, N1, &E2.replace("[[0, 0], [1, 0]]", "[[0, 0]]")]),
+        &collection(&[
+            N0,
+            N1,
+            &E2.replace(
+                "\"endid\": 1",
+                "\"endid\": 1, \"metadata\": {\"environment\": 1}",
+            ),
+        ]),
+    ];
+    let mut codes = Vec::new();
+    for t in texts {
+        let e = error_of(t);
+        assert_eq!(
+            Diagnostic::code(&e).map(|c| c.to_string()),
+            Some(e.code().to_string())
+        );
+        codes.push(e.code());
+    }
+    assert_eq!(
+        codes,
+        vec![
+            "routes::json",
+            "routes::schema",
+            "routes::duplicate-id",
+            "routes::duplicate-name",
+            "routes::missing-node",
+            "routes::bad-geometry",
+            "routes::bad-metadata",
+        ]
+    );
+    let w = RouteGraph::from_str(&collection(&[N0, N1, E2, E2]), "w").unwrap();
+    assert_eq!(
+        Diagnostic::severity(&w.warnings()[0]),
+        Some(miette::Severity::Warning)
+    );
 }
 
 #[test]
