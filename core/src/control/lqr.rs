@@ -4,9 +4,9 @@
 
 use nalgebra::{Matrix1, Matrix4, RowVector4, Vector4};
 
-use crate::model::DiscreteModel;
+use crate::model::{DiscreteModel, DiscreteModels};
 
-use super::h2::Weights;
+use super::h2::{Weights, closed_loop_spectral_radius};
 
 /// Why the Riccati solve failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -21,6 +21,8 @@ pub enum RiccatiError {
     NoConvergence(usize),
     #[error("singular matrix in the doubling step")]
     Singular,
+    #[error("no single-mode LQR gain stabilizes both modes; use the `lmi` design")]
+    NoCommonStabilizingGain,
 }
 
 /// Stabilizing solution P of the DARE and the LQR gain K_lqr (u = −K_lqr x).
@@ -113,6 +115,28 @@ pub fn riccati_gains(
     Ok(([-k_lqr[0], -k_lqr[1], -k_lqr[2], -k_lqr[3]], p.trace()))
 }
 
+/// Default-build gains (no SDP solver): the LQR gain of each mode is tried and the
+/// one that stabilizes both modes with the smaller worst spectral radius is kept.
+/// Simplification: this is not certified under arbitrary switching (only `h2::design`
+/// gives a common Lyapunov matrix); on the paper's model the decelerating-mode LQR
+/// gain stabilizes both modes (ρ 0.982 acc, 0.864 dec), the accelerating one does not.
+pub fn fallback_gains(
+    models: &DiscreteModels,
+    weights: &Weights,
+) -> Result<[f64; 4], RiccatiError> {
+    let mut best: Option<([f64; 4], f64)> = None;
+    for m in [models.acc, models.dec] {
+        let (k, _) = riccati_gains(&m, weights)?;
+        let rho = closed_loop_spectral_radius(&models.acc, &k)
+            .max(closed_loop_spectral_radius(&models.dec, &k));
+        if rho < 1.0 && best.is_none_or(|(_, r)| rho < r) {
+            best = Some((k, rho));
+        }
+    }
+    best.map(|(k, _)| k)
+        .ok_or(RiccatiError::NoCommonStabilizingGain)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,6 +192,16 @@ mod tests {
             }
             assert!((pv - p).abs().max() < 1e-8 * p.abs().max());
         }
+    }
+
+    #[test]
+    fn fallback_stabilizes_both_modes() {
+        let dm = DiscreteModels::from_model(&LongitudinalModel::paper(), 0.1).unwrap();
+        let k = fallback_gains(&dm, &Weights::default()).unwrap();
+        let (k_dec, _) = riccati_gains(&dm.dec, &Weights::default()).unwrap();
+        assert_eq!(k, k_dec);
+        assert!(closed_loop_spectral_radius(&dm.acc, &k) < 1.0);
+        assert!(closed_loop_spectral_radius(&dm.dec, &k) < 1.0);
     }
 
     #[test]
