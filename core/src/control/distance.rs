@@ -31,9 +31,10 @@ impl DistanceGains {
     /// Robust H2 gains for the paper's model at Ts = 0.1 s with the default weights
     /// Q = diag(1, 10, 1, 0.1), R = 1 (`h2::design`, trace 2000.03, spectral radii
     /// 0.968 acc / 0.967 dec, certified). A test with `--features lmi` re-designs
-    /// and compares. k5 = −0.25: an integral time k2/k5 ≈ 10 s, slow beside the
-    /// ~3 s closed-loop distance dynamics, so it removes steady bias without
-    /// eroding the margins (the augmented loop is checked stable in both modes).
+    /// and compares. k5 = −0.3 minimizes the worst spectral radius of the loop
+    /// augmented with the integrator over both modes (0.983 acc / 0.986 dec, scanned
+    /// over −0.02…−2; beyond ≈ −1 the accelerating mode goes unstable). The clamp
+    /// v_MAX/(3|k5|) bounds the integral term |k5|·i to v_MAX/3 whatever k5 is.
     pub const DEFAULT: Self = Self {
         k: [
             -6.627_198_191_340_792,
@@ -41,7 +42,7 @@ impl DistanceGains {
             -3.741_790_407_936_039,
             -1.870_884_121_600_701,
         ],
-        k5: -0.25,
+        k5: -0.3,
     };
 
     /// Validated gains.
@@ -330,8 +331,8 @@ mod tests {
         for _ in 0..1000 {
             c.step(&far);
         }
-        // Closed form of the bound: 1.5 / (3 · 0.25) = 2 m·s.
-        assert!((c.integral_ms() - 2.0).abs() < 1e-12);
+        // Closed form of the bound: 1.5 / (3 · 0.3) = 5/3 m·s.
+        assert!((c.integral_ms() - 5.0 / 3.0).abs() < 1e-12);
         c.reset();
         assert_eq!(c.integral_ms(), 0.0);
     }

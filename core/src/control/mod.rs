@@ -2,6 +2,7 @@
 //! (LMI, feature `lmi`), the two distance controllers, the smart-tether force
 //! controller, and the writer that stores designed gains in the robot file.
 
+pub mod closed_loop;
 pub mod design_file;
 pub mod distance;
 pub mod h2;
@@ -11,6 +12,7 @@ pub mod lqr;
 pub mod psd;
 pub mod tether;
 
+pub use closed_loop::{DistanceScenario, StepMetrics, Trace, simulate, step_metrics};
 pub use design_file::{DesignFileError, model_sha256, write_gains};
 pub use distance::{
     ControlError, ControllerKind, DistanceController, DistanceGains, DistanceInput,

@@ -1,0 +1,188 @@
+//! Closed-loop tests of the distance controllers on the switching plant (SPEC §4.3):
+//! (a) d0 steps with a standing user, (b) a walking user with a noisy speed
+//! estimate, (c) a biased speed estimate. Gains: the robust H2 design with
+//! `--features lmi`, otherwise the Riccati (LQR) fallback, so these always run.
+
+use budde_core::control::{
+    ControllerKind, DistanceController, DistanceGains, DistanceScenario, StepMetrics, Trace,
+    Weights, simulate, step_metrics,
+};
+use budde_core::model::{DiscreteModels, LongitudinalModel};
+
+const TS_S: f64 = 0.1;
+const V_MAX_MPS: f64 = 1.5;
+const K5: f64 = -0.3;
+
+fn gains() -> DistanceGains {
+    let models = DiscreteModels::from_model(&LongitudinalModel::paper(), TS_S).unwrap();
+    #[cfg(feature = "lmi")]
+    let k = budde_core::control::design(&models, &Weights::default())
+        .unwrap()
+        .k;
+    #[cfg(not(feature = "lmi"))]
+    let k = budde_core::control::fallback_gains(&models, &Weights::default()).unwrap();
+    DistanceGains::new(k, K5).unwrap()
+}
+
+fn run(scenario: &DistanceScenario, kind: ControllerKind) -> Trace {
+    let mut c = DistanceController::new(gains(), kind, TS_S, V_MAX_MPS).unwrap();
+    simulate(scenario, &LongitudinalModel::paper(), &mut c).unwrap()
+}
+
+fn mean_tail(t: &[f64], y: &[f64], from_s: f64, to_s: f64) -> f64 {
+    let sel: Vec<f64> = t
+        .iter()
+        .zip(y)
+        .filter(|(t, _)| **t >= from_s && **t < to_s)
+        .map(|(_, y)| *y)
+        .collect();
+    sel.iter().sum::<f64>() / sel.len() as f64
+}
+
+/// Scenario (a): user standing, d0 1.5 → 2.5 → 1.5 m every 20 s, the last value
+/// then held for 40 s more to show the steady state.
+fn scenario_a() -> DistanceScenario {
+    DistanceScenario {
+        duration_s: 80.0,
+        ts_s: TS_S,
+        d0_steps: vec![(0.0, 1.5), (20.0, 2.5), (40.0, 1.5)],
+        user_speed_knots: vec![(0.0, 0.0)],
+        speed_noise_sigma_mps: 0.0,
+        speed_bias_mps: 0.0,
+        seed: 1,
+        initial_d_m: 1.5,
+    }
+}
+
+#[test]
+fn a_standing_user_d0_steps_settle_without_error() {
+    for kind in [ControllerKind::One, ControllerKind::Two] {
+        let tr = run(&scenario_a(), kind);
+        for (t0, t1, from, to) in [(20.0, 40.0, 1.5, 2.5), (40.0, 80.0, 2.5, 1.5)] {
+            let m: StepMetrics = step_metrics(&tr.t_s, &tr.d_m, from, to, t0, t1);
+            let i_seg_end = tr.t_s.iter().position(|t| *t >= t0 + 19.9).unwrap();
+            println!(
+                "(a) {kind:?} step {from}->{to} m: settling(2%) {:?} s, overshoot {:.1} %, RMS {:.3} m, error after 20 s {:.4} m",
+                m.settling_time_s,
+                m.overshoot_pct,
+                m.rms_error,
+                tr.d_m[i_seg_end] - to
+            );
+            // After 20 s both are within 10 cm of the new reference.
+            assert!(
+                (tr.d_m[i_seg_end] - to).abs() < 0.1,
+                "{kind:?} d = {}",
+                tr.d_m[i_seg_end]
+            );
+            // The final segment (40 s) must settle into the 2% band; Controller 2's
+            // integral mode (ρ ≈ 0.986 per tick) can need more than 20 s.
+            if t1 - t0 > 20.0 {
+                assert!(m.settling_time_s.is_some(), "{kind:?} never settled: {m:?}");
+            }
+        }
+        // Zero steady-state error: at the end the state rests on the reference
+        // (tolerance 5 mm, 5 mm/s, 5 mm/s for v_ref).
+        let last = tr.d_m.len() - 1;
+        assert!(
+            (tr.d_m[last] - 1.5).abs() < 5e-3,
+            "{kind:?} d = {}",
+            tr.d_m[last]
+        );
+        assert!(
+            tr.v_robot_mps[last].abs() < 5e-3,
+            "{kind:?} v = {}",
+            tr.v_robot_mps[last]
+        );
+        assert!(
+            tr.v_ref_mps[last].abs() < 5e-3,
+            "{kind:?} v_ref = {}",
+            tr.v_ref_mps[last]
+        );
+    }
+}
+
+/// Scenario (b): user walks 0.5 m/s, speeds up to 1.0 m/s over 5 s from t = 20 s;
+/// speed estimate with white noise σ = 0.05 m/s (seed 7).
+fn scenario_b() -> DistanceScenario {
+    DistanceScenario {
+        duration_s: 60.0,
+        ts_s: TS_S,
+        d0_steps: vec![(0.0, 1.5)],
+        user_speed_knots: vec![(0.0, 0.5), (20.0, 0.5), (25.0, 1.0)],
+        speed_noise_sigma_mps: 0.05,
+        speed_bias_mps: 0.0,
+        seed: 7,
+        initial_d_m: 1.5,
+    }
+}
+
+#[test]
+fn b_walking_user_noisy_estimate_bounded_error() {
+    for kind in [ControllerKind::One, ControllerKind::Two] {
+        let tr = run(&scenario_b(), kind);
+        let errors: Vec<f64> = tr.d_m.iter().zip(&tr.d0_m).map(|(d, d0)| d - d0).collect();
+        let max_abs = errors.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
+        let m = step_metrics(&tr.t_s, &tr.d_m, 1.5, 1.5, 0.0, 60.0);
+        println!(
+            "(b) {kind:?}: max |d - d0| {max_abs:.3} m, RMS {:.3} m",
+            m.rms_error
+        );
+        // Bound: 0.75 m over the whole run, speed-up transient included (below the
+        // 1.0 m "user too far" margin of SPEC §4.14); RMS below 0.35 m.
+        assert!(max_abs < 0.75, "{kind:?} max error {max_abs}");
+        assert!(m.rms_error < 0.35, "{kind:?} RMS {}", m.rms_error);
+        assert!(tr.v_ref_mps.iter().all(|v| v.is_finite()));
+    }
+}
+
+/// Scenario (c): user at 0.8 m/s, estimate biased by +0.1 m/s.
+fn scenario_c() -> DistanceScenario {
+    DistanceScenario {
+        duration_s: 120.0,
+        ts_s: TS_S,
+        d0_steps: vec![(0.0, 1.5)],
+        user_speed_knots: vec![(0.0, 0.8)],
+        speed_noise_sigma_mps: 0.0,
+        speed_bias_mps: 0.1,
+        seed: 3,
+        initial_d_m: 1.5,
+    }
+}
+
+#[test]
+fn c_biased_estimate_controller_two_has_smaller_error() {
+    let g = gains();
+    let [k1, k2, k3, _] = g.k;
+    let bias = 0.1;
+    let tr1 = run(&scenario_c(), ControllerKind::One);
+    let tr2 = run(&scenario_c(), ControllerKind::Two);
+    let e1 = mean_tail(&tr1.t_s, &tr1.d_m, 100.0, 120.0) - 1.5;
+    let e2 = mean_tail(&tr2.t_s, &tr2.d_m, 100.0, 120.0) - 1.5;
+    // Independent reference, the equilibrium of the §4.3 difference equations with
+    // v = v_ref = v_VI and estimate v_VI + b: Controller 1 e = b(k1 + k3)/k2; Controller 2
+    // e = 0 unless the integrator needs more than its clamp v_MAX/(3|k5|), then
+    // e = (b(k1 + k3) − k5·i_sat)/k2 with i_sat at the clamp on the error's side.
+    let e1_ref = bias * (k1 + k3) / k2;
+    let i_needed = bias * (k1 + k3) / g.k5;
+    let i_limit = V_MAX_MPS / (3.0 * g.k5.abs());
+    let i_sat = i_needed.clamp(-i_limit, i_limit);
+    let e2_ref = (bias * (k1 + k3) - g.k5 * i_sat) / k2;
+    println!(
+        "(c) steady error: C1 {e1:.4} m (closed form {e1_ref:.4}), C2 {e2:.4} m (closed form {e2_ref:.4})"
+    );
+    assert!((e1 - e1_ref).abs() < 1e-3, "C1 {e1} vs {e1_ref}");
+    assert!((e2 - e2_ref).abs() < 1e-3, "C2 {e2} vs {e2_ref}");
+    assert!(e2.abs() < e1.abs());
+    for (kind, tr) in [("One", &tr1), ("Two", &tr2)] {
+        let m = step_metrics(&tr.t_s, &tr.d_m, 1.5, 1.5, 0.0, 120.0);
+        println!("(c) {kind}: RMS {:.3} m", m.rms_error);
+    }
+}
+
+#[test]
+fn same_seed_gives_identical_traces() {
+    assert_eq!(
+        run(&scenario_b(), ControllerKind::Two),
+        run(&scenario_b(), ControllerKind::Two)
+    );
+}
