@@ -357,4 +357,21 @@ mod tests {
             assert!(rho < 1.0, "augmented spectral radius {rho}");
         }
     }
+
+    proptest::proptest! {
+        #[test]
+        fn never_nan_for_finite_inputs(
+            d in -50.0..50.0f64, d0 in 0.0..5.0f64, v in -3.0..3.0f64,
+            vu in proptest::option::of(-3.0..3.0f64), kind_two in proptest::bool::ANY,
+            ticks in 1usize..50,
+        ) {
+            let kind = if kind_two { ControllerKind::Two } else { ControllerKind::One };
+            let mut c = ctl(kind);
+            for i in 0..ticks {
+                let scale = 1.0 + i as f64 * 0.01;
+                let out = c.step(&DistanceInput { d_m: d * scale, d0_m: d0, v_robot_mps: v, v_user_mps: vu });
+                proptest::prop_assert!(out.is_finite());
+            }
+        }
+    }
 }

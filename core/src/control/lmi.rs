@@ -253,4 +253,18 @@ mod tests {
             b.trace
         );
     }
+
+    #[test]
+    fn committed_default_gains_match_a_fresh_design() {
+        // SPEC §4.2: the stored gains are re-designed and compared (1e-6 relative).
+        let d = design_two_mode(&models(), &Weights::default()).unwrap();
+        let stored = crate::control::DistanceGains::DEFAULT.k;
+        for (a, b) in d.k.iter().zip(stored) {
+            assert!(
+                (a - b).abs() <= 1e-6 * b.abs(),
+                "designed {:?} vs stored {stored:?}",
+                d.k
+            );
+        }
+    }
 }

@@ -283,4 +283,19 @@ mod tests {
         }
         assert_eq!(c.integral_ns, 0.0);
     }
+
+    proptest::proptest! {
+        #[test]
+        fn output_always_finite_and_bounded(
+            readings in proptest::collection::vec((proptest::num::f64::ANY, proptest::num::f64::ANY), 1..200),
+            f_ref in proptest::num::f64::ANY, stop in proptest::bool::ANY,
+        ) {
+            let mut c = TetherController::new(TetherParams::default(), TetherGains::default());
+            let mode = if stop { TetherMode::Stop } else { TetherMode::Normal };
+            for (force_n, cable_length_m) in readings {
+                let w = c.inner_step(mode, f_ref, &reading(force_n, cable_length_m));
+                proptest::prop_assert!(w.is_finite() && w.abs() <= 100.0);
+            }
+        }
+    }
 }
