@@ -3,6 +3,8 @@
 //! estimate, (c) a biased speed estimate. Gains: the robust H2 design with
 //! `--features lmi`, otherwise the Riccati (LQR) fallback, so these always run.
 
+#![allow(clippy::unwrap_used)] // a failing unwrap is a failing test
+
 use budde_core::control::{
     ControllerKind, DistanceController, DistanceGains, DistanceScenario, StepMetrics, Trace,
     Weights, simulate, step_metrics,

@@ -3,6 +3,8 @@
 //! the PI force loop at 100 Hz must keep the handle force near F_ref = 5 N and below
 //! 1 kgf (9.81 N); slack cable and each sensor fault must raise the fault flag.
 
+#![allow(clippy::unwrap_used)] // a failing unwrap is a failing test
+
 use budde_core::control::{
     ControllerKind, DistanceController, DistanceGains, DistanceInput, TetherController,
     TetherFault, TetherGains, TetherIo, TetherMode,

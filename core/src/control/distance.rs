@@ -224,6 +224,7 @@ impl DistanceController {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // a failing unwrap is a failing test
 mod tests {
     use super::*;
     use crate::model::{DiscreteModels, LongitudinalModel};

@@ -162,6 +162,7 @@ pub fn design(models: &DiscreteModels, weights: &Weights) -> Result<H2Design, De
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // a failing unwrap is a failing test
 mod tests {
     use super::*;
     use crate::model::LongitudinalModel;

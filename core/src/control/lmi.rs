@@ -188,6 +188,7 @@ pub fn design_two_mode(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // a failing unwrap is a failing test
 mod tests {
     use super::*;
     use crate::control::lqr::riccati_gains;

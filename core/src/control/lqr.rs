@@ -138,6 +138,7 @@ pub fn fallback_gains(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // a failing unwrap is a failing test
 mod tests {
     use super::*;
     use crate::model::{DiscreteModels, LongitudinalModel};

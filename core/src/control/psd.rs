@@ -48,6 +48,7 @@ pub fn smat(v: &[f64], n: usize) -> DMatrix<f64> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // a failing unwrap is a failing test
 mod tests {
     use super::*;
 

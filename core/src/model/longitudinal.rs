@@ -101,6 +101,7 @@ pub fn continuous(tf: &TransferFunction) -> (Matrix4<f64>, Vector4<f64>) {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // a failing unwrap is a failing test
 mod tests {
     use super::*;
 

@@ -106,6 +106,7 @@ impl SwitchingPlant {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // a failing unwrap is a failing test
 mod tests {
     use super::*;
     use crate::model::discretize::DiscreteModels;
