@@ -41,25 +41,10 @@ fn mean_tail(t: &[f64], y: &[f64], from_s: f64, to_s: f64) -> f64 {
     sel.iter().sum::<f64>() / sel.len() as f64
 }
 
-/// Scenario (a): user standing, d0 1.5 → 2.5 → 1.5 m every 20 s, the last value
-/// then held for 40 s more to show the steady state.
-fn scenario_a() -> DistanceScenario {
-    DistanceScenario {
-        duration_s: 80.0,
-        ts_s: TS_S,
-        d0_steps: vec![(0.0, 1.5), (20.0, 2.5), (40.0, 1.5)],
-        user_speed_knots: vec![(0.0, 0.0)],
-        speed_noise_sigma_mps: 0.0,
-        speed_bias_mps: 0.0,
-        seed: 1,
-        initial_d_m: 1.5,
-    }
-}
-
 #[test]
 fn a_standing_user_d0_steps_settle_without_error() {
     for kind in [ControllerKind::One, ControllerKind::Two] {
-        let tr = run(&scenario_a(), kind);
+        let tr = run(&DistanceScenario::d0_steps_standing_user(TS_S), kind);
         for (t0, t1, from, to) in [(20.0, 40.0, 1.5, 2.5), (40.0, 80.0, 2.5, 1.5)] {
             let m: StepMetrics = step_metrics(&tr.t_s, &tr.d_m, from, to, t0, t1);
             let i_seg_end = tr.t_s.iter().position(|t| *t >= t0 + 19.9).unwrap();
@@ -103,25 +88,10 @@ fn a_standing_user_d0_steps_settle_without_error() {
     }
 }
 
-/// Scenario (b): user walks 0.5 m/s, speeds up to 1.0 m/s over 5 s from t = 20 s;
-/// speed estimate with white noise σ = 0.05 m/s (seed 7).
-fn scenario_b() -> DistanceScenario {
-    DistanceScenario {
-        duration_s: 60.0,
-        ts_s: TS_S,
-        d0_steps: vec![(0.0, 1.5)],
-        user_speed_knots: vec![(0.0, 0.5), (20.0, 0.5), (25.0, 1.0)],
-        speed_noise_sigma_mps: 0.05,
-        speed_bias_mps: 0.0,
-        seed: 7,
-        initial_d_m: 1.5,
-    }
-}
-
 #[test]
 fn b_walking_user_noisy_estimate_bounded_error() {
     for kind in [ControllerKind::One, ControllerKind::Two] {
-        let tr = run(&scenario_b(), kind);
+        let tr = run(&DistanceScenario::walking_user_noisy_estimate(TS_S), kind);
         let errors: Vec<f64> = tr.d_m.iter().zip(&tr.d0_m).map(|(d, d0)| d - d0).collect();
         let max_abs = errors.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
         let m = step_metrics(&tr.t_s, &tr.d_m, 1.5, 1.5, 0.0, 60.0);
@@ -137,27 +107,19 @@ fn b_walking_user_noisy_estimate_bounded_error() {
     }
 }
 
-/// Scenario (c): user at 0.8 m/s, estimate biased by +0.1 m/s.
-fn scenario_c() -> DistanceScenario {
-    DistanceScenario {
-        duration_s: 120.0,
-        ts_s: TS_S,
-        d0_steps: vec![(0.0, 1.5)],
-        user_speed_knots: vec![(0.0, 0.8)],
-        speed_noise_sigma_mps: 0.0,
-        speed_bias_mps: 0.1,
-        seed: 3,
-        initial_d_m: 1.5,
-    }
-}
-
 #[test]
 fn c_biased_estimate_controller_two_has_smaller_error() {
     let g = gains();
     let [k1, k2, k3, _] = g.k;
     let bias = 0.1;
-    let tr1 = run(&scenario_c(), ControllerKind::One);
-    let tr2 = run(&scenario_c(), ControllerKind::Two);
+    let tr1 = run(
+        &DistanceScenario::biased_estimate(TS_S),
+        ControllerKind::One,
+    );
+    let tr2 = run(
+        &DistanceScenario::biased_estimate(TS_S),
+        ControllerKind::Two,
+    );
     let e1 = mean_tail(&tr1.t_s, &tr1.d_m, 100.0, 120.0) - 1.5;
     let e2 = mean_tail(&tr2.t_s, &tr2.d_m, 100.0, 120.0) - 1.5;
     // Independent reference, the equilibrium of the §4.3 difference equations with
@@ -184,7 +146,59 @@ fn c_biased_estimate_controller_two_has_smaller_error() {
 #[test]
 fn same_seed_gives_identical_traces() {
     assert_eq!(
-        run(&scenario_b(), ControllerKind::Two),
-        run(&scenario_b(), ControllerKind::Two)
+        run(
+            &DistanceScenario::walking_user_noisy_estimate(TS_S),
+            ControllerKind::Two
+        ),
+        run(
+            &DistanceScenario::walking_user_noisy_estimate(TS_S),
+            ControllerKind::Two
+        )
     );
+}
+
+#[test]
+fn noise_through_mode_switching_biases_controller_one_only() {
+    // Zero-mean noise makes v_ref dither around v, switching between the asymmetric
+    // acc/dec dynamics: the mean distance drifts for Controller 1 (measured about
+    // −0.09 m LQR / −0.23 m H2 gains); the integrator of Controller 2 removes most of it.
+    let sc = DistanceScenario::walking_user_noisy_estimate(TS_S);
+    let tail_mean = |tr: &Trace| mean_tail(&tr.t_s, &tr.d_m, 40.0, 60.0) - 1.5;
+    let e1 = tail_mean(&run(&sc, ControllerKind::One));
+    let e2 = tail_mean(&run(&sc, ControllerKind::Two));
+    let mut quiet = sc.clone();
+    quiet.speed_noise_sigma_mps = 0.0;
+    let e1_quiet = tail_mean(&run(&quiet, ControllerKind::One));
+    println!("(b) mean error last 20 s: C1 {e1:.4} m (noise-free {e1_quiet:.4}), C2 {e2:.4} m");
+    assert!(e1_quiet.abs() < 0.02, "noise-free C1 {e1_quiet}");
+    assert!(e2.abs() < e1.abs());
+}
+
+#[test]
+fn report_helper_prints_the_readme_table() {
+    let rows =
+        budde_core::control::closed_loop::controller_report(gains(), TS_S, V_MAX_MPS).unwrap();
+    assert_eq!(rows.len(), 6);
+    println!(
+        "| scenario | controller | settling 2% (s) | overshoot (%) | RMS (m) | max |e| (m) | final e (m) |"
+    );
+    for r in &rows {
+        println!(
+            "| {} | {:?} | {} | {:.1} | {:.3} | {:.3} | {:.4} |",
+            r.scenario,
+            r.controller,
+            r.metrics
+                .settling_time_s
+                .map_or("-".to_owned(), |s| format!("{s:.1}")),
+            r.metrics.overshoot_pct,
+            r.metrics.rms_error,
+            r.max_abs_error_m,
+            r.final_error_m
+        );
+        assert!(r.max_abs_error_m.is_finite());
+    }
+    // (a) mean error over the last 20 s within 2 cm (the 5 mm end-state check is test a).
+    assert!(rows[0].final_error_m.abs() < 0.02 && rows[1].final_error_m.abs() < 0.02);
+    // (c) Controller 2 beats Controller 1 on the steady error.
+    assert!(rows[5].final_error_m.abs() < rows[4].final_error_m.abs());
 }

@@ -7,7 +7,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::Serialize;
 
-use super::distance::{DistanceController, DistanceInput};
+use super::distance::{
+    ControlError, ControllerKind, DistanceController, DistanceGains, DistanceInput,
+};
 use crate::model::{LongitudinalModel, ModelError, SwitchingPlant};
 
 /// A user walking a straight line behind the robot, with a d0 schedule.
@@ -170,6 +172,127 @@ pub fn step_metrics(
             0.0
         },
     }
+}
+
+impl DistanceScenario {
+    /// Test (a): user standing, d0 1.5 → 2.5 → 1.5 m every 20 s, the last value held
+    /// 40 s more to show the steady state.
+    pub fn d0_steps_standing_user(ts_s: f64) -> Self {
+        Self {
+            duration_s: 80.0,
+            ts_s,
+            d0_steps: vec![(0.0, 1.5), (20.0, 2.5), (40.0, 1.5)],
+            user_speed_knots: vec![(0.0, 0.0)],
+            speed_noise_sigma_mps: 0.0,
+            speed_bias_mps: 0.0,
+            seed: 1,
+            initial_d_m: 1.5,
+        }
+    }
+
+    /// Test (b): user at 0.5 m/s speeds up to 1.0 m/s over 5 s from t = 20 s; speed
+    /// estimate with white noise σ = 0.05 m/s (seed 7).
+    pub fn walking_user_noisy_estimate(ts_s: f64) -> Self {
+        Self {
+            duration_s: 60.0,
+            ts_s,
+            d0_steps: vec![(0.0, 1.5)],
+            user_speed_knots: vec![(0.0, 0.5), (20.0, 0.5), (25.0, 1.0)],
+            speed_noise_sigma_mps: 0.05,
+            speed_bias_mps: 0.0,
+            seed: 7,
+            initial_d_m: 1.5,
+        }
+    }
+
+    /// Test (c): user at 0.8 m/s, speed estimate biased by +0.1 m/s.
+    pub fn biased_estimate(ts_s: f64) -> Self {
+        Self {
+            duration_s: 120.0,
+            ts_s,
+            d0_steps: vec![(0.0, 1.5)],
+            user_speed_knots: vec![(0.0, 0.8)],
+            speed_noise_sigma_mps: 0.0,
+            speed_bias_mps: 0.1,
+            seed: 3,
+            initial_d_m: 1.5,
+        }
+    }
+}
+
+/// One row of the README's controller table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReportRow {
+    pub scenario: &'static str,
+    pub controller: ControllerKind,
+    pub metrics: StepMetrics,
+    /// Largest |d − d0| over the run, metres.
+    pub max_abs_error_m: f64,
+    /// Mean d − d0 over the last 20 s, metres (steady-state error).
+    pub final_error_m: f64,
+}
+
+/// Runs tests (a)–(c) for both controllers with `gains` on the paper's model.
+/// For (a) the metrics are those of the final 2.5 → 1.5 m step (t = 40…80 s); for
+/// (b) and (c) they are of d around d0 over the whole run.
+pub fn controller_report(
+    gains: DistanceGains,
+    ts_s: f64,
+    v_max_mps: f64,
+) -> Result<Vec<ReportRow>, ReportError> {
+    let model = LongitudinalModel::paper();
+    let scenarios = [
+        (
+            "a: d0 steps, user standing",
+            DistanceScenario::d0_steps_standing_user(ts_s),
+        ),
+        (
+            "b: walking user, noisy speed",
+            DistanceScenario::walking_user_noisy_estimate(ts_s),
+        ),
+        (
+            "c: biased speed estimate",
+            DistanceScenario::biased_estimate(ts_s),
+        ),
+    ];
+    let mut rows = Vec::new();
+    for (name, scenario) in &scenarios {
+        for kind in [ControllerKind::One, ControllerKind::Two] {
+            let mut c = DistanceController::new(gains, kind, ts_s, v_max_mps)?;
+            let tr = simulate(scenario, &model, &mut c)?;
+            let (from, t0) = if scenario.d0_steps.len() > 1 {
+                (2.5, 40.0)
+            } else {
+                (1.5, 0.0)
+            };
+            let metrics = step_metrics(&tr.t_s, &tr.d_m, from, 1.5, t0, scenario.duration_s);
+            let errors: Vec<f64> = tr.d_m.iter().zip(&tr.d0_m).map(|(d, d0)| d - d0).collect();
+            let tail: Vec<f64> = tr
+                .t_s
+                .iter()
+                .zip(&errors)
+                .filter(|(t, _)| **t >= scenario.duration_s - 20.0)
+                .map(|(_, e)| *e)
+                .collect();
+            rows.push(ReportRow {
+                scenario: name,
+                controller: kind,
+                metrics,
+                max_abs_error_m: errors.iter().fold(0.0, |m, e| m.max(e.abs())),
+                final_error_m: tail.iter().sum::<f64>() / tail.len().max(1) as f64,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// Why the report could not be produced.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReportError {
+    #[error(transparent)]
+    Control(#[from] ControlError),
+    #[error(transparent)]
+    Model(#[from] ModelError),
 }
 
 #[cfg(test)]
