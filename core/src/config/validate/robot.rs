@@ -12,7 +12,7 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
     positive(src, "lidar.max_range_m", r.lidar.max_range_m, out);
     finite(src, "lidar.x_m", r.lidar.x_m, out);
     finite(src, "lidar.pitch_deg", r.lidar.pitch_deg, out);
-    if !(r.lidar.range_noise_m >= 0.0 && r.lidar.range_noise_m.is_finite()) {
+    if r.lidar.range_noise_m.is_nan() || r.lidar.range_noise_m < 0.0 || r.lidar.range_noise_m.is_infinite() {
         out.push(src.error_at(
             "lidar.range_noise_m",
             "value::negative",
@@ -26,7 +26,7 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
             "a LiDAR needs at least 2 lasers and 2 columns",
         ));
     }
-    if !(r.lidar.min_elevation_deg < r.lidar.max_elevation_deg) {
+    if r.lidar.min_elevation_deg.partial_cmp(&r.lidar.max_elevation_deg) != Some(std::cmp::Ordering::Less) {
         out.push(src.error_at(
             "lidar.min_elevation_deg",
             "robot::lidar-elevations",
@@ -62,7 +62,7 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
         );
     }
     for (i, q) in c.q_diag.iter().enumerate() {
-        if !(q.is_finite() && *q >= 0.0) {
+        if !q.is_finite() || *q < 0.0 {
             out.push(src.error_at(
                 &format!("controller.q_diag.{i}"),
                 "robot::weights",
