@@ -38,6 +38,23 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Design the distance controller's gains (robust H2 over both modes; needs `--features lmi`).
+    Design {
+        /// The robot file, e.g. missions/robots/yape.toml.
+        #[arg(long)]
+        robot: PathBuf,
+        /// State weights Q = diag(a, b, c, d) for x = [v_ref, p, v, a].
+        #[arg(long, value_delimiter = ',', num_args = 1)]
+        q: Option<Vec<f64>>,
+        /// Input weight R.
+        #[arg(long)]
+        r: Option<f64>,
+        #[arg(long)]
+        json: bool,
+        /// Store the gains, weights and model hash in the robot file (comments kept).
+        #[arg(long)]
+        write: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -59,5 +76,12 @@ fn main() -> ExitCode {
             profile,
             json,
         } => cmd::plan::run(&mission, profile, json),
+        Command::Design {
+            robot,
+            q,
+            r,
+            json,
+            write,
+        } => cmd::design::run(&robot, q, r, json, write),
     }
 }

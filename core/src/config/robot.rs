@@ -132,3 +132,36 @@ pub struct Limits {
     /// Highest yaw acceleration, rad/s². Example: `yaw_accel_max_rps2 = 2.0`
     pub yaw_accel_max_rps2: f64,
 }
+
+impl From<TransferFunction> for crate::model::TransferFunction {
+    fn from(t: TransferFunction) -> Self {
+        crate::model::TransferFunction {
+            zero_s: t.zero_s,
+            alpha_s: t.alpha_s,
+            beta_s2: t.beta_s2,
+        }
+    }
+}
+
+impl Robot {
+    /// The switching longitudinal model of this robot (SPEC §4.1).
+    pub fn longitudinal_model(&self) -> crate::model::LongitudinalModel {
+        crate::model::LongitudinalModel {
+            acc: self.model.acc.into(),
+            dec: self.model.dec.into(),
+        }
+    }
+
+    /// The H2 design weights stored with the gains.
+    pub fn weights(&self) -> crate::control::Weights {
+        crate::control::Weights {
+            q_diag: self.controller.q_diag,
+            r: self.controller.r,
+        }
+    }
+
+    /// The hash the stored gains must carry to match this file's model and weights.
+    pub fn expected_model_sha256(&self) -> String {
+        crate::control::model_sha256(&self.longitudinal_model(), &self.weights(), self.model.ts_s)
+    }
+}

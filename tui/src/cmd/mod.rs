@@ -1,4 +1,5 @@
 //! One module per `budde` subcommand.
 
+pub mod design;
 pub mod plan;
 pub mod validate;

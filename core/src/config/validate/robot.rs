@@ -12,7 +12,10 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
     positive(src, "lidar.max_range_m", r.lidar.max_range_m, out);
     finite(src, "lidar.x_m", r.lidar.x_m, out);
     finite(src, "lidar.pitch_deg", r.lidar.pitch_deg, out);
-    if r.lidar.range_noise_m.is_nan() || r.lidar.range_noise_m < 0.0 || r.lidar.range_noise_m.is_infinite() {
+    if r.lidar.range_noise_m.is_nan()
+        || r.lidar.range_noise_m < 0.0
+        || r.lidar.range_noise_m.is_infinite()
+    {
         out.push(src.error_at(
             "lidar.range_noise_m",
             "value::negative",
@@ -26,7 +29,11 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
             "a LiDAR needs at least 2 lasers and 2 columns",
         ));
     }
-    if r.lidar.min_elevation_deg.partial_cmp(&r.lidar.max_elevation_deg) != Some(std::cmp::Ordering::Less) {
+    if r.lidar
+        .min_elevation_deg
+        .partial_cmp(&r.lidar.max_elevation_deg)
+        != Some(std::cmp::Ordering::Less)
+    {
         out.push(src.error_at(
             "lidar.min_elevation_deg",
             "robot::lidar-elevations",
@@ -80,6 +87,7 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
                 .with_help("k5 has the sign of k2 (SPEC §4.3): a positive k5 makes the integrator destabilising"),
         );
     }
+    check_gains(src, r, out);
     positive(
         src,
         "tether.stiffness_n_per_m",
@@ -118,5 +126,41 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
             "robot::speed-above-guiding-cap",
             "profiles are capped at 1.5 m/s while guiding whatever the robot can do",
         ));
+    }
+}
+
+/// The stored gains must come from this file's model and weights (their hash),
+/// and must stabilise both modes of the discretized model.
+fn check_gains(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
+    let Ok(models) =
+        crate::model::DiscreteModels::from_model(&r.longitudinal_model(), r.model.ts_s)
+    else {
+        return; // the coefficients themselves are reported above
+    };
+    let expected = r.expected_model_sha256();
+    if r.controller.model_sha256 != expected {
+        out.push(
+            src.error_at(
+                "controller.model_sha256",
+                "robot::gains-stale",
+                "the stored gains were designed for other model coefficients or weights",
+            )
+            .with_help(format!(
+                "re-design them: `budde design --robot {} --write` (built with `--features lmi`); expected model_sha256 {}",
+                src.path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+                &expected[..12]
+            )),
+        );
+        return;
+    }
+    for (mode, m) in [("acc", &models.acc), ("dec", &models.dec)] {
+        let rho = crate::control::h2::closed_loop_spectral_radius(m, &r.controller.k);
+        if !(rho < 1.0) {
+            out.push(src.error_at(
+                "controller.k",
+                "robot::gains-unstable",
+                format!("the gains do not stabilise the {mode} mode: spectral radius {rho:.4} ≥ 1"),
+            ));
+        }
     }
 }
