@@ -155,7 +155,7 @@ fn check_gains(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
     }
     for (mode, m) in [("acc", &models.acc), ("dec", &models.dec)] {
         let rho = crate::control::h2::closed_loop_spectral_radius(m, &r.controller.k);
-        if !(rho < 1.0) {
+        if rho.is_nan() || rho >= 1.0 {
             out.push(src.error_at(
                 "controller.k",
                 "robot::gains-unstable",
