@@ -10,11 +10,18 @@ pub struct FieldIssue {
     pub field: String,
     /// What was wrong and what was expected.
     pub reason: String,
+    /// 1-based (line, column) of the field in the file, when parsed from text.
+    pub location: Option<(usize, usize)>,
 }
 
 impl std::fmt::Display for FieldIssue {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.field, self.reason)
+        match self.location {
+            Some((line, column)) => {
+                write!(f, "{}:{line}:{column}: {}", self.field, self.reason)
+            }
+            None => write!(f, "{}: {}", self.field, self.reason),
+        }
     }
 }
 

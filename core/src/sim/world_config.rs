@@ -193,7 +193,7 @@ impl WorldConfig {
             path: path.to_path_buf(),
             source,
         })?;
-        let config = Self::parse(&text).map_err(|e| match e {
+        Self::from_toml_str(&text).map_err(|e| match e {
             WorldError::Parse {
                 line,
                 column,
@@ -205,11 +205,23 @@ impl WorldConfig {
                 column,
                 message,
             },
+            WorldError::Invalid { issues, .. } => WorldError::Invalid {
+                path: Some(path.to_path_buf()),
+                issues,
+            },
             other => other,
-        })?;
-        config.validate().map_err(|issues| WorldError::Invalid {
-            path: Some(path.to_path_buf()),
-            issues,
+        })
+    }
+
+    /// Parses and validates world TOML text; validation issues carry the
+    /// line and column of the rejected field.
+    pub fn from_toml_str(text: &str) -> Result<WorldConfig, WorldError> {
+        let config = Self::parse(text)?;
+        config.validate().map_err(|mut issues| {
+            for issue in &mut issues {
+                issue.location = field_offset(text, &issue.field).map(|o| line_column(text, o));
+            }
+            WorldError::Invalid { path: None, issues }
         })?;
         Ok(config)
     }
@@ -315,6 +327,7 @@ impl Validator {
         self.issues.push(FieldIssue {
             field: field.to_string(),
             reason: reason.to_string(),
+            location: None,
         });
     }
 
@@ -361,6 +374,29 @@ impl Validator {
             self.issue(field, "expected [min, max] with 0 ≤ min ≤ max (m/s)");
         }
     }
+}
+
+/// Byte offset of a field path such as `ground.regions[0].polygon` in the
+/// TOML text (the deepest part of the path that exists there).
+fn field_offset(text: &str, field: &str) -> Option<usize> {
+    let doc = toml_edit::Document::parse(text).ok()?;
+    let mut item = doc.as_item();
+    let mut found = None;
+    for segment in field.split('.') {
+        let (key, index) = match segment.split_once('[') {
+            Some((k, rest)) => (k, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (segment, None),
+        };
+        let Some(next) = item.get(key) else { break };
+        item = next;
+        found = item.span().or(found);
+        if let Some(i) = index {
+            let Some(next) = item.get(i) else { break };
+            item = next;
+            found = item.span().or(found);
+        }
+    }
+    found.map(|r| r.start)
 }
 
 /// Signed area by the shoelace formula (positive counter-clockwise).
