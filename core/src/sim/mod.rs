@@ -26,3 +26,6 @@ pub use world_config::{
     CrowdConfig, CrowdFlowConfig, DoorConfig, GroundConfig, GroundKind, GroundRegionConfig,
     ObjectConfig, ObjectShape, WallConfig, WandererConfig, WorldConfig,
 };
+
+#[cfg(test)]
+mod raycast_tests;
