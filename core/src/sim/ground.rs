@@ -78,10 +78,32 @@ impl Ground {
                 .map(|t| (t, HitKind::Ground));
         }
         let (o, d) = (ray.o2(), ray.d2());
+        // Regions whose box the plan segment [0, t_limit] touches (bit i for
+        // region i; regions past 64 are always candidates).
+        let end = ray.xy_at(t_limit.min(1e9));
+        let seg = Aabb2 {
+            min: o.inf(&end),
+            max: o.sup(&end),
+        };
+        let mut candidates = 0u64;
+        for (i, r) in self.regions.iter().enumerate().take(64) {
+            let overlaps = r.bbox.min.x <= seg.max.x
+                && r.bbox.max.x >= seg.min.x
+                && r.bbox.min.y <= seg.max.y
+                && r.bbox.max.y >= seg.min.y;
+            if overlaps && r.bbox.ray_interval(o, d).is_some_and(|(t0, t1)| t1 >= 0.0 && t0 <= t_limit) {
+                candidates |= 1 << i;
+            }
+        }
+        if candidates == 0 && self.regions.len() <= 64 {
+            // Over the default floor for the whole segment.
+            return plane_hit(ray, self.base_height_m, 0.0, t_limit, t_max)
+                .map(|t| (t, HitKind::Ground));
+        }
         let mut t_cur = 0.0;
         let (mut h, mut surface) = self.at(o);
         loop {
-            let t_next = self.next_crossing(o, d, t_cur, t_limit);
+            let t_next = self.next_crossing(o, d, t_cur, t_limit, candidates);
             if t_cur > 0.0 && ray.z_at(t_cur) < h {
                 // Ran into the riser of a higher region.
                 return Some((t_cur, HitKind::StepDown));
@@ -98,12 +120,11 @@ impl Ground {
     }
 
     /// Nearest region-boundary crossing in `(t_after, t_limit)`, or `t_limit`.
-    fn next_crossing(&self, o: Vec2, d: Vec2, t_after: f64, t_limit: f64) -> f64 {
+    fn next_crossing(&self, o: Vec2, d: Vec2, t_after: f64, t_limit: f64, candidates: u64) -> f64 {
         let mut best = t_limit;
-        for r in &self.regions {
-            match r.bbox.ray_interval(o, d) {
-                Some((t0, t1)) if t1 > t_after && t0 < best => {}
-                _ => continue,
+        for (i, r) in self.regions.iter().enumerate() {
+            if i < 64 && candidates & (1 << i) == 0 {
+                continue;
             }
             let n = r.polygon.len();
             for i in 0..n {

@@ -13,10 +13,10 @@
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use crate::geom::wrap_angle;
+use crate::geom::{Vec2, wrap_angle};
 
 use super::primitives::Ray;
-use super::raycast::{HitKind, PersonShape};
+use super::raycast::{HitKind, PersonShape, PreparedPerson};
 use super::world::World;
 
 /// Where the LiDAR sits on the robot.
@@ -226,6 +226,7 @@ impl Rs16Sim {
         let mut col_roll_rad = Vec::with_capacity(cols);
         // Cast column by column (one pose each), store row-major.
         let mut column_ranges = vec![None; rows];
+        let mut column_people: Vec<PreparedPerson> = Vec::with_capacity(prepared.len());
         for c in 0..cols {
             let pose = pose_at_column(c);
             col_pitch_rad.push(pose.pitch_rad);
@@ -245,13 +246,26 @@ impl Rs16Sim {
             // two basis vectors once, combine per laser.
             let horiz = mat_vec(&sensor_rot, [ca, sa, 0.0]);
             let up = [sensor_rot[0][2], sensor_rot[1][2], sensor_rot[2][2]];
+            let plan = |(se, ce): (f64, f64)| Vec2::new(horiz[0] * ce + up[0] * se, horiz[1] * ce + up[1] * se);
+            // People who can meet this column at all: the plans of its rays lie
+            // in the wedge spanned by the first and last laser's plans.
+            column_people.clear();
+            let first = self.row_sin_cos.first().copied().unwrap_or((0.0, 1.0));
+            let last = self.row_sin_cos.last().copied().unwrap_or((0.0, 1.0));
+            let (da, db) = (plan(first), plan(last));
+            let o2 = Vec2::new(o[0], o[1]);
+            column_people.extend(
+                prepared
+                    .iter()
+                    .filter(|p| wedge_touches_circle(o2, da, db, p.center, p.radius_m)),
+            );
             for (r, &(se, ce)) in self.row_sin_cos.iter().enumerate() {
                 let d = [
                     horiz[0] * ce + up[0] * se,
                     horiz[1] * ce + up[1] * se,
                     horiz[2] * ce + up[2] * se,
                 ];
-                column_ranges[r] = world.cast(&Ray { o, d }, max_range, &prepared);
+                column_ranges[r] = world.cast(&Ray { o, d }, max_range, &column_people);
             }
             for (r, hit) in column_ranges.iter_mut().enumerate() {
                 if let Some(h) = hit.take() {
@@ -285,5 +299,41 @@ impl Rs16Sim {
         } else {
             quantized as f32
         }
+    }
+}
+
+/// Whether the circle `(c, r)` meets the wedge `{ o + α da + β db : α, β ≥ 0 }`.
+/// Conservative (true) when the wedge is not a proper cone under 180°.
+fn wedge_touches_circle(o: Vec2, da: Vec2, db: Vec2, c: Vec2, r: f64) -> bool {
+    if da.dot(&db) <= 0.0 {
+        return true;
+    }
+    let w = c - o;
+    let cross = |a: Vec2, b: Vec2| a.x * b.y - a.y * b.x;
+    let (lo, hi) = if cross(da, db) >= 0.0 { (da, db) } else { (db, da) };
+    if cross(lo, w) >= 0.0 && cross(w, hi) >= 0.0 {
+        return true;
+    }
+    let ray_distance_sq = |d: Vec2| {
+        let s = (w.dot(&d) / d.norm_squared()).max(0.0);
+        (w - d * s).norm_squared()
+    };
+    ray_distance_sq(lo) <= r * r || ray_distance_sq(hi) <= r * r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wedge_circle_cases() {
+        let o = Vec2::zeros();
+        let (da, db) = (Vec2::new(1.0, -0.1), Vec2::new(1.0, 0.1));
+        assert!(wedge_touches_circle(o, da, db, Vec2::new(10.0, 0.0), 0.1), "inside");
+        assert!(wedge_touches_circle(o, da, db, Vec2::new(10.0, 1.2), 0.25), "touches the upper edge");
+        assert!(!wedge_touches_circle(o, da, db, Vec2::new(10.0, 1.5), 0.25), "beside");
+        assert!(!wedge_touches_circle(o, da, db, Vec2::new(-3.0, 0.0), 0.25), "behind");
+        assert!(wedge_touches_circle(o, da, db, Vec2::new(-0.1, 0.0), 0.25), "around the apex");
+        assert!(wedge_touches_circle(o, da, -db, Vec2::new(0.0, 9.0), 0.1), "reflex: no cull");
     }
 }

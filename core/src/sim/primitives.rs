@@ -89,6 +89,11 @@ impl Aabb2 {
         (t0 <= t1).then_some((t0, t1))
     }
 
+    #[inline]
+    pub fn contains(&self, p: Vec2) -> bool {
+        p.x >= self.min.x && p.x <= self.max.x && p.y >= self.min.y && p.y <= self.max.y
+    }
+
     /// Squared distance from a point to the box (0 inside).
     pub fn distance_sq(&self, p: Vec2) -> f64 {
         let dx = (self.min.x - p.x).max(0.0).max(p.x - self.max.x);
@@ -121,17 +126,27 @@ pub(crate) fn point_in_polygon(p: Vec2, verts: &[Vec2]) -> bool {
 }
 
 /// Parameter `t` where `o + d t` crosses segment `a`–`b`, if `t` is in `(0, t_max)`.
+/// Rejects without dividing (the hot path of every prism test).
 #[inline]
 pub(crate) fn ray_segment_t(o: Vec2, d: Vec2, a: Vec2, b: Vec2, t_max: f64) -> Option<f64> {
     let e = b - a;
     let denom = cross(d, e);
-    if denom.abs() < 1e-300 {
+    if denom == 0.0 {
         return None; // parallel: a grazing ray touches the face edge-on, no return
     }
     let w = a - o;
-    let t = cross(w, e) / denom;
-    let s = cross(w, d) / denom;
-    (t > 0.0 && t < t_max && (0.0..=1.0).contains(&s)).then_some(t)
+    // t = cross(w, e) / denom, s = cross(w, d) / denom: compare numerators
+    // against 0 and denom·limits with the sign of denom folded in.
+    let (tn, sn, den) = if denom > 0.0 {
+        (cross(w, e), cross(w, d), denom)
+    } else {
+        (-cross(w, e), -cross(w, d), -denom)
+    };
+    if tn <= 0.0 || sn < 0.0 || sn > den || tn >= t_max * den {
+        return None;
+    }
+    let t = tn / den;
+    (t < t_max).then_some(t)
 }
 
 /// Distance from a point to segment `a`–`b`.
@@ -158,10 +173,16 @@ pub(crate) fn point_polygon_distance(p: Vec2, verts: &[Vec2]) -> f64 {
 }
 
 /// First entry of the ray into the prism `{ xy ∈ polygon, z ≤ top_z }` before `t_max`.
-/// A ray starting inside returns `t = 0`.
-pub(crate) fn prism_first_hit(verts: &[Vec2], top_z: f64, ray: &Ray, t_max: f64) -> Option<f64> {
+/// A ray starting inside returns `t = 0`. `bbox` is the polygon's bounding box.
+pub(crate) fn prism_first_hit(
+    verts: &[Vec2],
+    bbox: &Aabb2,
+    top_z: f64,
+    ray: &Ray,
+    t_max: f64,
+) -> Option<f64> {
     let (o, d) = (ray.o2(), ray.d2());
-    if ray.o[2] <= top_z && point_in_polygon(o, verts) {
+    if ray.o[2] <= top_z && bbox.contains(o) && point_in_polygon(o, verts) {
         return Some(0.0);
     }
     let mut best = t_max;
@@ -263,10 +284,10 @@ mod tests {
         // Ray from (0,0,1) rising 10° towards +x: hits the face x = 5 at t = 5 / cos(10°).
         let e = 10f64.to_radians();
         let r = ray([0.0, 0.0, 1.0], [e.cos(), 0.0, e.sin()]);
-        let t = prism_first_hit(&sq, 2.5, &r, 100.0).unwrap();
+        let t = prism_first_hit(&sq, &Aabb2::of_points(&sq), 2.5, &r, 100.0).unwrap();
         assert!((t - 5.0 / e.cos()).abs() < 1e-9, "t = {t}");
         // Too low a prism: the ray passes over it (z at x = 6 is 1 + 6 tan 10° > 1.5).
-        assert!(prism_first_hit(&sq, 1.5, &r, 100.0).is_none());
+        assert!(prism_first_hit(&sq, &Aabb2::of_points(&sq), 1.5, &r, 100.0).is_none());
     }
 
     #[test]
@@ -277,11 +298,11 @@ mod tests {
         // side face x = 2 at z = 1 − 2 tan 15° ≈ 0.464 ≤ 0.9.
         let e = (-15f64).to_radians();
         let r = ray([0.0, 0.0, 1.0], [e.cos(), 0.0, e.sin()]);
-        let t = prism_first_hit(&sq, 0.9, &r, 100.0).unwrap();
+        let t = prism_first_hit(&sq, &Aabb2::of_points(&sq), 0.9, &r, 100.0).unwrap();
         assert!((t - 2.0 / e.cos()).abs() < 1e-9);
         // Starting above the box, straight-ish down: cap at z = 0.9.
         let r2 = ray([3.0, 0.0, 1.5], [0.1, 0.0, -1.0]);
-        let t2 = prism_first_hit(&sq, 0.9, &r2, 100.0).unwrap();
+        let t2 = prism_first_hit(&sq, &Aabb2::of_points(&sq), 0.9, &r2, 100.0).unwrap();
         let expected = 0.6 / r2.d[2].abs();
         assert!((t2 - expected).abs() < 1e-9);
     }
@@ -300,10 +321,10 @@ mod tests {
             Vec2::new(0.0, 2.0),
         ];
         let r = ray([-1.0, 1.5, 0.5], [1.0, 0.0, 0.0]);
-        assert!((prism_first_hit(&u, 1.0, &r, 50.0).unwrap() - 1.0).abs() < 1e-9);
+        assert!((prism_first_hit(&u, &Aabb2::of_points(&u), 1.0, &r, 50.0).unwrap() - 1.0).abs() < 1e-9);
         // Starting in the notch, it hits the right arm at x = 2.
         let r2 = ray([1.5, 1.5, 0.5], [1.0, 0.0, 0.0]);
-        assert!((prism_first_hit(&u, 1.0, &r2, 50.0).unwrap() - 0.5).abs() < 1e-9);
+        assert!((prism_first_hit(&u, &Aabb2::of_points(&u), 1.0, &r2, 50.0).unwrap() - 0.5).abs() < 1e-9);
     }
 
     #[test]

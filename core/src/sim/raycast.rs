@@ -109,7 +109,7 @@ impl Solids {
     pub fn first_hit(&self, s: &Solid, ray: &Ray, t_max: f64) -> Option<f64> {
         match s.shape {
             SolidShape::Polygon { first, len, .. } => {
-                prism_first_hit(self.verts(first, len), s.top_z_m, ray, t_max)
+                prism_first_hit(self.verts(first, len), &s.bbox, s.top_z_m, ray, t_max)
             }
             SolidShape::Circle { center, radius_m } => {
                 cylinder_first_hit(center, radius_m, s.top_z_m, ray, t_max)
@@ -205,8 +205,9 @@ impl UniformGrid {
         let size = bounds.max - bounds.min;
         let area = (size.x * size.y).max(1e-6);
         let n = solids.solids.len() as f64;
-        // About 4 cells per solid, 0.5–8 m cells: short walks, few items per cell.
-        let mut cell_m = (area / (4.0 * n)).sqrt().clamp(0.5, 8.0);
+        // About 16 cells per solid (the fastest of 1, 4, 16, 64 in the
+        // sim_lidar benchmark), 0.25–8 m cells.
+        let mut cell_m = (area / (16.0 * n)).sqrt().clamp(0.25, 8.0);
         if area / (cell_m * cell_m) > MAX_CELLS {
             cell_m = (area / MAX_CELLS).sqrt();
         }
@@ -341,6 +342,9 @@ impl UniformGrid {
     }
 }
 
+/// Size of the per-ray mailbox (a handful of recent solids suffices).
+const MAILBOX: usize = 8;
+
 impl World {
     /// Nearest hit of a ray from `origin` along `dir` (any length, normalised
     /// here) within `max_range_m`, against the ground, static solids, closed
@@ -396,8 +400,17 @@ impl World {
             best_kind = Some(kind);
         }
         let solids = &self.solids;
+        // Mailbox of recently tested solids: a wall spanning several cells
+        // along the ray is tested once.
+        let mut recent = [u32::MAX; MAILBOX];
+        let mut next_slot = 0;
         self.grid.traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
             for &i in items {
+                if recent.contains(&i) {
+                    continue;
+                }
+                recent[next_slot] = i;
+                next_slot = (next_slot + 1) % MAILBOX;
                 if let Some(s) = solids.solids.get(i as usize) {
                     if let Some(t) = solids.first_hit(s, ray, best) {
                         best = t;
@@ -409,7 +422,8 @@ impl World {
             best
         });
         for panel in &self.door_panels {
-            if let Some(t) = prism_first_hit(&panel.corners, panel.top_z_m, ray, best_t) {
+            let bbox = Aabb2::of_points(&panel.corners);
+            if let Some(t) = prism_first_hit(&panel.corners, &bbox, panel.top_z_m, ray, best_t) {
                 best_t = t;
                 best_kind = Some(HitKind::Door);
             }

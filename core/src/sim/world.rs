@@ -279,7 +279,10 @@ impl World {
         hit || self
             .door_panels
             .iter()
-            .any(|p| prism_first_hit(&p.corners, p.top_z_m, &ray, t_max).is_some())
+            .any(|p| {
+                let bbox = Aabb2::of_points(&p.corners);
+                prism_first_hit(&p.corners, &bbox, p.top_z_m, &ray, t_max).is_some()
+            })
     }
 }
 
