@@ -7,6 +7,7 @@ use crate::geom::Vec2;
 
 use super::error::WorldError;
 use super::ground::Ground;
+use super::primitives::OrientedBox;
 use super::raycast::{HitKind, Solids};
 use super::world::World;
 
@@ -106,8 +107,13 @@ impl World {
         for r in merge_cells(width, height, occupied) {
             let min = o + Vec2::new(r.x0 as f64, r.y0 as f64) * resolution_m;
             let max = o + Vec2::new(r.x1 as f64, r.y1 as f64) * resolution_m;
-            let quad = [min, Vec2::new(max.x, min.y), max, Vec2::new(min.x, max.y)];
-            solids.push_polygon(&quad, wall_height_m, HitKind::Wall, true);
+            let b = OrientedBox {
+                center: (min + max) * 0.5,
+                u: Vec2::new(1.0, 0.0),
+                half_u_m: 0.5 * (max.x - min.x),
+                half_n_m: 0.5 * (max.y - min.y),
+            };
+            solids.push_box(b, wall_height_m, HitKind::Wall);
         }
         Ok(World::assemble(solids, Ground::new(0.0, Vec::new()), Vec::new()))
     }

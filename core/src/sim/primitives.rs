@@ -172,6 +172,80 @@ pub(crate) fn point_polygon_distance(p: Vec2, verts: &[Vec2]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// An oriented box in plan (wall segments, extruded grid cells): centre, unit
+/// axis `u`, half extents along `u` and along its left normal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct OrientedBox {
+    pub center: Vec2,
+    pub u: Vec2,
+    pub half_u_m: f64,
+    pub half_n_m: f64,
+}
+
+impl OrientedBox {
+    #[inline]
+    fn normal(&self) -> Vec2 {
+        Vec2::new(-self.u.y, self.u.x)
+    }
+
+    pub fn corners(&self) -> [Vec2; 4] {
+        let (a, b) = (self.u * self.half_u_m, self.normal() * self.half_n_m);
+        let c = self.center;
+        [c - a - b, c + a - b, c + a + b, c - a + b]
+    }
+
+    /// Plan distance from a point to the box (0 inside).
+    pub fn distance(&self, p: Vec2) -> f64 {
+        let w = p - self.center;
+        let dx = (w.dot(&self.u).abs() - self.half_u_m).max(0.0);
+        let dy = (w.dot(&self.normal()).abs() - self.half_n_m).max(0.0);
+        dx.hypot(dy)
+    }
+}
+
+/// First entry of the ray into `{ xy ∈ box, z ≤ top_z }` before `t_max`, by
+/// slabs in the box's frame (cheaper than four edge tests).
+#[inline]
+pub(crate) fn box_first_hit(b: &OrientedBox, top_z: f64, ray: &Ray, t_max: f64) -> Option<f64> {
+    let n = b.normal();
+    let w = ray.o2() - b.center;
+    let d = ray.d2();
+    let mut t0 = f64::NEG_INFINITY;
+    let mut t1 = f64::INFINITY;
+    for (axis, half) in [(b.u, b.half_u_m), (n, b.half_n_m)] {
+        let (o_a, d_a) = (w.dot(&axis), d.dot(&axis));
+        if d_a == 0.0 {
+            if o_a.abs() > half {
+                return None;
+            }
+        } else {
+            let inv = 1.0 / d_a;
+            let (ta, tb) = ((-half - o_a) * inv, (half - o_a) * inv);
+            t0 = t0.max(ta.min(tb));
+            t1 = t1.min(ta.max(tb));
+        }
+    }
+    if t0 > t1 || t1 <= 0.0 || t0 >= t_max {
+        return None;
+    }
+    let cap = || {
+        if ray.d[2] < 0.0 && ray.o[2] > top_z {
+            let t_cap = (top_z - ray.o[2]) / ray.d[2];
+            (t_cap >= t0.max(0.0) && t_cap <= t1 && t_cap < t_max).then_some(t_cap)
+        } else {
+            None
+        }
+    };
+    if t0 <= 0.0 {
+        // Plan starts inside the box.
+        return if ray.o[2] <= top_z { Some(0.0) } else { cap() };
+    }
+    if ray.z_at(t0) <= top_z {
+        return Some(t0);
+    }
+    cap()
+}
+
 /// First entry of the ray into the prism `{ xy ∈ polygon, z ≤ top_z }` before `t_max`.
 /// A ray starting inside returns `t = 0`. `bbox` is the polygon's bounding box.
 pub(crate) fn prism_first_hit(
@@ -350,6 +424,43 @@ mod tests {
         // z = 0.2 at x = 0.8 / 0.08 = 10.0, inside the circle.
         let expected = 10.0 * (1.0 + slope * slope).sqrt();
         assert!((t - expected).abs() < 1e-9, "t = {t}");
+    }
+
+    #[test]
+    fn box_matches_prism_of_its_corners() {
+        // Second method: the slab test against the general prism test on the
+        // same box, over a fan of rays (tolerance 1e-9 m).
+        let b = OrientedBox {
+            center: Vec2::new(4.0, 1.0),
+            u: Vec2::new(0.6, 0.8),
+            half_u_m: 2.0,
+            half_n_m: 0.1,
+        };
+        let corners = b.corners();
+        let bbox = Aabb2::of_points(&corners);
+        let mut hits = 0;
+        for i in 0..720 {
+            let az = f64::from(i) * 0.5f64.to_radians();
+            for el in [-0.4, -0.05, 0.0, 0.2] {
+                for oz in [0.5, 1.0, 3.0] {
+                    let r = ray([0.0, 0.0, oz], [az.cos(), az.sin(), el]);
+                    let a = box_first_hit(&b, 2.0, &r, 50.0);
+                    let p = prism_first_hit(&corners, &bbox, 2.0, &r, 50.0);
+                    match (a, p) {
+                        (Some(x), Some(y)) => {
+                            assert!((x - y).abs() < 1e-9, "{az} {el} {oz}: {x} vs {y}");
+                            hits += 1;
+                        }
+                        (None, None) => {}
+                        _ => panic!("{az} {el} {oz}: {a:?} vs {p:?}"),
+                    }
+                }
+            }
+        }
+        assert!(hits > 100, "{hits}");
+        // Distance: a point 1 m beyond the end along u, 0.5 m out along n.
+        let p = b.center + b.u * 3.0 + Vec2::new(-b.u.y, b.u.x) * 0.6;
+        assert!((b.distance(p) - (1.0f64.powi(2) + 0.5f64.powi(2)).sqrt()).abs() < 1e-12);
     }
 
     #[test]

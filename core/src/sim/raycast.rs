@@ -7,7 +7,8 @@
 use crate::geom::Vec2;
 
 use super::primitives::{
-    Aabb2, Ray, cylinder_first_hit, point_polygon_distance, prism_first_hit,
+    Aabb2, OrientedBox, Ray, box_first_hit, cylinder_first_hit, point_polygon_distance,
+    prism_first_hit,
 };
 use super::world::World;
 
@@ -55,6 +56,8 @@ pub(crate) struct PreparedPerson {
 pub(crate) enum SolidShape {
     /// Vertices `first .. first + len` of [`Solids::vertices`].
     Polygon { first: u32, len: u32, convex: bool },
+    /// Walls and extruded cells.
+    Box(OrientedBox),
     Circle { center: Vec2, radius_m: f64 },
 }
 
@@ -90,6 +93,15 @@ impl Solids {
         });
     }
 
+    pub fn push_box(&mut self, b: OrientedBox, top_z_m: f64, kind: HitKind) {
+        self.solids.push(Solid {
+            shape: SolidShape::Box(b),
+            top_z_m,
+            kind,
+            bbox: Aabb2::of_points(&b.corners()),
+        });
+    }
+
     pub fn push_circle(&mut self, center: Vec2, radius_m: f64, top_z_m: f64, kind: HitKind) {
         self.solids.push(Solid {
             shape: SolidShape::Circle { center, radius_m },
@@ -111,6 +123,7 @@ impl Solids {
             SolidShape::Polygon { first, len, .. } => {
                 prism_first_hit(self.verts(first, len), &s.bbox, s.top_z_m, ray, t_max)
             }
+            SolidShape::Box(b) => box_first_hit(&b, s.top_z_m, ray, t_max),
             SolidShape::Circle { center, radius_m } => {
                 cylinder_first_hit(center, radius_m, s.top_z_m, ray, t_max)
             }
@@ -123,6 +136,7 @@ impl Solids {
             SolidShape::Polygon { first, len, .. } => {
                 point_polygon_distance(p, self.verts(first, len))
             }
+            SolidShape::Box(b) => b.distance(p),
             SolidShape::Circle { center, radius_m } => ((p - center).norm() - radius_m).max(0.0),
         }
     }
@@ -136,6 +150,7 @@ impl Solids {
             SolidShape::Polygon { first, len, convex } => {
                 !convex || convex_overlaps_box(self.verts(first, len), cell)
             }
+            SolidShape::Box(b) => convex_overlaps_box(&b.corners(), cell),
         }
     }
 }
@@ -291,16 +306,16 @@ impl UniformGrid {
         }
         let p = o + d * t_start;
         let rel = (p - self.bounds.min) / self.cell_m;
-        let mut ix = (rel.x.floor().max(0.0) as usize).min(self.nx - 1);
-        let mut iy = (rel.y.floor().max(0.0) as usize).min(self.ny - 1);
+        // rel ≥ 0 up to rounding: truncation is floor here (and inlines, unlike floor()).
+        let mut ix = (rel.x.max(0.0) as usize).min(self.nx - 1);
+        let mut iy = (rel.y.max(0.0) as usize).min(self.ny - 1);
         let axis = |d: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
-            if d > 0.0 {
-                ((lo + (i + 1) as f64 * self.cell_m - ok) / d, self.cell_m / d)
-            } else if d < 0.0 {
-                ((lo + i as f64 * self.cell_m - ok) / d, -self.cell_m / d)
-            } else {
-                (f64::INFINITY, f64::INFINITY)
+            if d == 0.0 {
+                return (f64::INFINITY, f64::INFINITY);
             }
+            let inv = 1.0 / d;
+            let edge = if d > 0.0 { i + 1 } else { i };
+            ((lo + edge as f64 * self.cell_m - ok) * inv, self.cell_m * inv.abs())
         };
         let (mut t_next_x, dt_x) = axis(d.x, ix, self.bounds.min.x, o.x);
         let (mut t_next_y, dt_y) = axis(d.y, iy, self.bounds.min.y, o.y);

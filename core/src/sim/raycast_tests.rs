@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::geom::Vec2;
 
 use super::ground::Ground;
-use super::primitives::Ray;
+use super::primitives::{OrientedBox, Ray};
 use super::raycast::{HitKind, Solids};
 use super::world::World;
 
@@ -21,7 +21,18 @@ fn random_world(rng: &mut ChaCha8Rng, walls: usize, objects: usize) -> World {
         let u = Vec2::new(th.cos(), th.sin());
         let n = Vec2::new(-u.y, u.x) * 0.1;
         let b = a + u * len;
-        solids.push_polygon(&[a - n, b - n, b + n, a + n], 2.5, HitKind::Wall, true);
+        if rng.random_bool(0.5) {
+            solids.push_polygon(&[a - n, b - n, b + n, a + n], 2.5, HitKind::Wall, true);
+        } else {
+            let center = (a + b) * 0.5;
+            let half = OrientedBox {
+                center,
+                u,
+                half_u_m: 0.5 * len,
+                half_n_m: 0.1,
+            };
+            solids.push_box(half, 2.5, HitKind::Wall);
+        }
     }
     for _ in 0..objects {
         let c = Vec2::new(rng.random_range(0.0..60.0), rng.random_range(0.0..40.0));

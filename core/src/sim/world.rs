@@ -9,7 +9,7 @@ use crate::geom::Vec2;
 use super::doors::DoorState;
 use super::error::WorldError;
 use super::ground::{Ground, GroundRegion};
-use super::primitives::{Aabb2, Ray, prism_first_hit};
+use super::primitives::{Aabb2, OrientedBox, Ray, prism_first_hit};
 use super::raycast::{HitKind, Solids, UniformGrid};
 use super::world_config::{GroundKind, ObjectShape, WorldConfig, polygon_area};
 
@@ -74,8 +74,8 @@ impl World {
             for seg in w.polyline.windows(2) {
                 let (a, b) = (v(seg[0]), v(seg[1]));
                 let base = ground.at((a + b) * 0.5).0;
-                if let Some(quad) = wall_box(a, b, w.thickness_m) {
-                    solids.push_polygon(&quad, base + w.height_m, HitKind::Wall, true);
+                if let Some(b) = wall_box(a, b, w.thickness_m) {
+                    solids.push_box(b, base + w.height_m, HitKind::Wall);
                 }
             }
         }
@@ -288,16 +288,18 @@ impl World {
 
 /// The box of a wall segment: `thickness_m` wide, extended by half the
 /// thickness at both ends so consecutive segments close their corners.
-fn wall_box(a: Vec2, b: Vec2, thickness_m: f64) -> Option<[Vec2; 4]> {
+fn wall_box(a: Vec2, b: Vec2, thickness_m: f64) -> Option<OrientedBox> {
     let e = b - a;
     let len = e.norm();
     if len < 1e-12 {
         return None;
     }
-    let u = e / len * (0.5 * thickness_m);
-    let n = Vec2::new(-u.y, u.x);
-    let (a, b) = (a - u, b + u);
-    Some([a - n, b - n, b + n, a + n])
+    Some(OrientedBox {
+        center: (a + b) * 0.5,
+        u: e / len,
+        half_u_m: 0.5 * (len + thickness_m),
+        half_n_m: 0.5 * thickness_m,
+    })
 }
 
 /// Whether a simple polygon is convex (all turns the same way).
