@@ -10,6 +10,7 @@ use budde_core::sim::{
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::time::{Duration, Instant};
 
 fn wall(a: [f64; 2], b: [f64; 2]) -> WallConfig {
     WallConfig {
@@ -53,7 +54,12 @@ fn site() -> (WorldConfig, Vec<PersonShape>) {
                     shape: ObjectShape::Polygon,
                     center: None,
                     radius_m: None,
-                    polygon: vec![c, [c[0] + 1.2, c[1]], [c[0] + 1.2, c[1] + 0.6], [c[0], c[1] + 0.6]],
+                    polygon: vec![
+                        c,
+                        [c[0] + 1.2, c[1]],
+                        [c[0] + 1.2, c[1] + 0.6],
+                        [c[0], c[1] + 0.6],
+                    ],
                     height_m: rng.random_range(0.4..1.1),
                     label: "bench".into(),
                 }
@@ -126,5 +132,48 @@ fn bench_scan(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_scan);
+/// This thread's time on a CPU, from `/proc/thread-self/schedstat` (Linux):
+/// on a shared, loaded machine wall time also counts time spent waiting for
+/// a core; this does not. `None` elsewhere.
+fn thread_cpu_time() -> Option<Duration> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(Duration::from_nanos(ns))
+}
+
+fn bench_scan_cpu_time(c: &mut Criterion) {
+    let (config, people) = site();
+    let world = match World::from_config(&config) {
+        Ok(w) => w,
+        Err(e) => panic!("bench world is invalid: {e}"),
+    };
+    let sim = Rs16Sim::new(Rs16Params {
+        max_range_m: 100.0,
+        ..Rs16Params::default()
+    });
+    let pose = |col: usize| SensorPose {
+        x_m: 42.5 + 1e-4 * col as f64,
+        y_m: 30.5,
+        yaw_rad: 0.3,
+        pitch_rad: 0.02 * (col as f64 * 0.01).sin(),
+        roll_rad: 0.0,
+        ground_z_m: 0.0,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    c.bench_function("rs16_scan_site_cpu_time", |b| {
+        b.iter_custom(|iters| {
+            let wall = Instant::now();
+            let cpu0 = thread_cpu_time();
+            for _ in 0..iters {
+                std::hint::black_box(sim.scan(&world, &people, pose, &mut rng));
+            }
+            match (cpu0, thread_cpu_time()) {
+                (Some(a), Some(b)) => b.saturating_sub(a),
+                _ => wall.elapsed(),
+            }
+        })
+    });
+}
+
+criterion_group!(benches, bench_scan, bench_scan_cpu_time);
 criterion_main!(benches);

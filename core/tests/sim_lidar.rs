@@ -1,6 +1,7 @@
 //! RS16 simulation (SPEC §4.5, §5) against closed forms: the floor ring of each
 //! laser, its shift with the robot's pitch, a wall, a person, a step-down
 //! region; noise and quantization statistics; bit-identical scans per seed.
+#![allow(clippy::unwrap_used)] // tests: a panic is the failure report
 
 use budde_core::geom::Vec2;
 use budde_core::sim::{HitKind, PersonShape, Rs16Params, Rs16Sim, SensorPose, World, WorldConfig};
@@ -34,13 +35,21 @@ fn still(pitch_rad: f64) -> impl Fn(usize) -> SensorPose {
 #[test]
 fn layout_is_sixteen_rows_top_first_and_1800_columns() {
     let sim = Rs16Sim::new(Rs16Params::default());
-    let scan = sim.scan(&world("name = \"e\"\n"), &[], still(0.0), &mut ChaCha8Rng::seed_from_u64(1));
+    let scan = sim.scan(
+        &world("name = \"e\"\n"),
+        &[],
+        still(0.0),
+        &mut ChaCha8Rng::seed_from_u64(1),
+    );
     assert_eq!((scan.rows, scan.cols), (16, 1800));
     assert_eq!(scan.ranges_m.len(), 16 * 1800);
     assert!((scan.row_elevation_rad[0] - 15f64.to_radians()).abs() < 1e-12);
     assert!((scan.row_elevation_rad[15] + 15f64.to_radians()).abs() < 1e-12);
     assert_eq!(scan.col_azimuth_rad[0], 0.0);
-    assert!((scan.col_azimuth_rad[1] + 0.2f64.to_radians()).abs() < 1e-12, "clockwise");
+    assert!(
+        (scan.col_azimuth_rad[1] + 0.2f64.to_radians()).abs() < 1e-12,
+        "clockwise"
+    );
     assert!((scan.col_azimuth_rad[450] + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
     assert!((sim.column_time_s(900) - 0.05).abs() < 1e-12);
 }
@@ -48,14 +57,22 @@ fn layout_is_sixteen_rows_top_first_and_1800_columns() {
 #[test]
 fn flat_floor_ring_per_laser() {
     let sim = Rs16Sim::new(exact_params());
-    let scan = sim.scan(&world("name = \"e\"\n"), &[], still(0.0), &mut ChaCha8Rng::seed_from_u64(1));
+    let scan = sim.scan(
+        &world("name = \"e\"\n"),
+        &[],
+        still(0.0),
+        &mut ChaCha8Rng::seed_from_u64(1),
+    );
     for row in 0..16 {
         let e = scan.row_elevation_rad[row];
         for col in [0, 333, 900, 1799] {
             let r = f64::from(scan.range_m(row, col));
             if e < 0.0 {
                 let expected = 1.0 / (-e).sin();
-                assert!((r - expected).abs() < F32_TOL_M, "row {row}: {r} vs {expected}");
+                assert!(
+                    (r - expected).abs() < F32_TOL_M,
+                    "row {row}: {r} vs {expected}"
+                );
                 assert_eq!(scan.truth[row * 1800 + col], Some(HitKind::Ground));
             } else {
                 assert_eq!(r, 0.0, "upward laser sees nothing");
@@ -71,17 +88,28 @@ fn pitch_moves_the_ground_ring_as_predicted() {
     // forward ray's depression grows to p − e, a backward ray's shrinks to −e − p.
     let p = 3f64.to_radians();
     let sim = Rs16Sim::new(exact_params());
-    let scan = sim.scan(&world("name = \"e\"\n"), &[], still(p), &mut ChaCha8Rng::seed_from_u64(1));
+    let scan = sim.scan(
+        &world("name = \"e\"\n"),
+        &[],
+        still(p),
+        &mut ChaCha8Rng::seed_from_u64(1),
+    );
     let h = p.cos();
     for row in 8..16 {
         let e = scan.row_elevation_rad[row];
         let fwd = f64::from(scan.range_m(row, 0));
         let back = f64::from(scan.range_m(row, 900));
         let expected_fwd = h / (p - e).sin();
-        assert!((fwd - expected_fwd).abs() < F32_TOL_M, "row {row} fwd {fwd} vs {expected_fwd}");
+        assert!(
+            (fwd - expected_fwd).abs() < F32_TOL_M,
+            "row {row} fwd {fwd} vs {expected_fwd}"
+        );
         if -e - p > 0.0 {
             let expected_back = h / (-e - p).sin();
-            assert!((back - expected_back).abs() < F32_TOL_M, "row {row} back {back}");
+            assert!(
+                (back - expected_back).abs() < F32_TOL_M,
+                "row {row} back {back}"
+            );
         } else {
             assert_eq!(back, 0.0);
         }
@@ -102,7 +130,10 @@ fn per_column_pose_is_honoured() {
     let scan = sim.scan(
         &world("name = \"e\"\n"),
         &[],
-        |c| SensorPose { pitch_rad: pitch(c), ..SensorPose::default() },
+        |c| SensorPose {
+            pitch_rad: pitch(c),
+            ..SensorPose::default()
+        },
         &mut ChaCha8Rng::seed_from_u64(1),
     );
     for c in [0usize, 10] {
@@ -113,7 +144,10 @@ fn per_column_pose_is_honoured() {
         let dz = -(p.sin() * e.cos() * a.cos()) + p.cos() * e.sin();
         let expected = p.cos() / -dz;
         let r = f64::from(scan.range_m(15, c));
-        assert!((r - expected).abs() < F32_TOL_M, "col {c}: {r} vs {expected}");
+        assert!(
+            (r - expected).abs() < F32_TOL_M,
+            "col {c}: {r} vs {expected}"
+        );
     }
 }
 
@@ -175,12 +209,14 @@ fn noise_and_quantization_statistics() {
     // √(σ² + q²/12) = 0.02005 m; with N ≈ 14 000 samples the standard error of
     // the std is ≈ 0.02 / √(2N) ≈ 1.2e-4, so a 5 % band is > 8 standard errors.
     let w = world("name = \"e\"\n");
-    let exact = Rs16Sim::new(exact_params()).scan(&w, &[], still(0.0), &mut ChaCha8Rng::seed_from_u64(1));
+    let exact =
+        Rs16Sim::new(exact_params()).scan(&w, &[], still(0.0), &mut ChaCha8Rng::seed_from_u64(1));
     let noisy_params = Rs16Params {
         max_range_m: 100.0,
         ..Rs16Params::default()
     };
-    let noisy = Rs16Sim::new(noisy_params).scan(&w, &[], still(0.0), &mut ChaCha8Rng::seed_from_u64(2));
+    let noisy =
+        Rs16Sim::new(noisy_params).scan(&w, &[], still(0.0), &mut ChaCha8Rng::seed_from_u64(2));
     let res: Vec<f64> = exact
         .ranges_m
         .iter()
@@ -194,7 +230,10 @@ fn noise_and_quantization_statistics() {
     let std = (res.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
     let expected = (0.02f64.powi(2) + 0.005f64.powi(2) / 12.0).sqrt();
     assert!(mean.abs() < 5e-4, "mean {mean}");
-    assert!((std / expected - 1.0).abs() < 0.05, "std {std} vs {expected}");
+    assert!(
+        (std / expected - 1.0).abs() < 0.05,
+        "std {std} vs {expected}"
+    );
     // Quantized to 5 mm: every range is a multiple of 0.005 (f32 rounding aside).
     for &r in noisy.ranges_m.iter().filter(|r| **r > 0.0) {
         let k = f64::from(r) / 0.005;
@@ -237,7 +276,8 @@ thickness_m = 0.2
     let a = sim.scan(&w, &[], pose, &mut ChaCha8Rng::seed_from_u64(42));
     let b = sim.scan(&w, &[], pose, &mut ChaCha8Rng::seed_from_u64(42));
     let c = sim.scan(&w, &[], pose, &mut ChaCha8Rng::seed_from_u64(43));
-    let bits = |s: &budde_core::sim::SimScan| s.ranges_m.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
+    let bits =
+        |s: &budde_core::sim::SimScan| s.ranges_m.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&a), bits(&b));
     assert_eq!(a.truth, b.truth);
     assert_ne!(bits(&a), bits(&c), "another seed gives other noise");

@@ -1,6 +1,7 @@
 //! Plan-view queries of the world (SPEC §5): ground and surface lookup,
 //! blocking, clearance, line of sight, doors in time, and the world extruded
 //! from an occupancy grid.
+#![allow(clippy::unwrap_used)] // tests: a panic is the failure report
 
 use budde_core::geom::Vec2;
 use budde_core::sim::{HitKind, Surface, World, WorldConfig};
@@ -61,17 +62,32 @@ fn blocking_and_clearance_match_closed_form() {
     let q = Vec2::new(20.0, 5.5);
     assert!((w.min_clearance(q, 0.2) - (0.4 - 0.2)).abs() < 1e-9);
     assert!(w.is_blocked_2d(q, 0.45));
-    assert!(w.min_clearance(Vec2::new(20.0, 5.0), 0.0) <= 0.0, "inside the bollard");
-    assert!(w.is_blocked_2d(Vec2::new(f64::NAN, 0.0), 0.1), "hostile input is blocked");
+    assert!(
+        w.min_clearance(Vec2::new(20.0, 5.0), 0.0) <= 0.0,
+        "inside the bollard"
+    );
+    assert!(
+        w.is_blocked_2d(Vec2::new(f64::NAN, 0.0), 0.1),
+        "hostile input is blocked"
+    );
 }
 
 #[test]
 fn segment_line_of_sight() {
     let w = world(SITE);
-    assert!(w.segment_hits_solid(Vec2::new(10.0, -1.0), Vec2::new(10.0, 1.0)), "through the wall");
+    assert!(
+        w.segment_hits_solid(Vec2::new(10.0, -1.0), Vec2::new(10.0, 1.0)),
+        "through the wall"
+    );
     assert!(!w.segment_hits_solid(Vec2::new(10.0, 1.0), Vec2::new(19.0, 5.0)));
-    assert!(w.segment_hits_solid(Vec2::new(19.0, 5.0), Vec2::new(21.0, 5.0)), "through the bollard");
-    assert!(w.segment_hits_solid(Vec2::new(31.0, 9.0), Vec2::new(31.0, 11.0)), "closed door");
+    assert!(
+        w.segment_hits_solid(Vec2::new(19.0, 5.0), Vec2::new(21.0, 5.0)),
+        "through the bollard"
+    );
+    assert!(
+        w.segment_hits_solid(Vec2::new(31.0, 9.0), Vec2::new(31.0, 11.0)),
+        "closed door"
+    );
 }
 
 #[test]
@@ -93,7 +109,10 @@ fn door_opens_for_an_approaching_body_and_closes_after_hold() {
     let y0 = first_open_y.unwrap();
     assert!((8.0..8.1 + 1e-9).contains(&y0), "opened at y = {y0}");
     assert_eq!(w.doors()[0].open_fraction, 1.0);
-    assert!(!w.segment_hits_solid(through.0, through.1), "open door is passable");
+    assert!(
+        !w.segment_hits_solid(through.0, through.1),
+        "open door is passable"
+    );
     let ray = w.raycast([30.6, 8.0, 1.0], [0.0, 1.0, 0.0], 10.0, &[]);
     assert!(ray.is_none(), "open door leaves no panel: {ray:?}");
     // Body gone: held open for 2 s, then closed within 1 s more.
@@ -105,7 +124,9 @@ fn door_opens_for_an_approaching_body_and_closes_after_hold() {
         w.step_doors(dt, &[]);
     }
     assert_eq!(w.doors()[0].open_fraction, 0.0);
-    let hit = w.raycast([30.6, 8.0, 1.0], [0.0, 1.0, 0.0], 10.0, &[]).unwrap();
+    let hit = w
+        .raycast([30.6, 8.0, 1.0], [0.0, 1.0, 0.0], 10.0, &[])
+        .unwrap();
     assert_eq!(hit.kind, HitKind::Door);
     // Panel centre line at y = 10, thickness 0.04: face at y = 9.98.
     assert!((hit.range_m - 1.98).abs() < 1e-9);
@@ -121,7 +142,10 @@ fn half_open_door_leaves_a_central_gap() {
     assert!((w.doors()[0].open_fraction - 0.5).abs() < 1e-9);
     let blocked = |x: f64| w.segment_hits_solid(Vec2::new(x, 9.0), Vec2::new(x, 11.0));
     assert!(blocked(30.2) && blocked(31.8), "panels near the ends");
-    assert!(!blocked(30.7) && !blocked(31.0) && !blocked(31.3), "gap in the middle");
+    assert!(
+        !blocked(30.7) && !blocked(31.0) && !blocked(31.3),
+        "gap in the middle"
+    );
 }
 
 #[test]
@@ -132,15 +156,27 @@ fn extruded_world_blocks_exactly_the_occupied_cells() {
     let occ: Vec<bool> = (0..width * height)
         .map(|i| {
             let (x, y) = (i % width, i / width);
-            x == 0 || y == 0 || x == width - 1 || y == height - 1 || x == y || (10..15).contains(&x) && (5..9).contains(&y)
+            x == 0
+                || y == 0
+                || x == width - 1
+                || y == height - 1
+                || x == y
+                || (10..15).contains(&x) && (5..9).contains(&y)
         })
         .collect();
     let w = World::extruded_from_grid(width, height, res, ox, oy, &occ, 2.0).unwrap();
-    assert!(w.solid_count() < occ.iter().filter(|&&o| o).count() / 2, "cells merged");
+    assert!(
+        w.solid_count() < occ.iter().filter(|&&o| o).count() / 2,
+        "cells merged"
+    );
     for y in 0..height {
         for x in 0..width {
             let c = Vec2::new(ox + (x as f64 + 0.5) * res, oy + (y as f64 + 0.5) * res);
-            assert_eq!(w.is_blocked_2d(c, 0.0), occ[y * width + x], "cell ({x}, {y})");
+            assert_eq!(
+                w.is_blocked_2d(c, 0.0),
+                occ[y * width + x],
+                "cell ({x}, {y})"
+            );
         }
     }
     // Ray from inside along +x at row 20 meets the right border's face x = ox + 39·res.
@@ -148,7 +184,10 @@ fn extruded_world_blocks_exactly_the_occupied_cells() {
     let hit = w.raycast(o, [1.0, 0.0, 0.0], 50.0, &[]).unwrap();
     assert!((hit.range_m - (39.0 - 25.5) * res).abs() < 1e-9);
     // Rays above the 2 m walls pass.
-    assert!(w.raycast([o[0], o[1], 2.5], [1.0, 0.0, 0.0], 50.0, &[]).is_none());
+    assert!(
+        w.raycast([o[0], o[1], 2.5], [1.0, 0.0, 0.0], 50.0, &[])
+            .is_none()
+    );
 }
 
 #[test]

@@ -101,6 +101,7 @@ impl DoorState {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 
@@ -137,7 +138,10 @@ mod tests {
         assert!((d.open_fraction - 0.5).abs() < 1e-9);
         let p = d.panels();
         let half_width = (p[0][1] - p[0][0]).norm();
-        assert!((half_width - 0.5).abs() < 1e-9, "each panel covers half its half");
+        assert!(
+            (half_width - 0.5).abs() < 1e-9,
+            "each panel covers half its half"
+        );
         for _ in 0..10 {
             d.step(dt, &near);
         }

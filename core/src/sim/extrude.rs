@@ -115,11 +115,16 @@ impl World {
             };
             solids.push_box(b, wall_height_m, HitKind::Wall);
         }
-        Ok(World::assemble(solids, Ground::new(0.0, Vec::new()), Vec::new()))
+        Ok(World::assemble(
+            solids,
+            Ground::new(0.0, Vec::new()),
+            Vec::new(),
+        ))
     }
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};

@@ -91,7 +91,11 @@ impl Ground {
                 && r.bbox.max.x >= seg.min.x
                 && r.bbox.min.y <= seg.max.y
                 && r.bbox.max.y >= seg.min.y;
-            if overlaps && r.bbox.ray_interval(o, d).is_some_and(|(t0, t1)| t1 >= 0.0 && t0 <= t_limit) {
+            if overlaps
+                && r.bbox
+                    .ray_interval(o, d)
+                    .is_some_and(|(t0, t1)| t1 >= 0.0 && t0 <= t_limit)
+            {
                 candidates |= 1 << i;
             }
         }
@@ -129,10 +133,10 @@ impl Ground {
             let n = r.polygon.len();
             for i in 0..n {
                 let (a, b) = (r.polygon[i], r.polygon[(i + 1) % n]);
-                if let Some(t) = ray_segment_t(o, d, a, b, best) {
-                    if t > t_after + BOUNDARY_STEP_M {
-                        best = t;
-                    }
+                if let Some(t) = ray_segment_t(o, d, a, b, best)
+                    && t > t_after + BOUNDARY_STEP_M
+                {
+                    best = t;
                 }
             }
         }

@@ -121,7 +121,10 @@ pub struct SimScan {
 impl SimScan {
     /// Range of pixel `(row, col)`, 0.0 = no return or out of bounds.
     pub fn range_m(&self, row: usize, col: usize) -> f32 {
-        self.ranges_m.get(row * self.cols + col).copied().unwrap_or(0.0)
+        self.ranges_m
+            .get(row * self.cols + col)
+            .copied()
+            .unwrap_or(0.0)
     }
 }
 
@@ -231,34 +234,49 @@ impl Rs16Sim {
             let pose = pose_at_column(c);
             col_pitch_rad.push(pose.pitch_rad);
             col_roll_rad.push(pose.roll_rad);
-            let finite = [pose.x_m, pose.y_m, pose.yaw_rad, pose.pitch_rad, pose.roll_rad, pose.ground_z_m]
-                .iter()
-                .all(|x| x.is_finite());
+            let finite = [
+                pose.x_m,
+                pose.y_m,
+                pose.yaw_rad,
+                pose.pitch_rad,
+                pose.roll_rad,
+                pose.ground_z_m,
+            ]
+            .iter()
+            .all(|x| x.is_finite());
             if !finite {
                 continue;
             }
             let body = rotation(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
             let sensor_rot = mat_mul(&body, &mount_rot);
             let offset = mat_vec(&body, [mount.x_m, mount.y_m, mount.z_m]);
-            let o = [pose.x_m + offset[0], pose.y_m + offset[1], pose.ground_z_m + offset[2]];
+            let o = [
+                pose.x_m + offset[0],
+                pose.y_m + offset[1],
+                pose.ground_z_m + offset[2],
+            ];
             let (sa, ca) = self.col_sin_cos[c];
             // The column's rays lie in one plane of the sensor frame: rotate its
             // two basis vectors once, combine per laser.
             let horiz = mat_vec(&sensor_rot, [ca, sa, 0.0]);
             let up = [sensor_rot[0][2], sensor_rot[1][2], sensor_rot[2][2]];
-            let plan = |(se, ce): (f64, f64)| Vec2::new(horiz[0] * ce + up[0] * se, horiz[1] * ce + up[1] * se);
+            let plan = |(se, ce): (f64, f64)| {
+                Vec2::new(horiz[0] * ce + up[0] * se, horiz[1] * ce + up[1] * se)
+            };
             // People who can meet this column at all: the plans of its rays lie
             // in the wedge spanned by the first and last laser's plans.
             column_people.clear();
             let first = self.row_sin_cos.first().copied().unwrap_or((0.0, 1.0));
             let last = self.row_sin_cos.last().copied().unwrap_or((0.0, 1.0));
-            let (da, db) = (plan(first), plan(last));
             let o2 = Vec2::new(o[0], o[1]);
-            column_people.extend(
-                prepared
-                    .iter()
-                    .filter(|p| wedge_touches_circle(o2, da, db, p.center, p.radius_m)),
-            );
+            match Wedge::new(o2, plan(first), plan(last)) {
+                Some(wedge) => column_people.extend(
+                    prepared
+                        .iter()
+                        .filter(|p| wedge.may_touch(p.center, p.radius_m)),
+                ),
+                None => column_people.extend_from_slice(&prepared),
+            }
             for (r, &(se, ce)) in self.row_sin_cos.iter().enumerate() {
                 let d = [
                     horiz[0] * ce + up[0] * se,
@@ -293,7 +311,12 @@ impl Rs16Sim {
             None => range_m,
         };
         let q = self.params.quantization_m;
-        let quantized = if q > 0.0 { (noisy / q).round() * q } else { noisy };
+        // Ranges are positive: truncating x + 0.5 rounds (and inlines, unlike round()).
+        let quantized = if q > 0.0 {
+            ((noisy / q + 0.5).max(0.0) as u64) as f64 * q
+        } else {
+            noisy
+        };
         if quantized < self.params.min_range_m || quantized > self.params.max_range_m {
             0.0
         } else {
@@ -302,38 +325,85 @@ impl Rs16Sim {
     }
 }
 
-/// Whether the circle `(c, r)` meets the wedge `{ o + α da + β db : α, β ≥ 0 }`.
-/// Conservative (true) when the wedge is not a proper cone under 180°.
-fn wedge_touches_circle(o: Vec2, da: Vec2, db: Vec2, c: Vec2, r: f64) -> bool {
-    if da.dot(&db) <= 0.0 {
-        return true;
+/// The plan wedge swept by one column's rays: apex, unit bisector, tangent of
+/// the half-angle. `None` when the wedge is not narrower than 180°.
+#[derive(Debug, Clone, Copy)]
+struct Wedge {
+    apex: Vec2,
+    bisector: Vec2,
+    tan_half: f64,
+}
+
+impl Wedge {
+    fn new(apex: Vec2, da: Vec2, db: Vec2) -> Option<Wedge> {
+        let (na, nb) = (da.norm(), db.norm());
+        if !(na > 0.0 && nb > 0.0) {
+            return None;
+        }
+        let (ua, ub) = (da / na, db / nb);
+        let sum = ua + ub;
+        let len = sum.norm();
+        if len < 1e-9 {
+            return None;
+        }
+        let bisector = sum / len;
+        let cos_half = ua.dot(&bisector);
+        if cos_half <= 1e-9 {
+            return None;
+        }
+        let sin_half = (ua.x * bisector.y - ua.y * bisector.x).abs();
+        // A little slack for rounding: culling must never drop a true hit.
+        Some(Wedge {
+            apex,
+            bisector,
+            tan_half: sin_half / cos_half * (1.0 + 1e-9) + 1e-12,
+        })
     }
-    let w = c - o;
-    let cross = |a: Vec2, b: Vec2| a.x * b.y - a.y * b.x;
-    let (lo, hi) = if cross(da, db) >= 0.0 { (da, db) } else { (db, da) };
-    if cross(lo, w) >= 0.0 && cross(w, hi) >= 0.0 {
-        return true;
+
+    /// Conservative: true whenever the circle `(c, r)` meets the wedge. A point
+    /// q of the wedge has |lateral(q)| ≤ τ·along(q); moving by at most r to
+    /// the centre gives lateral ≤ r + τ·(along + r) and along ≥ −r.
+    #[inline]
+    fn may_touch(&self, c: Vec2, r: f64) -> bool {
+        let w = c - self.apex;
+        let along = w.dot(&self.bisector);
+        let lateral = (self.bisector.x * w.y - self.bisector.y * w.x).abs();
+        along >= -r && lateral <= r + self.tan_half * (along + r) + 1e-9
     }
-    let ray_distance_sq = |d: Vec2| {
-        let s = (w.dot(&d) / d.norm_squared()).max(0.0);
-        (w - d * s).norm_squared()
-    };
-    ray_distance_sq(lo) <= r * r || ray_distance_sq(hi) <= r * r
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 
     #[test]
-    fn wedge_circle_cases() {
-        let o = Vec2::zeros();
-        let (da, db) = (Vec2::new(1.0, -0.1), Vec2::new(1.0, 0.1));
-        assert!(wedge_touches_circle(o, da, db, Vec2::new(10.0, 0.0), 0.1), "inside");
-        assert!(wedge_touches_circle(o, da, db, Vec2::new(10.0, 1.2), 0.25), "touches the upper edge");
-        assert!(!wedge_touches_circle(o, da, db, Vec2::new(10.0, 1.5), 0.25), "beside");
-        assert!(!wedge_touches_circle(o, da, db, Vec2::new(-3.0, 0.0), 0.25), "behind");
-        assert!(wedge_touches_circle(o, da, db, Vec2::new(-0.1, 0.0), 0.25), "around the apex");
-        assert!(wedge_touches_circle(o, da, -db, Vec2::new(0.0, 9.0), 0.1), "reflex: no cull");
+    fn wedge_culling_is_conservative_and_selective() {
+        // Second method: sample rays densely across the wedge; any circle one of
+        // them meets must pass the cull.
+        let o = Vec2::new(1.0, -2.0);
+        let (da, db) = (Vec2::new(1.0, -0.05), Vec2::new(1.0, 0.08));
+        let wedge = Wedge::new(o, da, db).unwrap();
+        let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(5);
+        let mut rejected = 0;
+        for _ in 0..5000 {
+            let c = o + Vec2::new(
+                rand::Rng::random_range(&mut rng, -3.0..20.0),
+                rand::Rng::random_range(&mut rng, -4.0..4.0),
+            );
+            let r = 0.25;
+            let touched = (0..=200).any(|k| {
+                let s = f64::from(k) / 200.0;
+                let d = da * (1.0 - s) + db * s;
+                let w = c - o;
+                let t = (w.dot(&d) / d.norm_squared()).max(0.0);
+                (w - d * t).norm() <= r
+            });
+            let kept = wedge.may_touch(c, r);
+            assert!(kept || !touched, "dropped a touched circle at {c:?}");
+            rejected += usize::from(!kept);
+        }
+        assert!(rejected > 3000, "culls most: {rejected}");
+        assert!(Wedge::new(o, da, -da).is_none(), "reflex wedge: no culling");
     }
 }

@@ -263,10 +263,10 @@ pub(crate) fn prism_first_hit(
     let n = verts.len();
     let mut j = n.wrapping_sub(1);
     for i in 0..n {
-        if let Some(t) = ray_segment_t(o, d, verts[j], verts[i], best) {
-            if ray.z_at(t) <= top_z {
-                best = t;
-            }
+        if let Some(t) = ray_segment_t(o, d, verts[j], verts[i], best)
+            && ray.z_at(t) <= top_z
+        {
+            best = t;
         }
         j = i;
     }
@@ -331,6 +331,7 @@ pub(crate) fn cylinder_first_hit(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 
@@ -395,10 +396,15 @@ mod tests {
             Vec2::new(0.0, 2.0),
         ];
         let r = ray([-1.0, 1.5, 0.5], [1.0, 0.0, 0.0]);
-        assert!((prism_first_hit(&u, &Aabb2::of_points(&u), 1.0, &r, 50.0).unwrap() - 1.0).abs() < 1e-9);
+        assert!(
+            (prism_first_hit(&u, &Aabb2::of_points(&u), 1.0, &r, 50.0).unwrap() - 1.0).abs() < 1e-9
+        );
         // Starting in the notch, it hits the right arm at x = 2.
         let r2 = ray([1.5, 1.5, 0.5], [1.0, 0.0, 0.0]);
-        assert!((prism_first_hit(&u, &Aabb2::of_points(&u), 1.0, &r2, 50.0).unwrap() - 0.5).abs() < 1e-9);
+        assert!(
+            (prism_first_hit(&u, &Aabb2::of_points(&u), 1.0, &r2, 50.0).unwrap() - 0.5).abs()
+                < 1e-9
+        );
     }
 
     #[test]

@@ -55,10 +55,17 @@ pub(crate) struct PreparedPerson {
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum SolidShape {
     /// Vertices `first .. first + len` of [`Solids::vertices`].
-    Polygon { first: u32, len: u32, convex: bool },
+    Polygon {
+        first: u32,
+        len: u32,
+        convex: bool,
+    },
     /// Walls and extruded cells.
     Box(OrientedBox),
-    Circle { center: Vec2, radius_m: f64 },
+    Circle {
+        center: Vec2,
+        radius_m: f64,
+    },
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -172,11 +179,15 @@ fn convex_overlaps_box(verts: &[Vec2], cell: &Aabb2) -> bool {
         let (pmin, pmax) = verts
             .iter()
             .map(proj)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
         let (cmin, cmax) = corners
             .iter()
             .map(proj)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
         if pmax < cmin || cmax < pmin {
             return false;
         }
@@ -200,7 +211,12 @@ const MAX_CELLS: f64 = 4.0e6;
 
 impl UniformGrid {
     pub fn build(solids: &Solids) -> UniformGrid {
-        let Some(bounds) = solids.solids.iter().map(|s| s.bbox).reduce(|a, b| a.union(&b)) else {
+        let Some(bounds) = solids
+            .solids
+            .iter()
+            .map(|s| s.bbox)
+            .reduce(|a, b| a.union(&b))
+        else {
             return UniformGrid {
                 bounds: Aabb2 {
                     min: Vec2::zeros(),
@@ -283,7 +299,9 @@ impl UniformGrid {
         {
             return None;
         }
-        let f = |v: f64, lo: f64, n: usize| (((v - lo) / self.cell_m).floor().max(0.0) as usize).min(n - 1);
+        let f = |v: f64, lo: f64, n: usize| {
+            (((v - lo) / self.cell_m).floor().max(0.0) as usize).min(n - 1)
+        };
         Some((
             f(b.min.x, self.bounds.min.x, self.nx),
             f(b.max.x, self.bounds.min.x, self.nx),
@@ -295,30 +313,58 @@ impl UniformGrid {
     /// Walks the cells pierced by `o + d t`, `t ∈ [0, t_max]` (Amanatides–Woo).
     /// `visit(items, best)` tests a cell's items and returns the new best `t`;
     /// the walk stops once the best hit lies inside the cells already visited.
-    pub fn traverse(&self, o: Vec2, d: Vec2, t_max: f64, mut visit: impl FnMut(&[u32], f64) -> f64) {
-        let Some((t0, t1)) = self.bounds.ray_interval(o, d) else {
-            return;
-        };
-        let t_start = t0.max(0.0);
-        let t_end = t1.min(t_max);
-        if t_start > t_end || self.nx == 0 {
+    pub fn traverse(
+        &self,
+        o: Vec2,
+        d: Vec2,
+        t_max: f64,
+        mut visit: impl FnMut(&[u32], f64) -> f64,
+    ) {
+        if self.nx == 0 {
             return;
         }
+        // One reciprocal per axis serves the clip and the walk.
+        let inv = Vec2::new(
+            if d.x == 0.0 { f64::INFINITY } else { 1.0 / d.x },
+            if d.y == 0.0 { f64::INFINITY } else { 1.0 / d.y },
+        );
+        let mut t0 = 0.0f64;
+        let mut t1 = t_max;
+        for k in 0..2 {
+            if d[k] == 0.0 {
+                if o[k] < self.bounds.min[k] || o[k] > self.bounds.max[k] {
+                    return;
+                }
+            } else {
+                let (a, b) = (
+                    (self.bounds.min[k] - o[k]) * inv[k],
+                    (self.bounds.max[k] - o[k]) * inv[k],
+                );
+                t0 = t0.max(a.min(b));
+                t1 = t1.min(a.max(b));
+            }
+        }
+        if t0 > t1 {
+            return;
+        }
+        let (t_start, t_end) = (t0, t1);
         let p = o + d * t_start;
         let rel = (p - self.bounds.min) / self.cell_m;
         // rel ≥ 0 up to rounding: truncation is floor here (and inlines, unlike floor()).
         let mut ix = (rel.x.max(0.0) as usize).min(self.nx - 1);
         let mut iy = (rel.y.max(0.0) as usize).min(self.ny - 1);
-        let axis = |d: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
+        let axis = |d: f64, inv: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
             if d == 0.0 {
                 return (f64::INFINITY, f64::INFINITY);
             }
-            let inv = 1.0 / d;
             let edge = if d > 0.0 { i + 1 } else { i };
-            ((lo + edge as f64 * self.cell_m - ok) * inv, self.cell_m * inv.abs())
+            (
+                (lo + edge as f64 * self.cell_m - ok) * inv,
+                self.cell_m * inv.abs(),
+            )
         };
-        let (mut t_next_x, dt_x) = axis(d.x, ix, self.bounds.min.x, o.x);
-        let (mut t_next_y, dt_y) = axis(d.y, iy, self.bounds.min.y, o.y);
+        let (mut t_next_x, dt_x) = axis(d.x, inv.x, ix, self.bounds.min.x, o.x);
+        let (mut t_next_y, dt_y) = axis(d.y, inv.y, iy, self.bounds.min.y, o.y);
         let mut best = t_max;
         loop {
             best = visit(self.cell_items(ix, iy), best);
@@ -404,8 +450,13 @@ impl World {
     }
 
     /// The hot path: `ray.d` is unit length, people are prepared.
-    pub(crate) fn cast(&self, ray: &Ray, max_range_m: f64, people: &[PreparedPerson]) -> Option<Hit> {
-        if !(max_range_m > 0.0) {
+    pub(crate) fn cast(
+        &self,
+        ray: &Ray,
+        max_range_m: f64,
+        people: &[PreparedPerson],
+    ) -> Option<Hit> {
+        if max_range_m.is_nan() || max_range_m <= 0.0 {
             return None;
         }
         let mut best_t = max_range_m;
@@ -419,23 +470,24 @@ impl World {
         // along the ray is tested once.
         let mut recent = [u32::MAX; MAILBOX];
         let mut next_slot = 0;
-        self.grid.traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
-            for &i in items {
-                if recent.contains(&i) {
-                    continue;
-                }
-                recent[next_slot] = i;
-                next_slot = (next_slot + 1) % MAILBOX;
-                if let Some(s) = solids.solids.get(i as usize) {
-                    if let Some(t) = solids.first_hit(s, ray, best) {
+        self.grid
+            .traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
+                for &i in items {
+                    if recent.contains(&i) {
+                        continue;
+                    }
+                    recent[next_slot] = i;
+                    next_slot = (next_slot + 1) % MAILBOX;
+                    if let Some(s) = solids.solids.get(i as usize)
+                        && let Some(t) = solids.first_hit(s, ray, best)
+                    {
                         best = t;
                         best_kind = Some(s.kind);
                         best_t = t;
                     }
                 }
-            }
-            best
-        });
+                best
+            });
         for panel in &self.door_panels {
             let bbox = Aabb2::of_points(&panel.corners);
             if let Some(t) = prism_first_hit(&panel.corners, &bbox, panel.top_z_m, ray, best_t) {

@@ -2,6 +2,8 @@
 //! random worlds and rays (results must agree exactly: same primitive code, so
 //! only the traversal can differ).
 
+#![allow(clippy::unwrap_used)] // tests: a panic is the failure report
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -113,7 +115,10 @@ fn clearance_matches_brute_force() {
             .map(|s| w.solids.distance(s, p))
             .fold(f64::INFINITY, f64::min);
         let got = w.min_clearance(p, 0.0);
-        assert!((got - reference).abs() < 1e-12, "{p:?}: {got} vs {reference}");
+        assert!(
+            (got - reference).abs() < 1e-12,
+            "{p:?}: {got} vs {reference}"
+        );
         let r = rng.random_range(0.0..1.0);
         assert_eq!(w.is_blocked_2d(p, r), reference <= r, "{p:?} r = {r}");
     }

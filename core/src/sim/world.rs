@@ -46,10 +46,9 @@ fn v(p: [f64; 2]) -> Vec2 {
 impl World {
     /// Builds the world from a validated-here configuration.
     pub fn from_config(config: &WorldConfig) -> Result<World, WorldError> {
-        config.validate().map_err(|issues| WorldError::Invalid {
-            path: None,
-            issues,
-        })?;
+        config
+            .validate()
+            .map_err(|issues| WorldError::Invalid { path: None, issues })?;
         let regions = config
             .ground
             .regions
@@ -174,10 +173,10 @@ impl World {
             for iy in y0..=y1 {
                 for ix in x0..=x1 {
                     for &i in self.grid.cell_items(ix, iy) {
-                        if let Some(s) = self.solids.solids.get(i as usize) {
-                            if self.solids.distance(s, p) <= r {
-                                return true;
-                            }
+                        if let Some(s) = self.solids.solids.get(i as usize)
+                            && self.solids.distance(s, p) <= r
+                        {
+                            return true;
                         }
                     }
                 }
@@ -267,22 +266,19 @@ impl World {
         let mut hit = false;
         self.grid.traverse(a, d, t_max, |items, best| {
             for &i in items {
-                if let Some(s) = self.solids.solids.get(i as usize) {
-                    if self.solids.first_hit(s, &ray, t_max).is_some() {
-                        hit = true;
-                        return 0.0;
-                    }
+                if let Some(s) = self.solids.solids.get(i as usize)
+                    && self.solids.first_hit(s, &ray, t_max).is_some()
+                {
+                    hit = true;
+                    return 0.0;
                 }
             }
             best
         });
-        hit || self
-            .door_panels
-            .iter()
-            .any(|p| {
-                let bbox = Aabb2::of_points(&p.corners);
-                prism_first_hit(&p.corners, &bbox, p.top_z_m, &ray, t_max).is_some()
-            })
+        hit || self.door_panels.iter().any(|p| {
+            let bbox = Aabb2::of_points(&p.corners);
+            prism_first_hit(&p.corners, &bbox, p.top_z_m, &ray, t_max).is_some()
+        })
     }
 }
 

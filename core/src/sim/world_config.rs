@@ -270,7 +270,10 @@ impl WorldConfig {
                         None => v.issue(&format!("{f}.radius_m"), "a circle needs `radius_m`"),
                     }
                     if !o.polygon.is_empty() {
-                        v.issue(&format!("{f}.polygon"), "a circle takes no polygon: omit it");
+                        v.issue(
+                            &format!("{f}.polygon"),
+                            "a circle takes no polygon: omit it",
+                        );
                     }
                 }
                 ObjectShape::Polygon => {
@@ -364,7 +367,10 @@ impl Validator {
     fn polygon(&mut self, field: &str, pts: &[Point2]) {
         self.points(field, pts, 3);
         if pts.len() >= 3 && polygon_area(pts).abs() < 1e-9 {
-            self.issue(field, "polygon has zero area (collinear or repeated points)");
+            self.issue(
+                field,
+                "polygon has zero area (collinear or repeated points)",
+            );
         }
     }
 
