@@ -42,6 +42,7 @@ fn unknown_key_reports_line_and_column() {
         }) => {
             assert_eq!((line, column), (5, 1), "{message}");
             assert!(message.contains("thicknes_m"), "{message}");
+            assert!(message.contains("did you mean `thickness_m`?"), "{message}");
             assert!(path.ends_with("invalid-unknown-key.toml"));
         }
         other => panic!("expected a parse error, got {other:?}"),

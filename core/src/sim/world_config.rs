@@ -236,7 +236,7 @@ impl WorldConfig {
                 path: std::path::PathBuf::from("<world.toml>"),
                 line,
                 column,
-                message: e.message().trim().to_string(),
+                message: with_suggestion(e.message().trim()),
             }
         })
     }
@@ -382,6 +382,42 @@ impl Validator {
     }
 }
 
+/// Appends "did you mean `x`?" to serde's unknown-field message (cargo's
+/// style), picking the expected key nearest in edit distance.
+fn with_suggestion(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("unknown field `") else {
+        return message.to_string();
+    };
+    let Some((unknown, expected)) = rest.split_once('`') else {
+        return message.to_string();
+    };
+    let nearest = expected
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(|k| (edit_distance(unknown, k), k))
+        .min();
+    match nearest {
+        Some((d, key)) if d <= 3 => format!("{message}; did you mean `{key}`?"),
+        _ => message.to_string(),
+    }
+}
+
+/// Levenshtein distance (keys are short: the quadratic table is fine).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != *cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev.last().copied().unwrap_or(0)
+}
+
 /// Byte offset of a field path such as `ground.regions[0].polygon` in the
 /// TOML text (the deepest part of the path that exists there).
 fn field_offset(text: &str, field: &str) -> Option<usize> {
@@ -416,4 +452,25 @@ pub(crate) fn polygon_area(pts: &[Point2]) -> f64 {
         })
         .sum::<f64>()
         * 0.5
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance_published_examples() {
+        // Classic examples: kitten → sitting = 3, flaw → lawn = 2.
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("flaw", "lawn"), 2);
+        assert_eq!(edit_distance("", "abc"), 3);
+    }
+
+    #[test]
+    fn unknown_key_message_suggests_nearest() {
+        let msg = "unknown field `radius`, expected one of `shape`, `center`, `radius_m`";
+        assert!(with_suggestion(msg).ends_with("did you mean `radius_m`?"));
+        let far = "unknown field `zzzzzzzz`, expected one of `shape`, `center`";
+        assert_eq!(with_suggestion(far), far);
+    }
 }
