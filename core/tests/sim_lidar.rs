@@ -299,3 +299,95 @@ fn non_finite_pose_gives_an_empty_column() {
     assert!((0..16).all(|r| scan.range_m(r, 5) == 0.0));
     assert!(scan.range_m(15, 6) > 0.0);
 }
+
+#[test]
+fn scan_matches_independent_per_ray_casts() {
+    // Second method: rebuild every ray with nalgebra's Euler rotations
+    // (R = Rz(yaw)·Ry(pitch)·Rx(roll), the same convention: +pitch nose down)
+    // and cast it alone with World::raycast (no per-column culling).
+    use nalgebra::{Rotation3, Vector3};
+    let w = world(
+        r#"
+name = "t"
+[[ground.regions]]
+kind = "step_down"
+polygon = [[4.0, -3.0], [9.0, -3.0], [9.0, 3.0], [4.0, 3.0]]
+height_m = -0.17
+[[ground.regions]]
+kind = "grass"
+polygon = [[-9.0, -9.0], [-2.0, -9.0], [-2.0, -4.0], [-9.0, -4.0]]
+[[walls]]
+polyline = [[-12.0, -12.0], [12.0, -12.0], [12.0, 12.0], [-12.0, 12.0], [-12.0, -12.0]]
+height_m = 2.5
+thickness_m = 0.2
+[[objects]]
+shape = "circle"
+center = [2.0, 3.0]
+radius_m = 0.3
+height_m = 0.9
+[[objects]]
+shape = "polygon"
+polygon = [[-4.0, 1.0], [-2.0, 1.0], [-2.0, 2.0], [-3.0, 1.5], [-4.0, 2.0]]
+height_m = 1.1
+"#,
+    );
+    let people: Vec<PersonShape> = (0..8)
+        .map(|k| {
+            let a = k as f64 * 0.8;
+            PersonShape {
+                position: Vec2::new(3.0 * a.cos(), 3.0 * a.sin()),
+                radius_m: 0.25,
+                height_m: 1.6 + 0.03 * k as f64,
+            }
+        })
+        .collect();
+    let mut params = exact_params();
+    params.mount.x_m = 0.1;
+    params.mount.pitch_rad = 0.02;
+    params.mount.yaw_rad = 0.1;
+    let sim = Rs16Sim::new(params.clone());
+    let pose = |c: usize| SensorPose {
+        x_m: 0.5 + 1e-4 * c as f64,
+        y_m: -0.3,
+        yaw_rad: 0.7,
+        pitch_rad: 0.05 * (c as f64 * 0.01).sin(),
+        roll_rad: 0.03,
+        ground_z_m: 0.0,
+    };
+    let scan = sim.scan(&w, &people, pose, &mut ChaCha8Rng::seed_from_u64(1));
+    let mount_rot = Rotation3::from_euler_angles(0.0, params.mount.pitch_rad, params.mount.yaw_rad);
+    let mut checked = 0;
+    for c in (0..1800).step_by(7) {
+        let p = pose(c);
+        let body = Rotation3::from_euler_angles(p.roll_rad, p.pitch_rad, p.yaw_rad);
+        let o = Vector3::new(p.x_m, p.y_m, p.ground_z_m)
+            + body * Vector3::new(params.mount.x_m, params.mount.y_m, params.mount.z_m);
+        for r in 0..16 {
+            let (e, a) = (scan.row_elevation_rad[r], scan.col_azimuth_rad[c]);
+            let d = body * mount_rot * Vector3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin());
+            let reference = w.raycast(
+                [o.x, o.y, o.z],
+                [d.x, d.y, d.z],
+                params.max_range_m,
+                &people,
+            );
+            let got = scan.range_m(r, c);
+            match reference {
+                Some(h) if h.range_m >= params.min_range_m => {
+                    assert!((f64::from(got) - h.range_m).abs() < F32_TOL_M, "({r}, {c})");
+                    assert_eq!(scan.truth[r * 1800 + c], Some(h.kind), "({r}, {c})");
+                }
+                Some(_) => assert_eq!(got, 0.0),
+                None => assert_eq!(scan.truth[r * 1800 + c], None, "({r}, {c})"),
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 4000);
+    let seen_people = scan
+        .truth
+        .iter()
+        .filter(|t| matches!(t, Some(HitKind::Person(_))))
+        .count();
+    assert!(seen_people > 100, "people are in view: {seen_people}");
+}
