@@ -6,7 +6,14 @@
 
 use crate::geom::Vec2;
 
+<<<<<<< HEAD
 use super::primitives::{Aabb2, Ray, cylinder_first_hit, point_polygon_distance, prism_first_hit};
+=======
+use super::primitives::{
+    Aabb2, OrientedBox, Ray, box_first_hit, cylinder_first_hit, point_polygon_distance,
+    prism_first_hit,
+};
+>>>>>>> sim
 use super::world::World;
 
 /// What a ray hit.
@@ -57,6 +64,11 @@ pub(crate) enum SolidShape {
         len: u32,
         convex: bool,
     },
+<<<<<<< HEAD
+=======
+    /// Walls and extruded cells.
+    Box(OrientedBox),
+>>>>>>> sim
     Circle {
         center: Vec2,
         radius_m: f64,
@@ -95,6 +107,15 @@ impl Solids {
         });
     }
 
+    pub fn push_box(&mut self, b: OrientedBox, top_z_m: f64, kind: HitKind) {
+        self.solids.push(Solid {
+            shape: SolidShape::Box(b),
+            top_z_m,
+            kind,
+            bbox: Aabb2::of_points(&b.corners()),
+        });
+    }
+
     pub fn push_circle(&mut self, center: Vec2, radius_m: f64, top_z_m: f64, kind: HitKind) {
         self.solids.push(Solid {
             shape: SolidShape::Circle { center, radius_m },
@@ -114,8 +135,9 @@ impl Solids {
     pub fn first_hit(&self, s: &Solid, ray: &Ray, t_max: f64) -> Option<f64> {
         match s.shape {
             SolidShape::Polygon { first, len, .. } => {
-                prism_first_hit(self.verts(first, len), s.top_z_m, ray, t_max)
+                prism_first_hit(self.verts(first, len), &s.bbox, s.top_z_m, ray, t_max)
             }
+            SolidShape::Box(b) => box_first_hit(&b, s.top_z_m, ray, t_max),
             SolidShape::Circle { center, radius_m } => {
                 cylinder_first_hit(center, radius_m, s.top_z_m, ray, t_max)
             }
@@ -128,6 +150,7 @@ impl Solids {
             SolidShape::Polygon { first, len, .. } => {
                 point_polygon_distance(p, self.verts(first, len))
             }
+            SolidShape::Box(b) => b.distance(p),
             SolidShape::Circle { center, radius_m } => ((p - center).norm() - radius_m).max(0.0),
         }
     }
@@ -141,6 +164,7 @@ impl Solids {
             SolidShape::Polygon { first, len, convex } => {
                 !convex || convex_overlaps_box(self.verts(first, len), cell)
             }
+            SolidShape::Box(b) => convex_overlaps_box(&b.corners(), cell),
         }
     }
 }
@@ -219,8 +243,9 @@ impl UniformGrid {
         let size = bounds.max - bounds.min;
         let area = (size.x * size.y).max(1e-6);
         let n = solids.solids.len() as f64;
-        // About 4 cells per solid, 0.5–8 m cells: short walks, few items per cell.
-        let mut cell_m = (area / (4.0 * n)).sqrt().clamp(0.5, 8.0);
+        // About 16 cells per solid (the fastest of 1, 4, 16, 64 in the
+        // sim_lidar benchmark), 0.25–8 m cells.
+        let mut cell_m = (area / (16.0 * n)).sqrt().clamp(0.25, 8.0);
         if area / (cell_m * cell_m) > MAX_CELLS {
             cell_m = (area / MAX_CELLS).sqrt();
         }
@@ -302,16 +327,46 @@ impl UniformGrid {
         t_max: f64,
         mut visit: impl FnMut(&[u32], f64) -> f64,
     ) {
+<<<<<<< HEAD
         let Some((t0, t1)) = self.bounds.ray_interval(o, d) else {
             return;
         };
         let t_start = t0.max(0.0);
         let t_end = t1.min(t_max);
         if t_start > t_end || self.nx == 0 {
+=======
+        if self.nx == 0 {
+>>>>>>> sim
             return;
         }
+        // One reciprocal per axis serves the clip and the walk.
+        let inv = Vec2::new(
+            if d.x == 0.0 { f64::INFINITY } else { 1.0 / d.x },
+            if d.y == 0.0 { f64::INFINITY } else { 1.0 / d.y },
+        );
+        let mut t0 = 0.0f64;
+        let mut t1 = t_max;
+        for k in 0..2 {
+            if d[k] == 0.0 {
+                if o[k] < self.bounds.min[k] || o[k] > self.bounds.max[k] {
+                    return;
+                }
+            } else {
+                let (a, b) = (
+                    (self.bounds.min[k] - o[k]) * inv[k],
+                    (self.bounds.max[k] - o[k]) * inv[k],
+                );
+                t0 = t0.max(a.min(b));
+                t1 = t1.min(a.max(b));
+            }
+        }
+        if t0 > t1 {
+            return;
+        }
+        let (t_start, t_end) = (t0, t1);
         let p = o + d * t_start;
         let rel = (p - self.bounds.min) / self.cell_m;
+<<<<<<< HEAD
         let mut ix = (rel.x.floor().max(0.0) as usize).min(self.nx - 1);
         let mut iy = (rel.y.floor().max(0.0) as usize).min(self.ny - 1);
         let axis = |d: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
@@ -324,10 +379,23 @@ impl UniformGrid {
                 ((lo + i as f64 * self.cell_m - ok) / d, -self.cell_m / d)
             } else {
                 (f64::INFINITY, f64::INFINITY)
+=======
+        // rel ≥ 0 up to rounding: truncation is floor here (and inlines, unlike floor()).
+        let mut ix = (rel.x.max(0.0) as usize).min(self.nx - 1);
+        let mut iy = (rel.y.max(0.0) as usize).min(self.ny - 1);
+        let axis = |d: f64, inv: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
+            if d == 0.0 {
+                return (f64::INFINITY, f64::INFINITY);
+>>>>>>> sim
             }
+            let edge = if d > 0.0 { i + 1 } else { i };
+            (
+                (lo + edge as f64 * self.cell_m - ok) * inv,
+                self.cell_m * inv.abs(),
+            )
         };
-        let (mut t_next_x, dt_x) = axis(d.x, ix, self.bounds.min.x, o.x);
-        let (mut t_next_y, dt_y) = axis(d.y, iy, self.bounds.min.y, o.y);
+        let (mut t_next_x, dt_x) = axis(d.x, inv.x, ix, self.bounds.min.x, o.x);
+        let (mut t_next_y, dt_y) = axis(d.y, inv.y, iy, self.bounds.min.y, o.y);
         let mut best = t_max;
         loop {
             best = visit(self.cell_items(ix, iy), best);
@@ -365,6 +433,9 @@ impl UniformGrid {
         }
     }
 }
+
+/// Size of the per-ray mailbox (a handful of recent solids suffices).
+const MAILBOX: usize = 8;
 
 impl World {
     /// Nearest hit of a ray from `origin` along `dir` (any length, normalised
@@ -416,7 +487,11 @@ impl World {
         max_range_m: f64,
         people: &[PreparedPerson],
     ) -> Option<Hit> {
+<<<<<<< HEAD
         if !(max_range_m > 0.0) {
+=======
+        if max_range_m.is_nan() || max_range_m <= 0.0 {
+>>>>>>> sim
             return None;
         }
         let mut best_t = max_range_m;
@@ -426,6 +501,7 @@ impl World {
             best_kind = Some(kind);
         }
         let solids = &self.solids;
+<<<<<<< HEAD
         self.grid
             .traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
                 for &i in items {
@@ -435,12 +511,33 @@ impl World {
                             best_kind = Some(s.kind);
                             best_t = t;
                         }
+=======
+        // Mailbox of recently tested solids: a wall spanning several cells
+        // along the ray is tested once.
+        let mut recent = [u32::MAX; MAILBOX];
+        let mut next_slot = 0;
+        self.grid
+            .traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
+                for &i in items {
+                    if recent.contains(&i) {
+                        continue;
+                    }
+                    recent[next_slot] = i;
+                    next_slot = (next_slot + 1) % MAILBOX;
+                    if let Some(s) = solids.solids.get(i as usize)
+                        && let Some(t) = solids.first_hit(s, ray, best)
+                    {
+                        best = t;
+                        best_kind = Some(s.kind);
+                        best_t = t;
+>>>>>>> sim
                     }
                 }
                 best
             });
         for panel in &self.door_panels {
-            if let Some(t) = prism_first_hit(&panel.corners, panel.top_z_m, ray, best_t) {
+            let bbox = Aabb2::of_points(&panel.corners);
+            if let Some(t) = prism_first_hit(&panel.corners, &bbox, panel.top_z_m, ray, best_t) {
                 best_t = t;
                 best_kind = Some(HitKind::Door);
             }

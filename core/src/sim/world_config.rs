@@ -193,7 +193,7 @@ impl WorldConfig {
             path: path.to_path_buf(),
             source,
         })?;
-        let config = Self::parse(&text).map_err(|e| match e {
+        Self::from_toml_str(&text).map_err(|e| match e {
             WorldError::Parse {
                 line,
                 column,
@@ -205,11 +205,23 @@ impl WorldConfig {
                 column,
                 message,
             },
+            WorldError::Invalid { issues, .. } => WorldError::Invalid {
+                path: Some(path.to_path_buf()),
+                issues,
+            },
             other => other,
-        })?;
-        config.validate().map_err(|issues| WorldError::Invalid {
-            path: Some(path.to_path_buf()),
-            issues,
+        })
+    }
+
+    /// Parses and validates world TOML text; validation issues carry the
+    /// line and column of the rejected field.
+    pub fn from_toml_str(text: &str) -> Result<WorldConfig, WorldError> {
+        let config = Self::parse(text)?;
+        config.validate().map_err(|mut issues| {
+            for issue in &mut issues {
+                issue.location = field_offset(text, &issue.field).map(|o| line_column(text, o));
+            }
+            WorldError::Invalid { path: None, issues }
         })?;
         Ok(config)
     }
@@ -224,7 +236,7 @@ impl WorldConfig {
                 path: std::path::PathBuf::from("<world.toml>"),
                 line,
                 column,
-                message: e.message().trim().to_string(),
+                message: with_suggestion(e.message().trim()),
             }
         })
     }
@@ -318,6 +330,7 @@ impl Validator {
         self.issues.push(FieldIssue {
             field: field.to_string(),
             reason: reason.to_string(),
+            location: None,
         });
     }
 
@@ -369,6 +382,65 @@ impl Validator {
     }
 }
 
+/// Appends "did you mean `x`?" to serde's unknown-field message (cargo's
+/// style), picking the expected key nearest in edit distance.
+fn with_suggestion(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("unknown field `") else {
+        return message.to_string();
+    };
+    let Some((unknown, expected)) = rest.split_once('`') else {
+        return message.to_string();
+    };
+    let nearest = expected
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(|k| (edit_distance(unknown, k), k))
+        .min();
+    match nearest {
+        Some((d, key)) if d <= 3 => format!("{message}; did you mean `{key}`?"),
+        _ => message.to_string(),
+    }
+}
+
+/// Levenshtein distance (keys are short: the quadratic table is fine).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != *cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev.last().copied().unwrap_or(0)
+}
+
+/// Byte offset of a field path such as `ground.regions[0].polygon` in the
+/// TOML text (the deepest part of the path that exists there).
+fn field_offset(text: &str, field: &str) -> Option<usize> {
+    let doc = toml_edit::Document::parse(text).ok()?;
+    let mut item = doc.as_item();
+    let mut found = None;
+    for segment in field.split('.') {
+        let (key, index) = match segment.split_once('[') {
+            Some((k, rest)) => (k, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (segment, None),
+        };
+        let Some(next) = item.get(key) else { break };
+        item = next;
+        found = item.span().or(found);
+        if let Some(i) = index {
+            let Some(next) = item.get(i) else { break };
+            item = next;
+            found = item.span().or(found);
+        }
+    }
+    found.map(|r| r.start)
+}
+
 /// Signed area by the shoelace formula (positive counter-clockwise).
 pub(crate) fn polygon_area(pts: &[Point2]) -> f64 {
     let n = pts.len();
@@ -380,4 +452,25 @@ pub(crate) fn polygon_area(pts: &[Point2]) -> f64 {
         })
         .sum::<f64>()
         * 0.5
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance_published_examples() {
+        // Classic examples: kitten → sitting = 3, flaw → lawn = 2.
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("flaw", "lawn"), 2);
+        assert_eq!(edit_distance("", "abc"), 3);
+    }
+
+    #[test]
+    fn unknown_key_message_suggests_nearest() {
+        let msg = "unknown field `radius`, expected one of `shape`, `center`, `radius_m`";
+        assert!(with_suggestion(msg).ends_with("did you mean `radius_m`?"));
+        let far = "unknown field `zzzzzzzz`, expected one of `shape`, `center`";
+        assert_eq!(with_suggestion(far), far);
+    }
 }
