@@ -482,7 +482,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &format!("{header}{}", toml::to_string(&world)?),
     )?;
     let graph = routes(&sha)?;
-    graph.save(&out.join("routes.geojson"))?;
+    graph.save(out.join("routes.geojson"))?;
     println!(
         "wrote {} ({}×{} cells), world.toml, routes.geojson ({} nodes, {} edges)",
         out.join("navigability.yaml").display(),

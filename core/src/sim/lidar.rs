@@ -311,14 +311,9 @@ impl Rs16Sim {
             None => range_m,
         };
         let q = self.params.quantization_m;
-<<<<<<< HEAD
-        let quantized = if q > 0.0 {
-            (noisy / q).round() * q
-=======
         // Ranges are positive: truncating x + 0.5 rounds (and inlines, unlike round()).
         let quantized = if q > 0.0 {
             ((noisy / q + 0.5).max(0.0) as u64) as f64 * q
->>>>>>> sim
         } else {
             noisy
         };

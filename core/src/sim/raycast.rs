@@ -6,14 +6,10 @@
 
 use crate::geom::Vec2;
 
-<<<<<<< HEAD
-use super::primitives::{Aabb2, Ray, cylinder_first_hit, point_polygon_distance, prism_first_hit};
-=======
 use super::primitives::{
     Aabb2, OrientedBox, Ray, box_first_hit, cylinder_first_hit, point_polygon_distance,
     prism_first_hit,
 };
->>>>>>> sim
 use super::world::World;
 
 /// What a ray hit.
@@ -64,11 +60,8 @@ pub(crate) enum SolidShape {
         len: u32,
         convex: bool,
     },
-<<<<<<< HEAD
-=======
     /// Walls and extruded cells.
     Box(OrientedBox),
->>>>>>> sim
     Circle {
         center: Vec2,
         radius_m: f64,
@@ -327,16 +320,7 @@ impl UniformGrid {
         t_max: f64,
         mut visit: impl FnMut(&[u32], f64) -> f64,
     ) {
-<<<<<<< HEAD
-        let Some((t0, t1)) = self.bounds.ray_interval(o, d) else {
-            return;
-        };
-        let t_start = t0.max(0.0);
-        let t_end = t1.min(t_max);
-        if t_start > t_end || self.nx == 0 {
-=======
         if self.nx == 0 {
->>>>>>> sim
             return;
         }
         // One reciprocal per axis serves the clip and the walk.
@@ -366,27 +350,12 @@ impl UniformGrid {
         let (t_start, t_end) = (t0, t1);
         let p = o + d * t_start;
         let rel = (p - self.bounds.min) / self.cell_m;
-<<<<<<< HEAD
-        let mut ix = (rel.x.floor().max(0.0) as usize).min(self.nx - 1);
-        let mut iy = (rel.y.floor().max(0.0) as usize).min(self.ny - 1);
-        let axis = |d: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
-            if d > 0.0 {
-                (
-                    (lo + (i + 1) as f64 * self.cell_m - ok) / d,
-                    self.cell_m / d,
-                )
-            } else if d < 0.0 {
-                ((lo + i as f64 * self.cell_m - ok) / d, -self.cell_m / d)
-            } else {
-                (f64::INFINITY, f64::INFINITY)
-=======
         // rel ≥ 0 up to rounding: truncation is floor here (and inlines, unlike floor()).
         let mut ix = (rel.x.max(0.0) as usize).min(self.nx - 1);
         let mut iy = (rel.y.max(0.0) as usize).min(self.ny - 1);
         let axis = |d: f64, inv: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
             if d == 0.0 {
                 return (f64::INFINITY, f64::INFINITY);
->>>>>>> sim
             }
             let edge = if d > 0.0 { i + 1 } else { i };
             (
@@ -487,11 +456,7 @@ impl World {
         max_range_m: f64,
         people: &[PreparedPerson],
     ) -> Option<Hit> {
-<<<<<<< HEAD
-        if !(max_range_m > 0.0) {
-=======
         if max_range_m.is_nan() || max_range_m <= 0.0 {
->>>>>>> sim
             return None;
         }
         let mut best_t = max_range_m;
@@ -501,17 +466,6 @@ impl World {
             best_kind = Some(kind);
         }
         let solids = &self.solids;
-<<<<<<< HEAD
-        self.grid
-            .traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
-                for &i in items {
-                    if let Some(s) = solids.solids.get(i as usize) {
-                        if let Some(t) = solids.first_hit(s, ray, best) {
-                            best = t;
-                            best_kind = Some(s.kind);
-                            best_t = t;
-                        }
-=======
         // Mailbox of recently tested solids: a wall spanning several cells
         // along the ray is tested once.
         let mut recent = [u32::MAX; MAILBOX];
@@ -530,7 +484,6 @@ impl World {
                         best = t;
                         best_kind = Some(s.kind);
                         best_t = t;
->>>>>>> sim
                     }
                 }
                 best
