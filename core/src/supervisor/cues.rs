@@ -163,7 +163,11 @@ impl CueEngine {
             language_fell_back,
             landmarks,
             legs,
-            total_length_m: if total_length_m.is_finite() { total_length_m } else { 0.0 },
+            total_length_m: if total_length_m.is_finite() {
+                total_length_m
+            } else {
+                0.0
+            },
             last_stop_reason: None,
         }
     }
@@ -227,13 +231,23 @@ impl CueEngine {
                 match start {
                     Some(text) => push(out, t_s, CueEventKind::Start, text),
                     None if verbose => {
-                        push(out, t_s, CueEventKind::Resume, phrases.going_on().to_owned());
+                        push(
+                            out,
+                            t_s,
+                            CueEventKind::Resume,
+                            phrases.going_on().to_owned(),
+                        );
                     }
                     None => {}
                 }
             }
             Transition::T7TrajectoryFound if verbose => {
-                push(out, t_s, CueEventKind::Resume, phrases.going_on().to_owned());
+                push(
+                    out,
+                    t_s,
+                    CueEventKind::Resume,
+                    phrases.going_on().to_owned(),
+                );
             }
             Transition::T5DestinationReached => {
                 if let Some(leg) = self.current_leg() {
@@ -260,7 +274,13 @@ impl CueEngine {
         }
     }
 
-    fn on_station(&mut self, station_m: f64, state: SupervisorState, t_s: f64, out: &mut Vec<CueEvent>) {
+    fn on_station(
+        &mut self,
+        station_m: f64,
+        state: SupervisorState,
+        t_s: f64,
+        out: &mut Vec<CueEvent>,
+    ) {
         let phrases = self.phrases;
         let radius_m = self.params.arrival_radius_m;
         // Arrivals first: a jump past several stops announces each, in order.
@@ -269,7 +289,12 @@ impl CueEngine {
                 break;
             }
             leg.arrived = true;
-            push(out, t_s, CueEventKind::Arrival, arrival_text(phrases, &leg.stop));
+            push(
+                out,
+                t_s,
+                CueEventKind::Arrival,
+                arrival_text(phrases, &leg.stop),
+            );
         }
         if !(self.talkative() && state.is_moving()) {
             return;

@@ -19,8 +19,16 @@ fn record(transition: Transition, t_s: f64) -> TransitionRecord {
 /// entrance → bar (40 m) → cardiology (160 m); a door at 30 m, stairs at 100 m.
 fn engine(verbosity: CueVerbosity) -> CueEngine {
     let planned = vec![
-        PlannedCueInput { kind: CueKind::Stairs, station_m: 100.0, text: None },
-        PlannedCueInput { kind: CueKind::Door, station_m: 30.0, text: Some("automatic door".into()) },
+        PlannedCueInput {
+            kind: CueKind::Stairs,
+            station_m: 100.0,
+            text: None,
+        },
+        PlannedCueInput {
+            kind: CueKind::Door,
+            station_m: 30.0,
+            text: Some("automatic door".into()),
+        },
     ];
     let stops = vec![
         StopCue {
@@ -30,19 +38,37 @@ fn engine(verbosity: CueVerbosity) -> CueEngine {
             on_approach: Some((10.0, "Cardiology is just ahead.".into())),
             on_arrival: Some("Cardiology, the desk is on your right.".into()),
         },
-        StopCue { station_m: 40.0, name: "bar".into(), on_start: None, on_approach: None, on_arrival: None },
+        StopCue {
+            station_m: 40.0,
+            name: "bar".into(),
+            on_start: None,
+            on_approach: None,
+            on_arrival: None,
+        },
     ];
-    CueEngine::new(CueParams::for_profile(verbosity, "en"), planned, stops, 160.0)
+    CueEngine::new(
+        CueParams::for_profile(verbosity, "en"),
+        planned,
+        stops,
+        160.0,
+    )
 }
 
 /// Drives the whole mission at 1 m per tick, restarting at the bar; returns every cue.
 fn drive(engine: &mut CueEngine) -> Vec<CueEvent> {
-    let mut all = engine.step(0.0, SupervisorState::StoppedHuman, Some(&record(Transition::T3Acknowledged, 0.0)), 0.0);
+    let mut all = engine.step(
+        0.0,
+        SupervisorState::StoppedHuman,
+        Some(&record(Transition::T3Acknowledged, 0.0)),
+        0.0,
+    );
     for i in 1..=160 {
         let station_m = f64::from(i);
         let t_s = station_m;
         let mut cues = engine.step(station_m, MOVING, None, t_s);
-        let arrived_at_bar = cues.iter().any(|c| c.kind == CueEventKind::Arrival && c.text.contains("bar"));
+        let arrived_at_bar = cues
+            .iter()
+            .any(|c| c.kind == CueEventKind::Arrival && c.text.contains("bar"));
         all.append(&mut cues);
         if arrived_at_bar {
             let t3 = record(Transition::T3Acknowledged, t_s);
@@ -53,23 +79,53 @@ fn drive(engine: &mut CueEngine) -> Vec<CueEvent> {
 }
 
 fn texts(cues: &[CueEvent], kind: CueEventKind) -> Vec<String> {
-    cues.iter().filter(|c| c.kind == kind).map(|c| c.text.clone()).collect()
+    cues.iter()
+        .filter(|c| c.kind == kind)
+        .map(|c| c.text.clone())
+        .collect()
 }
 
 #[test]
 fn normal_verbosity_speaks_the_whole_route_once() {
     let mut e = engine(CueVerbosity::Normal);
     let cues = drive(&mut e);
-    assert_eq!(texts(&cues, CueEventKind::Start), ["Let's go to bar.", "Let's go to cardiology. About three minutes."]);
-    assert_eq!(texts(&cues, CueEventKind::Arrival), ["We have arrived at bar.", "Cardiology, the desk is on your right."]);
-    assert_eq!(texts(&cues, CueEventKind::Door), ["automatic door ahead, 5 metres."]);
-    assert_eq!(texts(&cues, CueEventKind::Stairs), ["stairs ahead, 5 metres."]);
-    assert_eq!(texts(&cues, CueEventKind::Approach), ["Cardiology is just ahead."]);
+    assert_eq!(
+        texts(&cues, CueEventKind::Start),
+        [
+            "Let's go to bar.",
+            "Let's go to cardiology. About three minutes."
+        ]
+    );
+    assert_eq!(
+        texts(&cues, CueEventKind::Arrival),
+        [
+            "We have arrived at bar.",
+            "Cardiology, the desk is on your right."
+        ]
+    );
+    assert_eq!(
+        texts(&cues, CueEventKind::Door),
+        ["automatic door ahead, 5 metres."]
+    );
+    assert_eq!(
+        texts(&cues, CueEventKind::Stairs),
+        ["stairs ahead, 5 metres."]
+    );
+    assert_eq!(
+        texts(&cues, CueEventKind::Approach),
+        ["Cardiology is just ahead."]
+    );
     // The bar is reached at 39 m (1 m radius), 121 m before cardiology: crossings of 100 and 50.
-    assert_eq!(texts(&cues, CueEventKind::Remaining), ["100 metres to cardiology.", "50 metres to cardiology."]);
+    assert_eq!(
+        texts(&cues, CueEventKind::Remaining),
+        ["100 metres to cardiology.", "50 metres to cardiology."]
+    );
     assert!(e.is_finished());
     // The approach cue is spoken 10 m before cardiology, i.e. at station 150.
-    let approach = cues.iter().find(|c| c.kind == CueEventKind::Approach).expect("approach");
+    let approach = cues
+        .iter()
+        .find(|c| c.kind == CueEventKind::Approach)
+        .expect("approach");
     assert_eq!(approach.t_s, 150.0);
 }
 
@@ -81,7 +137,15 @@ fn verbose_announces_remaining_every_20_m() {
     // (1 m radius) with 121 m to cardiology; then 120, 100, 80, 60, 40, 20 are crossed.
     assert_eq!(
         texts(&cues, CueEventKind::Remaining),
-        ["20 metres to bar.", "120 metres to cardiology.", "100 metres to cardiology.", "80 metres to cardiology.", "60 metres to cardiology.", "40 metres to cardiology.", "20 metres to cardiology."]
+        [
+            "20 metres to bar.",
+            "120 metres to cardiology.",
+            "100 metres to cardiology.",
+            "80 metres to cardiology.",
+            "60 metres to cardiology.",
+            "40 metres to cardiology.",
+            "20 metres to cardiology."
+        ]
     );
 }
 
@@ -89,11 +153,22 @@ fn verbose_announces_remaining_every_20_m() {
 fn minimal_speaks_start_arrival_and_stop_reasons_only() {
     let mut e = engine(CueVerbosity::Minimal);
     let mut cues = drive(&mut e);
-    cues.extend(e.step(160.0, SupervisorState::StoppedRobot, Some(&record(Transition::T6NoViableTrajectory, 200.0)), 200.0));
+    cues.extend(e.step(
+        160.0,
+        SupervisorState::StoppedRobot,
+        Some(&record(Transition::T6NoViableTrajectory, 200.0)),
+        200.0,
+    ));
     let kinds: Vec<_> = cues.iter().map(|c| c.kind).collect();
     assert_eq!(
         kinds,
-        [CueEventKind::Start, CueEventKind::Arrival, CueEventKind::Start, CueEventKind::Arrival, CueEventKind::StopReason]
+        [
+            CueEventKind::Start,
+            CueEventKind::Arrival,
+            CueEventKind::Start,
+            CueEventKind::Arrival,
+            CueEventKind::StopReason
+        ]
     );
 }
 
@@ -101,9 +176,15 @@ fn minimal_speaks_start_arrival_and_stop_reasons_only() {
 fn stop_reasons_from_transitions() {
     let mut e = engine(CueVerbosity::Minimal);
     let cases = [
-        (Transition::T6NoViableTrajectory, Some("Person ahead, waiting.")),
+        (
+            Transition::T6NoViableTrajectory,
+            Some("Person ahead, waiting."),
+        ),
         (Transition::T5UserLost, Some("Waiting for you.")),
-        (Transition::T1LocalizationPoor, Some("I am lost, please wait.")),
+        (
+            Transition::T1LocalizationPoor,
+            Some("I am lost, please wait."),
+        ),
         (Transition::T5UserTooFar, Some("Waiting for you.")),
         (Transition::T7TrajectoryFound, None),
         (Transition::T4PickedUpSpeed, None),
@@ -111,8 +192,17 @@ fn stop_reasons_from_transitions() {
     for (i, (transition, expected)) in cases.into_iter().enumerate() {
         // 10 s apart: no repeat suppression.
         let t_s = 10.0 * i as f64;
-        let cues = e.step(f64::NAN, SupervisorState::StoppedHuman, Some(&record(transition, t_s)), t_s);
-        assert_eq!(cues.first().map(|c| c.text.as_str()), expected, "{transition:?}");
+        let cues = e.step(
+            f64::NAN,
+            SupervisorState::StoppedHuman,
+            Some(&record(transition, t_s)),
+            t_s,
+        );
+        assert_eq!(
+            cues.first().map(|c| c.text.as_str()),
+            expected,
+            "{transition:?}"
+        );
         assert!(cues.iter().all(|c| c.kind == CueEventKind::StopReason));
     }
 }
@@ -120,29 +210,68 @@ fn stop_reasons_from_transitions() {
 #[test]
 fn verbose_says_going_on_after_t7() {
     let mut e = engine(CueVerbosity::Verbose);
-    let cues = e.step(5.0, SupervisorState::LowSpeed, Some(&record(Transition::T7TrajectoryFound, 1.0)), 1.0);
+    let cues = e.step(
+        5.0,
+        SupervisorState::LowSpeed,
+        Some(&record(Transition::T7TrajectoryFound, 1.0)),
+        1.0,
+    );
     assert_eq!(texts(&cues, CueEventKind::Resume), ["Going on."]);
     let mut n = engine(CueVerbosity::Normal);
-    assert!(n.step(5.0, SupervisorState::LowSpeed, Some(&record(Transition::T7TrajectoryFound, 1.0)), 1.0).is_empty());
+    assert!(
+        n.step(
+            5.0,
+            SupervisorState::LowSpeed,
+            Some(&record(Transition::T7TrajectoryFound, 1.0)),
+            1.0
+        )
+        .is_empty()
+    );
 }
 
 #[test]
 fn chattering_stop_reason_is_not_repeated_within_five_seconds() {
     let mut e = engine(CueVerbosity::Normal);
     let t6 = |t_s| record(Transition::T6NoViableTrajectory, t_s);
-    assert_eq!(e.step(1.0, SupervisorState::StoppedRobot, Some(&t6(1.0)), 1.0).len(), 1);
-    assert!(e.step(1.0, SupervisorState::StoppedRobot, Some(&t6(3.0)), 3.0).is_empty());
-    assert_eq!(e.step(1.0, SupervisorState::StoppedRobot, Some(&t6(6.0)), 6.0).len(), 1, "5 s later it may be said again");
+    assert_eq!(
+        e.step(1.0, SupervisorState::StoppedRobot, Some(&t6(1.0)), 1.0)
+            .len(),
+        1
+    );
+    assert!(
+        e.step(1.0, SupervisorState::StoppedRobot, Some(&t6(3.0)), 3.0)
+            .is_empty()
+    );
+    assert_eq!(
+        e.step(1.0, SupervisorState::StoppedRobot, Some(&t6(6.0)), 6.0)
+            .len(),
+        1,
+        "5 s later it may be said again"
+    );
 }
 
 #[test]
 fn start_only_on_first_t3_of_a_leg_and_no_landmarks_while_stopped() {
     let mut e = engine(CueVerbosity::Normal);
     let t3 = record(Transition::T3Acknowledged, 0.0);
-    assert_eq!(e.step(0.0, SupervisorState::LowSpeed, Some(&t3), 0.0).len(), 1);
-    assert!(e.step(0.0, SupervisorState::LowSpeed, Some(&t3), 1.0).is_empty(), "second T3 on the same leg: no new start");
-    assert!(e.step(26.0, SupervisorState::StoppedRobot, None, 2.0).is_empty(), "stopped: the door is not announced");
-    assert_eq!(texts(&e.step(27.0, MOVING, None, 3.0), CueEventKind::Door), ["automatic door ahead, 3 metres."]);
+    assert_eq!(
+        e.step(0.0, SupervisorState::LowSpeed, Some(&t3), 0.0).len(),
+        1
+    );
+    assert!(
+        e.step(0.0, SupervisorState::LowSpeed, Some(&t3), 1.0)
+            .is_empty(),
+        "second T3 on the same leg: no new start"
+    );
+    assert!(
+        e.step(26.0, SupervisorState::StoppedRobot, None, 2.0)
+            .is_empty(),
+        "stopped: the door is not announced"
+    );
+    assert_eq!(
+        texts(&e.step(27.0, MOVING, None, 3.0), CueEventKind::Door),
+        ["automatic door ahead, 3 metres."]
+    );
 }
 
 #[test]
@@ -152,10 +281,15 @@ fn passed_landmarks_are_dropped_silently_and_nan_station_is_ignored() {
     // Start beyond the door (e.g. a mission resumed mid-route): it is never announced.
     let cues = e.step(35.0, MOVING, None, 1.0);
     assert!(texts(&cues, CueEventKind::Door).is_empty());
-    let later: Vec<_> = (36..=45).flat_map(|s| e.step(f64::from(s), MOVING, None, 2.0)).collect();
+    let later: Vec<_> = (36..=45)
+        .flat_map(|s| e.step(f64::from(s), MOVING, None, 2.0))
+        .collect();
     assert!(texts(&later, CueEventKind::Door).is_empty());
     assert_eq!(texts(&cues, CueEventKind::Arrival), Vec::<String>::new());
-    assert_eq!(texts(&later, CueEventKind::Arrival), ["We have arrived at bar."]);
+    assert_eq!(
+        texts(&later, CueEventKind::Arrival),
+        ["We have arrived at bar."]
+    );
 }
 
 #[test]
@@ -163,14 +297,30 @@ fn destination_reached_transition_announces_arrival_once() {
     let mut e = engine(CueVerbosity::Minimal);
     let t5 = record(Transition::T5DestinationReached, 5.0);
     let cues = e.step(38.5, SupervisorState::StoppedHuman, Some(&t5), 5.0);
-    assert_eq!(texts(&cues, CueEventKind::Arrival), ["We have arrived at bar."]);
-    assert!(e.step(40.0, MOVING, None, 6.0).is_empty(), "no second arrival at the bar");
+    assert_eq!(
+        texts(&cues, CueEventKind::Arrival),
+        ["We have arrived at bar."]
+    );
+    assert!(
+        e.step(40.0, MOVING, None, 6.0).is_empty(),
+        "no second arrival at the bar"
+    );
 }
 
 #[test]
 fn unknown_language_falls_back_to_english() {
-    let it = CueEngine::new(CueParams::for_profile(CueVerbosity::Normal, "it"), vec![], vec![], 0.0);
+    let it = CueEngine::new(
+        CueParams::for_profile(CueVerbosity::Normal, "it"),
+        vec![],
+        vec![],
+        0.0,
+    );
     assert!(it.language_fell_back());
-    let en_gb = CueEngine::new(CueParams::for_profile(CueVerbosity::Normal, "en-GB"), vec![], vec![], 0.0);
+    let en_gb = CueEngine::new(
+        CueParams::for_profile(CueVerbosity::Normal, "en-GB"),
+        vec![],
+        vec![],
+        0.0,
+    );
     assert!(!en_gb.language_fell_back());
 }

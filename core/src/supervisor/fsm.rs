@@ -273,7 +273,11 @@ impl Supervisor {
     /// Advances one tick of `dt_s` seconds. A non-finite or negative `dt_s`
     /// counts as 0 (no timer advances; instantaneous conditions still apply).
     pub fn step(&mut self, input: &SupervisorInput, dt_s: f64) -> SupervisorOutput {
-        let dt_s = if dt_s.is_finite() && dt_s > 0.0 { dt_s } else { 0.0 };
+        let dt_s = if dt_s.is_finite() && dt_s > 0.0 {
+            dt_s
+        } else {
+            0.0
+        };
         self.time_in_state_s[self.state.index()] += dt_s;
         self.in_state_for_s += dt_s;
         self.update_timers(input, dt_s);
@@ -342,8 +346,8 @@ impl Supervisor {
 
     fn update_timers(&mut self, input: &SupervisorInput, dt_s: f64) {
         let quality = input.localization_quality;
-        // NaN fails every comparison: it counts as poor, never as good.
-        let poor = !(quality >= self.params.quality_poor);
+        // NaN counts as poor, never as good.
+        let poor = quality.is_nan() || quality < self.params.quality_poor;
         let good = quality > self.params.quality_good;
         self.poor_for_s = if poor { self.poor_for_s + dt_s } else { 0.0 };
         self.good_for_s = if good { self.good_for_s + dt_s } else { 0.0 };
@@ -364,9 +368,8 @@ impl Supervisor {
     }
 
     fn check_t1(&self) -> Option<(Transition, String)> {
-        held(self.poor_for_s, self.params.poor_hold_s).then(|| {
-            reasons::localization_poor(self.params.quality_poor, self.params.poor_hold_s)
-        })
+        held(self.poor_for_s, self.params.poor_hold_s)
+            .then(|| reasons::localization_poor(self.params.quality_poor, self.params.poor_hold_s))
     }
 
     fn check_t2(&self) -> Option<(Transition, String)> {
@@ -382,8 +385,11 @@ impl Supervisor {
             return Ok(None);
         }
         let quality = input.localization_quality;
-        if !(quality > self.params.quality_good) {
-            return Err(reasons::refused_localization(quality, self.params.quality_good));
+        if quality.is_nan() || quality <= self.params.quality_good {
+            return Err(reasons::refused_localization(
+                quality,
+                self.params.quality_good,
+            ));
         }
         if input.manual_stop {
             return Err("manual stop still requested".to_owned());
@@ -397,7 +403,10 @@ impl Supervisor {
         if user.distance_m > self.params.too_far_m() || input.winch_at_full_travel {
             return Err(reasons::user_too_far(user.distance_m, input, &self.params));
         }
-        Ok(Some((Transition::T3Acknowledged, "acknowledged by the user".to_owned())))
+        Ok(Some((
+            Transition::T3Acknowledged,
+            "acknowledged by the user".to_owned(),
+        )))
     }
 
     fn check_t4(&self, input: &SupervisorInput) -> Option<(Transition, String)> {
@@ -428,7 +437,10 @@ impl Supervisor {
             return Some((Transition::T5UserTooFar, "winch at full travel".to_owned()));
         }
         if input.destination_reached {
-            return Some((Transition::T5DestinationReached, "destination reached".to_owned()));
+            return Some((
+                Transition::T5DestinationReached,
+                "destination reached".to_owned(),
+            ));
         }
         None
     }

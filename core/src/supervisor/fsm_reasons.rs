@@ -13,7 +13,9 @@ pub(super) fn localization_poor(threshold: f64, hold_s: f64) -> (Transition, Str
 pub(super) fn localization_recovered(threshold: f64, hold_s: f64) -> (Transition, String) {
     (
         Transition::T2LocalizationRecovered,
-        format!("localization quality above {threshold:.2} for {hold_s:.1} s; waiting for acknowledgement"),
+        format!(
+            "localization quality above {threshold:.2} for {hold_s:.1} s; waiting for acknowledgement"
+        ),
     )
 }
 
@@ -28,7 +30,11 @@ pub(super) fn user_lost(after_s: f64) -> (Transition, String) {
     )
 }
 
-pub(super) fn user_too_far(distance_m: f64, input: &SupervisorInput, p: &SupervisorParams) -> String {
+pub(super) fn user_too_far(
+    distance_m: f64,
+    input: &SupervisorInput,
+    p: &SupervisorParams,
+) -> String {
     if distance_m > p.too_far_m() {
         format!(
             "user {distance_m:.1} m behind, more than d0 + {:.1} m ({:.1} m)",
@@ -42,7 +48,10 @@ pub(super) fn user_too_far(distance_m: f64, input: &SupervisorInput, p: &Supervi
     }
 }
 
-pub(super) fn picked_up_speed(input: &SupervisorInput, p: &SupervisorParams) -> (Transition, String) {
+pub(super) fn picked_up_speed(
+    input: &SupervisorInput,
+    p: &SupervisorParams,
+) -> (Transition, String) {
     let user_mps = input.user.map_or(f64::NAN, |u| u.speed_mps);
     (
         Transition::T4PickedUpSpeed,

@@ -149,7 +149,13 @@ mod tests {
     fn cruise_keeps_dwa_pair_when_distance_controller_is_faster() {
         // The paper's |v_dist/v_dwa| would give ω = 1.0/0.5 · 0.3 = 0.6 here; ours keeps 0.3.
         let out = select_velocity(SupervisorState::Cruise, dwa(0.5, 0.3), 1.0, 1.5);
-        assert_eq!(out, VelocityCommand { speed_mps: 0.5, yaw_rate_radps: 0.3 });
+        assert_eq!(
+            out,
+            VelocityCommand {
+                speed_mps: 0.5,
+                yaw_rate_radps: 0.3
+            }
+        );
     }
 
     #[test]
@@ -159,13 +165,22 @@ mod tests {
         // DWA above v_max (a planner bug) still cannot push past v_max.
         let fast = select_velocity(SupervisorState::Cruise, dwa(2.0, 0.4), 5.0, 1.5);
         assert!((fast.speed_mps - 1.5).abs() < 1e-12);
-        assert!((fast.yaw_rate_radps - 0.3).abs() < 1e-12, "curvature 0.2 1/m kept");
+        assert!(
+            (fast.yaw_rate_radps - 0.3).abs() < 1e-12,
+            "curvature 0.2 1/m kept"
+        );
     }
 
     #[test]
     fn pure_rotation_turns_only_when_distance_controller_lets_go() {
         let turn = select_velocity(SupervisorState::Cruise, dwa(0.0, 0.5), 0.4, 1.5);
-        assert_eq!(turn, VelocityCommand { speed_mps: 0.0, yaw_rate_radps: 0.5 });
+        assert_eq!(
+            turn,
+            VelocityCommand {
+                speed_mps: 0.0,
+                yaw_rate_radps: 0.5
+            }
+        );
         let wait = select_velocity(SupervisorState::Cruise, dwa(0.0, 0.5), -0.2, 1.5);
         assert_eq!(wait, VelocityCommand::STOP);
     }
@@ -183,16 +198,28 @@ mod tests {
     #[test]
     fn low_speed_forwards_dwa() {
         let out = select_velocity(SupervisorState::LowSpeed, dwa(0.8, -0.2), 0.1, 1.5);
-        assert_eq!(out, VelocityCommand { speed_mps: 0.8, yaw_rate_radps: -0.2 });
+        assert_eq!(
+            out,
+            VelocityCommand {
+                speed_mps: 0.8,
+                yaw_rate_radps: -0.2
+            }
+        );
     }
 
     #[test]
     fn stopped_states_and_no_trajectory_stand_still() {
         for state in ALL_STOPPED {
-            assert_eq!(select_velocity(state, dwa(1.0, 0.3), 1.0, 1.5), VelocityCommand::STOP);
+            assert_eq!(
+                select_velocity(state, dwa(1.0, 0.3), 1.0, 1.5),
+                VelocityCommand::STOP
+            );
         }
         for state in SupervisorState::ALL {
-            assert_eq!(select_velocity(state, None, 1.0, 1.5), VelocityCommand::STOP);
+            assert_eq!(
+                select_velocity(state, None, 1.0, 1.5),
+                VelocityCommand::STOP
+            );
         }
     }
 
@@ -206,7 +233,10 @@ mod tests {
                 (1.0, 0.1, 1.0, -1.0),
                 (-0.5, 0.1, 1.0, 1.5),
             ] {
-                assert_eq!(select_velocity(state, dwa(v, w), d, m), VelocityCommand::STOP);
+                assert_eq!(
+                    select_velocity(state, dwa(v, w), d, m),
+                    VelocityCommand::STOP
+                );
             }
         }
         let nan_dist = select_velocity(SupervisorState::Cruise, dwa(1.0, 0.1), f64::NAN, 1.5);
