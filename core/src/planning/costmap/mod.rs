@@ -1,0 +1,359 @@
+//! The local costmap (SPEC §4.9): a robot-centred rolling grid in the map frame
+//! with Nav2's cost values. Layers, combined on every [`Costmap::update`]:
+//!
+//! - **static**: the navigability map under the window (occupied → LETHAL;
+//!   unknown, the between-thresholds band and off-map → LETHAL or
+//!   NO_INFORMATION per [`CostmapParams::unknown_is_lethal`]; free → FREE);
+//! - **obstacle**: LiDAR non-ground returns marked LETHAL, optionally cleared
+//!   along the free ray from the sensor (only earlier obstacle marks, never the
+//!   static layer). The layer persists between scans and is shifted with the
+//!   window when it rolls, so marks stay at their world positions;
+//! - **inflation**: Nav2's `InflationLayer::computeCost`
+//!   (nav2_costmap_2d/include/nav2_costmap_2d/inflation_layer.hpp,
+//!   ros-navigation/navigation2): INSCRIBED (253) within the inscribed radius,
+//!   `⌊252 · exp(−factor · (d − inscribed))⌋` out to the inflation radius, with
+//!   `d` the distance between cell centres, from an exact distance transform.
+//!
+//! The window is axis-aligned with the map frame (like Nav2's rolling window)
+//! and its origin snaps to multiples of the resolution, so rolling is a whole-cell
+//! shift. All buffers are allocated in [`Costmap::new`]; an update allocates nothing.
+
+mod edt;
+mod params;
+mod raytrace;
+
+#[cfg(test)]
+mod tests;
+
+pub use params::{CostmapError, CostmapParams, MAX_CELLS_PER_SIDE};
+
+use crate::geom::{Pose2, Vec2};
+use crate::map::{FREE_CELL_MAX, OccupancyGrid};
+
+/// Free space.
+pub const FREE_SPACE: u8 = 0;
+/// Highest inflated cost outside the inscribed radius.
+pub const MAX_NON_OBSTACLE: u8 = 252;
+/// The footprint's centre here means a collision.
+pub const INSCRIBED_INFLATED_OBSTACLE: u8 = 253;
+/// An obstacle.
+pub const LETHAL_OBSTACLE: u8 = 254;
+/// Unknown.
+pub const NO_INFORMATION: u8 = 255;
+
+/// Lowest map value of map_saver's occupied class (occupied_thresh 0.65).
+const MAP_OCCUPIED_MIN: i8 = 65;
+
+/// Slack on distance comparisons, metres, so that a cell exactly at the
+/// inscribed or inflation radius (e.g. 6 cells × 0.05 m) is not lost to rounding.
+const DISTANCE_SLACK_M: f64 = 1e-9;
+
+/// The rolling costmap.
+#[derive(Debug)]
+pub struct Costmap {
+    params: CostmapParams,
+    n: usize,
+    /// Lattice index (multiples of the resolution) of cell (0, 0); `None` before the first update.
+    origin_cells: Option<(i64, i64)>,
+    static_layer: Vec<u8>,
+    obstacle_layer: Vec<u8>,
+    scratch: Vec<u8>,
+    costs: Vec<u8>,
+    is_source: Vec<bool>,
+    dist2_cells: Vec<f64>,
+    edt: edt::Edt,
+    /// Inflated cost by squared centre distance in cells (beyond the end: FREE).
+    cost_by_dist2: Vec<u8>,
+}
+
+impl Costmap {
+    /// A costmap with every cell NO_INFORMATION until the first update.
+    pub fn new(params: CostmapParams) -> Result<Self, CostmapError> {
+        params.validate()?;
+        let n = params.cells_per_side();
+        let cells = n * n;
+        let cost_by_dist2 = inflation_table(&params);
+        Ok(Costmap {
+            n,
+            origin_cells: None,
+            static_layer: vec![NO_INFORMATION; cells],
+            obstacle_layer: vec![FREE_SPACE; cells],
+            scratch: vec![FREE_SPACE; cells],
+            costs: vec![NO_INFORMATION; cells],
+            is_source: vec![false; cells],
+            dist2_cells: vec![edt::FAR_CELLS2; cells],
+            edt: edt::Edt::default(),
+            cost_by_dist2,
+            params,
+        })
+    }
+
+    /// Rolls the window to `robot`, reads the static layer from `map`, clears and
+    /// marks the obstacle layer with `obstacle_points` (map frame) seen from
+    /// `sensor_origin`, then inflates. Non-finite points are ignored; a non-finite
+    /// sensor origin skips the scan (range and rays are unknowable); a
+    /// non-finite robot pose makes every cell NO_INFORMATION (degraded, safe).
+    pub fn update(
+        &mut self,
+        robot: Pose2,
+        map: &OccupancyGrid,
+        obstacle_points: &[Vec2],
+        sensor_origin: Vec2,
+    ) {
+        if !(robot.x_m.is_finite() && robot.y_m.is_finite()) {
+            self.costs.fill(NO_INFORMATION);
+            return;
+        }
+        self.roll_to(robot.position());
+        self.read_static(map);
+        if sensor_origin.x.is_finite() && sensor_origin.y.is_finite() {
+            if self.params.clear_along_rays {
+                self.clear_rays(obstacle_points, sensor_origin);
+            }
+            self.mark(obstacle_points, sensor_origin);
+        }
+        self.combine_and_inflate();
+    }
+
+    /// Cost under map-frame point `p`; NO_INFORMATION outside the window.
+    pub fn cost_at(&self, p: Vec2) -> u8 {
+        self.world_to_cell(p)
+            .map_or(NO_INFORMATION, |(ix, iy)| self.costs[iy * self.n + ix])
+    }
+
+    /// Cost of cell (ix, iy); NO_INFORMATION outside the window.
+    pub fn cost_cell(&self, ix: usize, iy: usize) -> u8 {
+        if ix < self.n && iy < self.n {
+            self.costs[iy * self.n + ix]
+        } else {
+            NO_INFORMATION
+        }
+    }
+
+    /// Distance from the centre of cell (ix, iy) to the nearest LETHAL or
+    /// NO_INFORMATION cell centre, metres; `None` outside the window. Very
+    /// large (≈ 10⁵ cells) when the window holds no such cell.
+    pub fn obstacle_distance_m(&self, ix: usize, iy: usize) -> Option<f64> {
+        (ix < self.n && iy < self.n)
+            .then(|| self.dist2_cells[iy * self.n + ix].sqrt() * self.params.resolution_m)
+    }
+
+    /// The cell holding map-frame point `p`, `None` outside the window or for NaN.
+    pub fn world_to_cell(&self, p: Vec2) -> Option<(usize, usize)> {
+        let o = self.origin();
+        let fx = ((p.x - o.x) / self.params.resolution_m).floor();
+        let fy = ((p.y - o.y) / self.params.resolution_m).floor();
+        let n = self.n as f64;
+        // NaN fails the comparisons; the casts are then in range.
+        (fx >= 0.0 && fy >= 0.0 && fx < n && fy < n).then(|| (fx as usize, fy as usize))
+    }
+
+    /// Map-frame centre of cell (ix, iy).
+    pub fn cell_center(&self, ix: usize, iy: usize) -> Vec2 {
+        let r = self.params.resolution_m;
+        self.origin() + Vec2::new((ix as f64 + 0.5) * r, (iy as f64 + 0.5) * r)
+    }
+
+    /// Map-frame position of the lower-left corner of cell (0, 0).
+    pub fn origin(&self) -> Vec2 {
+        let (ox, oy) = self.origin_cells.unwrap_or((0, 0));
+        Vec2::new(ox as f64, oy as f64) * self.params.resolution_m
+    }
+
+    pub fn resolution_m(&self) -> f64 {
+        self.params.resolution_m
+    }
+
+    /// Cells per side of the square window.
+    pub fn size_cells(&self) -> usize {
+        self.n
+    }
+
+    pub fn params(&self) -> &CostmapParams {
+        &self.params
+    }
+
+    /// All costs, row-major `[iy * size + ix]`, iy = 0 the bottom row.
+    pub fn costs(&self) -> &[u8] {
+        &self.costs
+    }
+
+    /// Whether cell (ix, iy) holds a mark of the obstacle layer.
+    pub fn has_obstacle_mark(&self, ix: usize, iy: usize) -> bool {
+        ix < self.n && iy < self.n && self.obstacle_layer[iy * self.n + ix] == LETHAL_OBSTACLE
+    }
+
+    /// Lattice cell of a map-frame coordinate (floor division by the resolution).
+    fn lattice(&self, v: f64) -> i64 {
+        (v / self.params.resolution_m).floor() as i64
+    }
+
+    /// Moves the window so the robot sits in its centre cell, shifting the obstacle layer.
+    fn roll_to(&mut self, robot: Vec2) {
+        let half = (self.n / 2) as i64;
+        let new = (self.lattice(robot.x) - half, self.lattice(robot.y) - half);
+        match self.origin_cells {
+            Some(old) if old != new => self.shift_obstacles(new.0 - old.0, new.1 - old.1),
+            _ => {}
+        }
+        self.origin_cells = Some(new);
+    }
+
+    /// New cell (i, j) takes old cell (i + dx, j + dy); cells rolled in are free.
+    fn shift_obstacles(&mut self, dx: i64, dy: i64) {
+        let n = self.n as i64;
+        self.scratch.fill(FREE_SPACE);
+        if dx.abs() < n && dy.abs() < n {
+            let (i0, i1) = ((-dx).max(0), (n - dx).min(n));
+            for j in 0..n {
+                let oj = j + dy;
+                if !(0..n).contains(&oj) {
+                    continue;
+                }
+                // 0 ≤ i0 < i1 ≤ n and 0 ≤ oj < n, so every index is in range.
+                let dst = (j * n + i0) as usize..(j * n + i1) as usize;
+                let src = (oj * n + i0 + dx) as usize..(oj * n + i1 + dx) as usize;
+                self.scratch[dst].copy_from_slice(&self.obstacle_layer[src]);
+            }
+        }
+        std::mem::swap(&mut self.scratch, &mut self.obstacle_layer);
+    }
+
+    fn read_static(&mut self, map: &OccupancyGrid) {
+        let unknown = if self.params.unknown_is_lethal {
+            LETHAL_OBSTACLE
+        } else {
+            NO_INFORMATION
+        };
+        let r = self.params.resolution_m;
+        let map_r = map.resolution_m;
+        if !(map_r.is_finite() && map_r > 0.0) {
+            self.static_layer.fill(unknown);
+            return;
+        }
+        // Map-local coordinates are affine in (i, j): step along both axes.
+        let base = map.origin.inverse_transform_point(self.cell_center(0, 0));
+        let (s, c) = map.origin.yaw_rad.sin_cos();
+        let step_i = Vec2::new(c * r, -s * r);
+        let step_j = Vec2::new(s * r, c * r);
+        let (w, h) = (f64::from(map.width), f64::from(map.height));
+        for j in 0..self.n {
+            let row = base + step_j * j as f64;
+            for i in 0..self.n {
+                let local = row + step_i * i as f64;
+                let fx = (local.x / map_r).floor();
+                let fy = (local.y / map_r).floor();
+                let value = if fx >= 0.0 && fy >= 0.0 && fx < w && fy < h {
+                    map.get(fx as u32, fy as u32)
+                } else {
+                    None
+                };
+                self.static_layer[j * self.n + i] = match value {
+                    Some(v) if (0..=FREE_CELL_MAX).contains(&v) => FREE_SPACE,
+                    Some(v) if v >= MAP_OCCUPIED_MIN => LETHAL_OBSTACLE,
+                    // Unknown, the band between the thresholds, off the map.
+                    _ => unknown,
+                };
+            }
+        }
+    }
+
+    /// Continuous position in cell units relative to the window origin.
+    fn cell_coords(&self, p: Vec2) -> (i64, i64) {
+        let o = self.origin();
+        let r = self.params.resolution_m;
+        (
+            ((p.x - o.x) / r).floor() as i64,
+            ((p.y - o.y) / r).floor() as i64,
+        )
+    }
+
+    fn clear_rays(&mut self, points: &[Vec2], sensor: Vec2) {
+        let max_range = self.params.obstacle_max_range_m;
+        let start = self.cell_coords(sensor);
+        let n = self.n as i64;
+        for &p in points {
+            if !(p.x.is_finite() && p.y.is_finite()) {
+                continue;
+            }
+            let d = p - sensor;
+            let range = d.norm();
+            // A far return still proves the ray free up to the max range.
+            let end_point = if range > max_range {
+                sensor + d * (max_range / range)
+            } else {
+                p
+            };
+            let end = self.cell_coords(end_point);
+            let layer = &mut self.obstacle_layer;
+            raytrace::for_each_cell_before_end(start, end, n, n, |k| layer[k] = FREE_SPACE);
+        }
+    }
+
+    fn mark(&mut self, points: &[Vec2], sensor: Vec2) {
+        let max_range = self.params.obstacle_max_range_m;
+        for &p in points {
+            // NaN fails the range test too.
+            if (p - sensor).norm() <= max_range
+                && let Some((ix, iy)) = self.world_to_cell(p)
+            {
+                self.obstacle_layer[iy * self.n + ix] = LETHAL_OBSTACLE;
+            }
+        }
+    }
+
+    fn combine_and_inflate(&mut self) {
+        for k in 0..self.costs.len() {
+            let (s, o) = (self.static_layer[k], self.obstacle_layer[k]);
+            let cost = if s == LETHAL_OBSTACLE || o == LETHAL_OBSTACLE {
+                LETHAL_OBSTACLE
+            } else {
+                s
+            };
+            self.costs[k] = cost;
+            self.is_source[k] = cost >= LETHAL_OBSTACLE;
+        }
+        self.edt
+            .transform(self.n, self.n, &self.is_source, &mut self.dist2_cells);
+        for k in 0..self.costs.len() {
+            if !self.is_source[k] {
+                // Squared distances of cell centres are exact integers in f64.
+                let d2 = self.dist2_cells[k] as usize;
+                self.costs[k] = self.cost_by_dist2.get(d2).copied().unwrap_or(FREE_SPACE);
+            }
+        }
+    }
+}
+
+/// Nav2's cost by squared centre distance (cells) out to the inflation radius.
+fn inflation_table(p: &CostmapParams) -> Vec<u8> {
+    let radius_cells = (p.inflation_radius_m + DISTANCE_SLACK_M) / p.resolution_m;
+    let max_d2 = (radius_cells * radius_cells).floor() as usize;
+    (0..=max_d2)
+        .map(|d2| {
+            let d_m = (d2 as f64).sqrt() * p.resolution_m;
+            if d2 == 0 {
+                LETHAL_OBSTACLE
+            } else if d_m > p.inflation_radius_m + DISTANCE_SLACK_M {
+                FREE_SPACE
+            } else {
+                nav2_inflation_cost(d_m, p.inscribed_radius_m, p.cost_scaling_factor)
+            }
+        })
+        .collect()
+}
+
+/// Nav2's `computeCost` for a cell `distance_m` from the nearest obstacle (> 0).
+pub fn nav2_inflation_cost(
+    distance_m: f64,
+    inscribed_radius_m: f64,
+    cost_scaling_factor: f64,
+) -> u8 {
+    if distance_m <= inscribed_radius_m + DISTANCE_SLACK_M {
+        INSCRIBED_INFLATED_OBSTACLE
+    } else {
+        let factor = (-cost_scaling_factor * (distance_m - inscribed_radius_m)).exp();
+        // Truncation as Nav2's `(unsigned char)` cast; factor ∈ (0, 1].
+        (f64::from(MAX_NON_OBSTACLE) * factor) as u8
+    }
+}

@@ -1,0 +1,1 @@
+//! Modified DWA (SPEC §4.10).
