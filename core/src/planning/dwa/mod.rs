@@ -1,1 +1,264 @@
-//! Modified DWA (SPEC §4.10).
+//! The modified Dynamic Window Approach local planner (SPEC §4.10, defaults
+//! §4.14). Samples (v, ω) in the dynamic window, forward-simulates each at
+//! constant (v, ω) over the horizon (exact arcs), rejects trajectories whose
+//! footprint touches a cell ≥ INSCRIBED (253) or leaves the window, checked at
+//! ≤ one cell of travel (of the centre and of the footprint's corners), and
+//! scores the rest with one cost field of the end point,
+//! `w_path · lateral² − w_goal · (station_end − station_now)`,
+//! plus `w_clearance ·` the mean normalised cost under the centre.
+//!
+//! Our additions, to make "no viable trajectory" and the goal well defined:
+//! - a trajectory must travel at least `min_travel_m` over the horizon (pure
+//!   rotations and creeping do not count as viable), so a blocked corridor
+//!   gives [`DwaOutput::NoViableTrajectory`] (→ STOPPED ROBOT);
+//! - in the last metres the speed is capped by the braking profile
+//!   `v ≤ √(2 · goal_decel_mps2 · (remaining − goal_tolerance_m))`, and once
+//!   within `goal_tolerance_m` of the final station and below `stopped_speed_mps`
+//!   the planner answers [`DwaOutput::GoalReached`].
+
+mod footprint;
+mod params;
+mod window;
+
+pub use footprint::Footprint;
+pub use params::{DwaError, DwaParams};
+pub use window::DynamicWindow;
+
+use crate::geom::Pose2;
+use crate::planning::costmap::{Costmap, MAX_NON_OBSTACLE};
+use crate::planning::plan::MissionPlan;
+
+/// Yaw rates below this integrate as straight lines (avoids v/ω blowing up).
+const STRAIGHT_OMEGA_RPS: f64 = 1e-9;
+
+/// The planner's answer for one control period.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DwaOutput {
+    /// The best viable command and its trajectory (poses every `step_s`, the start included).
+    Cmd {
+        v_mps: f64,
+        omega_rps: f64,
+        score: f64,
+        trajectory: Vec<Pose2>,
+    },
+    /// Every sampled trajectory collides or makes no progress (→ STOPPED ROBOT).
+    NoViableTrajectory,
+    /// Within `goal_tolerance_m` of the final station and stopped (→ T5 destination reached).
+    GoalReached,
+}
+
+/// The local planner; holds its footprint samples, built for the costmap's cells.
+#[derive(Debug, Clone)]
+pub struct Dwa {
+    params: DwaParams,
+    footprint: Option<((f64, f64), Footprint)>,
+}
+
+/// A trajectory under evaluation: its score and end state.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    v_mps: f64,
+    omega_rps: f64,
+    score: f64,
+}
+
+impl Dwa {
+    pub fn new(params: DwaParams) -> Result<Self, DwaError> {
+        params.validate()?;
+        Ok(Dwa {
+            params,
+            footprint: None,
+        })
+    }
+
+    pub fn params(&self) -> &DwaParams {
+        &self.params
+    }
+
+    /// The dynamic window around the current (v, ω).
+    pub fn dynamic_window(&self, v_mps: f64, omega_rps: f64) -> DynamicWindow {
+        DynamicWindow::new(v_mps, omega_rps, self.params.control_period_s, &self.params)
+    }
+
+    /// One planning cycle from `pose` moving at (`v_mps`, `omega_rps`), on
+    /// `costmap` (already updated for this period), following `plan`; the
+    /// robot's station is searched near `station_hint_m`. Non-finite input
+    /// answers NoViableTrajectory (the safe stop).
+    pub fn plan(
+        &mut self,
+        pose: Pose2,
+        v_mps: f64,
+        omega_rps: f64,
+        costmap: &Costmap,
+        plan: &MissionPlan,
+        station_hint_m: f64,
+    ) -> DwaOutput {
+        let finite = [
+            pose.x_m,
+            pose.y_m,
+            pose.yaw_rad,
+            v_mps,
+            omega_rps,
+            station_hint_m,
+        ];
+        if !finite.iter().all(|x| x.is_finite()) {
+            return DwaOutput::NoViableTrajectory;
+        }
+        let p = &self.params;
+        let reach_m = p.v_max_mps * p.horizon_s + 1.0;
+        let Some(now) = plan.project_in_window(pose.position(), Some(station_hint_m), reach_m)
+        else {
+            return DwaOutput::NoViableTrajectory;
+        };
+        let remaining_m = plan.length_m() - now.station_m;
+        let to_stop_m = (remaining_m - p.goal_tolerance_m).max(0.0);
+        if to_stop_m <= 0.0 && v_mps.abs() <= p.stopped_speed_mps {
+            return DwaOutput::GoalReached;
+        }
+        let window = self
+            .dynamic_window(v_mps, omega_rps)
+            .with_v_cap((2.0 * p.goal_decel_mps2 * to_stop_m).sqrt());
+        let min_travel_m = p.min_travel_m.min(to_stop_m);
+        self.ensure_footprint(costmap);
+        let Some((_, footprint)) = &self.footprint else {
+            return DwaOutput::NoViableTrajectory; // built just above
+        };
+        let (s0, c0) = pose.yaw_rad.sin_cos();
+        if !footprint.is_free(costmap, pose.x_m, pose.y_m, c0, s0) {
+            return DwaOutput::NoViableTrajectory;
+        }
+        let p = &self.params;
+        let mut best: Option<Candidate> = None;
+        for i in 0..p.v_samples {
+            let v = window.v_sample(i, p.v_samples);
+            if v * p.horizon_s < min_travel_m {
+                continue;
+            }
+            for j in 0..p.omega_samples {
+                let w = window.omega_sample(j, p.omega_samples);
+                let Some(score) = evaluate(
+                    p,
+                    footprint,
+                    costmap,
+                    plan,
+                    pose,
+                    v,
+                    w,
+                    now.station_m,
+                    reach_m,
+                    None,
+                ) else {
+                    continue;
+                };
+                // Strict: ties keep the first sample, so the choice is deterministic.
+                if best.is_none_or(|b| score < b.score) {
+                    best = Some(Candidate {
+                        v_mps: v,
+                        omega_rps: w,
+                        score,
+                    });
+                }
+            }
+        }
+        match best {
+            Some(b) => {
+                let mut trajectory = Vec::with_capacity(p.steps() + 1);
+                evaluate(
+                    p,
+                    footprint,
+                    costmap,
+                    plan,
+                    pose,
+                    b.v_mps,
+                    b.omega_rps,
+                    now.station_m,
+                    reach_m,
+                    Some(&mut trajectory),
+                );
+                DwaOutput::Cmd {
+                    v_mps: b.v_mps,
+                    omega_rps: b.omega_rps,
+                    score: b.score,
+                    trajectory,
+                }
+            }
+            None => DwaOutput::NoViableTrajectory,
+        }
+    }
+
+    /// Builds the footprint samples for this costmap's cells (again if they change).
+    fn ensure_footprint(&mut self, costmap: &Costmap) {
+        let key = (costmap.resolution_m(), costmap.params().inscribed_radius_m);
+        if self.footprint.as_ref().is_none_or(|(k, _)| *k != key) {
+            let p = &self.params;
+            let f = Footprint::new(p.footprint_length_m, p.footprint_width_m, costmap);
+            self.footprint = Some((key, f));
+        }
+    }
+}
+
+/// Simulates (v, ω) from `pose`; `None` if the footprint hits a cell ≥ 253,
+/// else the score. With `out`, records the poses every step (start included).
+fn evaluate(
+    p: &DwaParams,
+    footprint: &Footprint,
+    costmap: &Costmap,
+    plan: &MissionPlan,
+    pose: Pose2,
+    v: f64,
+    w: f64,
+    station_now_m: f64,
+    reach_m: f64,
+    mut out: Option<&mut Vec<Pose2>>,
+) -> Option<f64> {
+    let steps = p.steps();
+    let res = costmap.resolution_m();
+    // Sub-steps so that neither the centre nor a corner moves more than a cell.
+    let corner_speed = v.abs() + w.abs() * footprint.circumscribed_radius_m;
+    let sub = ((corner_speed * p.step_s / res).ceil() as usize).max(1);
+    let dt = p.step_s / sub as f64;
+    let (s0, c0) = pose.yaw_rad.sin_cos();
+    let (sd, cd) = (w * dt).sin_cos();
+    let straight = w.abs() < STRAIGHT_OMEGA_RPS;
+    let radius = if straight { 0.0 } else { v / w };
+    let (mut s, mut c) = (s0, c0);
+    let (mut x, mut y) = (pose.x_m, pose.y_m);
+    let mut clear_until_m = 0.0;
+    let mut cost_sum = 0.0;
+    if let Some(o) = out.as_deref_mut() {
+        o.push(pose);
+    }
+    for k in 1..=steps * sub {
+        // Rotate the heading by ω·dt exactly (no per-step sin/cos).
+        (c, s) = (c * cd - s * sd, s * cd + c * sd);
+        let t = k as f64 * dt;
+        if straight {
+            x = pose.x_m + v * t * c0;
+            y = pose.y_m + v * t * s0;
+        } else {
+            x = pose.x_m + radius * (s - s0);
+            y = pose.y_m - radius * (c - c0);
+        }
+        let travelled_m = v.abs() * t;
+        if travelled_m >= clear_until_m {
+            let clear = footprint.clear_distance_m(costmap, x, y);
+            if clear > 0.0 {
+                clear_until_m = travelled_m + clear;
+            } else if !footprint.is_free(costmap, x, y, c, s) {
+                return None;
+            }
+        }
+        if k % sub == 0 {
+            cost_sum += f64::from(costmap.cost_at(crate::geom::Vec2::new(x, y)));
+            if let Some(o) = out.as_deref_mut() {
+                o.push(Pose2::new(x, y, pose.yaw_rad + w * t));
+            }
+        }
+    }
+    let end = plan.project_in_window(crate::geom::Vec2::new(x, y), Some(station_now_m), reach_m)?;
+    let clearance = cost_sum / (steps as f64 * f64::from(MAX_NON_OBSTACLE));
+    Some(
+        p.w_path * end.lateral_m * end.lateral_m - p.w_goal * (end.station_m - station_now_m)
+            + p.w_clearance * clearance,
+    )
+}
