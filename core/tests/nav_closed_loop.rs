@@ -77,7 +77,10 @@ fn follows_an_l_shaped_corridor_to_the_end() {
             );
         }
     }
-    eprintln!("closed loop: {:.1} s, max speed {max_v:.3} m/s, final {pose:?}", f64::from(ticks) * ts);
+    eprintln!(
+        "closed loop: {:.1} s, max speed {max_v:.3} m/s, final {pose:?}",
+        f64::from(ticks) * ts
+    );
     assert!(
         reached,
         "did not reach the goal; ended at {pose:?}, station {station}"

@@ -53,7 +53,9 @@ fn obstacle_on_the_plan_makes_it_swerve_with_clearance() {
     let plan = plan_through(&[Vec2::new(0.0, 0.0), Vec2::new(25.0, 0.0)]);
     // A person-sized blob of returns (0.4 m across) 3 m ahead on the plan.
     let obstacle: Vec<Vec2> = (0..9)
-        .flat_map(|i| (0..9).map(move |j| Vec2::new(2.95 + 0.05 * i as f64, -0.2 + 0.05 * j as f64)))
+        .flat_map(|i| {
+            (0..9).map(move |j| Vec2::new(2.95 + 0.05 * i as f64, -0.2 + 0.05 * j as f64))
+        })
         .collect();
     let pose = Pose2::new(0.0, 0.0, 0.0);
     cm.update(pose, &map, &obstacle, Vec2::new(0.0, 0.0));

@@ -144,14 +144,15 @@ impl MissionPlan {
         let mut cues = Vec::new();
         let (mut from_name, mut from_id) = (start_poi, start_id);
         for (leg_index, (&to_name, &to_id)) in stops.iter().zip(&stop_ids).enumerate() {
-            let route = graph
-                .shortest_path(from_id, to_id)
-                .ok_or_else(|| PlanError::Unreachable {
-                    leg: leg_index,
-                    from: from_name.to_owned(),
-                    to: to_name.to_owned(),
-                    reachable: reachable_pois(graph, from_id),
-                })?;
+            let route =
+                graph
+                    .shortest_path(from_id, to_id)
+                    .ok_or_else(|| PlanError::Unreachable {
+                        leg: leg_index,
+                        from: from_name.to_owned(),
+                        to: to_name.to_owned(),
+                        reachable: reachable_pois(graph, from_id),
+                    })?;
             for edge in route.edge_ids.iter().filter_map(|&id| graph.edge_by_id(id)) {
                 // Its first point either repeats the previous end (dropped) or starts a connector.
                 let mut points = edge.polyline.iter();
@@ -268,8 +269,14 @@ impl MissionPlan {
                 let h = self.clamp_station(h);
                 let w = window_m.max(0.0);
                 // Segments whose span meets [h - w, h + w].
-                let lo = self.stations_m.partition_point(|&s| s < h - w).saturating_sub(1);
-                let hi = self.stations_m.partition_point(|&s| s <= h + w).min(segments);
+                let lo = self
+                    .stations_m
+                    .partition_point(|&s| s < h - w)
+                    .saturating_sub(1);
+                let hi = self
+                    .stations_m
+                    .partition_point(|&s| s <= h + w)
+                    .min(segments);
                 (lo, hi.max(lo + 1))
             }
             None => (0, segments),

@@ -15,19 +15,33 @@ fn meta(v: Value) -> Map<String, Value> {
 /// bar (0,5) reachable only from cardiology, and a dead end.
 fn hospital() -> RouteGraph {
     let mut g = RouteGraph::new("hospital");
-    g.add_node(1, Vec2::new(0.0, 0.0), Some("entrance")).unwrap();
+    g.add_node(1, Vec2::new(0.0, 0.0), Some("entrance"))
+        .unwrap();
     g.add_node(2, Vec2::new(10.0, 0.0), None).unwrap();
-    g.add_node(3, Vec2::new(10.0, 5.0), Some("cardiology")).unwrap();
+    g.add_node(3, Vec2::new(10.0, 5.0), Some("cardiology"))
+        .unwrap();
     g.add_node(4, Vec2::new(0.0, 5.0), Some("bar")).unwrap();
     g.add_node(5, Vec2::new(20.0, 0.0), Some("store")).unwrap();
     let cues = meta(json!({ "cues": [
         { "kind": "stairs", "station_m": 7.0 },
         { "kind": "door", "station_m": 2.5, "text": "double door" } ] }));
     let p = |x, y| Vec2::new(x, y);
-    g.add_edge(10, 1, 2, vec![p(0.0, 0.0), p(5.0, 0.0), p(5.0, 0.0), p(10.0, 0.0)], cues)
-        .unwrap();
-    g.add_edge(11, 2, 3, vec![p(10.0, 0.0), p(10.0, 5.0)], meta(json!({ "cues": [ { "kind": "crossing", "station_m": 1.0 } ] })))
-        .unwrap();
+    g.add_edge(
+        10,
+        1,
+        2,
+        vec![p(0.0, 0.0), p(5.0, 0.0), p(5.0, 0.0), p(10.0, 0.0)],
+        cues,
+    )
+    .unwrap();
+    g.add_edge(
+        11,
+        2,
+        3,
+        vec![p(10.0, 0.0), p(10.0, 5.0)],
+        meta(json!({ "cues": [ { "kind": "crossing", "station_m": 1.0 } ] })),
+    )
+    .unwrap();
     g.add_edge(12, 3, 1, vec![p(10.0, 5.0), p(0.0, 0.0)], Map::new())
         .unwrap();
     g.add_edge(13, 3, 4, vec![p(10.0, 5.0), p(0.0, 5.0)], Map::new())
@@ -45,12 +59,22 @@ fn entrance_to_cardiology_matches_hand_geometry() {
     // 10 m east then 5 m north; the duplicate (5, 0) is dropped.
     assert_eq!(plan.polyline.len(), 4);
     assert!((plan.length_m() - 15.0).abs() < 1e-12);
-    assert_eq!(plan.pois, vec![("entrance".into(), 0.0), ("cardiology".into(), 15.0)]);
+    assert_eq!(
+        plan.pois,
+        vec![("entrance".into(), 0.0), ("cardiology".into(), 15.0)]
+    );
     assert_eq!(plan.legs[0].edge_ids, vec![10, 11]);
     assert_eq!(plan.legs[0].node_ids, vec![1, 2, 3]);
     let stations: Vec<(CueKind, f64)> = plan.cues.iter().map(|c| (c.kind, c.station_m)).collect();
     // Edge 11 starts at plan station 10: its crossing at 1 m is at 11 m.
-    assert_eq!(stations, vec![(CueKind::Door, 2.5), (CueKind::Stairs, 7.0), (CueKind::Crossing, 11.0)]);
+    assert_eq!(
+        stations,
+        vec![
+            (CueKind::Door, 2.5),
+            (CueKind::Stairs, 7.0),
+            (CueKind::Crossing, 11.0)
+        ]
+    );
     assert_eq!(plan.cues[0].text.as_deref(), Some("double door"));
     assert!((plan.point_at(12.0) - Vec2::new(10.0, 2.0)).norm() < 1e-12);
     assert!((plan.heading_at(12.0) - FRAC_PI_2).abs() < 1e-12);
@@ -70,7 +94,10 @@ fn detour_mission_joins_legs() {
     assert_eq!(legs, vec![15.0, 10.0, 5.0]);
     let sum: f64 = legs.iter().sum();
     assert!((plan.length_m() - sum).abs() < 1e-12);
-    assert_eq!(plan.pois.iter().map(|p| p.1).collect::<Vec<_>>(), vec![0.0, 15.0, 25.0, 30.0]);
+    assert_eq!(
+        plan.pois.iter().map(|p| p.1).collect::<Vec<_>>(),
+        vec![0.0, 15.0, 25.0, 30.0]
+    );
     assert!(plan.stations_m.windows(2).all(|w| w[1] > w[0]));
     // The way back takes the direct edge 12 (√125 ≈ 11.18 m), not bar (15 m).
     let back = MissionPlan::build(&g, "cardiology", &["entrance"]).unwrap();
@@ -88,7 +115,12 @@ fn plan_errors_name_what_is_wrong() {
         e,
         PlanError::UnknownPoi {
             name: "radiology".into(),
-            known: vec!["bar".into(), "cardiology".into(), "entrance".into(), "store".into()]
+            known: vec![
+                "bar".into(),
+                "cardiology".into(),
+                "entrance".into(),
+                "store".into()
+            ]
         }
     );
     // The store is a dead end (one-way in): nothing leads back.
@@ -96,9 +128,17 @@ fn plan_errors_name_what_is_wrong() {
     assert_eq!(e.code(), "plan::unreachable");
     assert_eq!(
         e,
-        PlanError::Unreachable { leg: 1, from: "store".into(), to: "bar".into(), reachable: vec!["store".into()] }
+        PlanError::Unreachable {
+            leg: 1,
+            from: "store".into(),
+            to: "bar".into(),
+            reachable: vec!["store".into()]
+        }
     );
-    assert_eq!(MissionPlan::build(&g, "entrance", &[]).unwrap_err(), PlanError::EmptyStops);
+    assert_eq!(
+        MissionPlan::build(&g, "entrance", &[]).unwrap_err(),
+        PlanError::EmptyStops
+    );
     assert!(e.to_string().contains("no route from \"store\" to \"bar\""));
 }
 
@@ -118,7 +158,12 @@ fn projection_signs_and_hints() {
     let mut g = RouteGraph::new("hairpin");
     g.add_node(0, Vec2::new(0.0, 0.0), Some("a")).unwrap();
     g.add_node(1, Vec2::new(0.0, 0.5), Some("b")).unwrap();
-    let line = vec![Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0), Vec2::new(10.0, 0.5), Vec2::new(0.0, 0.5)];
+    let line = vec![
+        Vec2::new(0.0, 0.0),
+        Vec2::new(10.0, 0.0),
+        Vec2::new(10.0, 0.5),
+        Vec2::new(0.0, 0.5),
+    ];
     g.add_edge(2, 0, 1, line, Map::new()).unwrap();
     let plan = MissionPlan::build(&g, "a", &["b"]).unwrap();
     let p = Vec2::new(4.0, 0.2);

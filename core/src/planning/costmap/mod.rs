@@ -145,7 +145,7 @@ impl Costmap {
         let fy = ((p.y - o.y) / self.params.resolution_m).floor();
         let n = self.n as f64;
         // NaN fails the comparisons; the casts are then in range.
-        (fx >= 0.0 && fy >= 0.0 && fx < n && fy < n).then(|| (fx as usize, fy as usize))
+        (fx >= 0.0 && fy >= 0.0 && fx < n && fy < n).then_some((fx as usize, fy as usize))
     }
 
     /// Map-frame centre of cell (ix, iy).

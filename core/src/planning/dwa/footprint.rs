@@ -2,7 +2,9 @@
 //! §4.10): a pose is rejected when any footprint sample lands on a cell of cost
 //! ≥ INSCRIBED (253) or outside the window (NO_INFORMATION).
 //!
-//! Samples run along the outline at ≤ half a cell; the interior is sampled too
+//! Samples run along the outline at ≤ one cell (a ≥ 253 cell the outline only
+//! clips at a corner may be missed: the inscribed band still keeps lethal cells
+//! ≥ inscribed − one cell diagonal away); the interior is sampled too
 //! only when the inscribed radius is under half the footprint's smaller side,
 //! because otherwise a lethal cell inside the footprint already puts a ≥ 253
 //! cell on the outline. A distance bound from the costmap's distance field
@@ -27,7 +29,7 @@ impl Footprint {
     /// Samples for a `length_m × width_m` rectangle centred on the pose, for `costmap`'s cells.
     pub fn new(length_m: f64, width_m: f64, costmap: &Costmap) -> Self {
         let res = costmap.resolution_m();
-        let spacing = 0.5 * res;
+        let spacing = res;
         let (hl, hw) = (0.5 * length_m.max(0.0), 0.5 * width_m.max(0.0));
         let steps = |extent: f64| ((2.0 * extent / spacing).ceil() as usize).max(1);
         let (nl, nw) = (steps(hl), steps(hw));

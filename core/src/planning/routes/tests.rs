@@ -12,9 +12,11 @@ fn meta(v: Value) -> Map<String, Value> {
 /// entrance (0,0) → junction (10,0) → cardiology (10,5), plus a way back.
 fn small_graph() -> RouteGraph {
     let mut g = RouteGraph::new("test");
-    g.add_node(1, Vec2::new(0.0, 0.0), Some("entrance")).unwrap();
+    g.add_node(1, Vec2::new(0.0, 0.0), Some("entrance"))
+        .unwrap();
     g.add_node(2, Vec2::new(10.0, 0.0), None).unwrap();
-    g.add_node(3, Vec2::new(10.0, 5.0), Some("cardiology")).unwrap();
+    g.add_node(3, Vec2::new(10.0, 5.0), Some("cardiology"))
+        .unwrap();
     let m = meta(json!({
         "environment": "indoor",
         "speed_limit_mps": 0.8,
@@ -26,10 +28,22 @@ fn small_graph() -> RouteGraph {
     }));
     g.add_edge(10, 1, 2, vec![Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0)], m)
         .unwrap();
-    g.add_edge(11, 2, 3, vec![Vec2::new(10.0, 0.0), Vec2::new(10.0, 5.0)], Map::new())
-        .unwrap();
-    g.add_edge(12, 3, 1, vec![Vec2::new(10.0, 5.0), Vec2::new(0.0, 0.0)], Map::new())
-        .unwrap();
+    g.add_edge(
+        11,
+        2,
+        3,
+        vec![Vec2::new(10.0, 0.0), Vec2::new(10.0, 5.0)],
+        Map::new(),
+    )
+    .unwrap();
+    g.add_edge(
+        12,
+        3,
+        1,
+        vec![Vec2::new(10.0, 5.0), Vec2::new(0.0, 0.0)],
+        Map::new(),
+    )
+    .unwrap();
     g
 }
 
@@ -51,13 +65,19 @@ fn builder_lookups_and_typed_metadata() {
     assert_eq!(e.map_sha256().map(str::len), Some(64));
     assert_eq!(
         e.localization_quality(),
-        Some(LocalizationQuality { min: 0.7, mean: 0.9 })
+        Some(LocalizationQuality {
+            min: 0.7,
+            mean: 0.9
+        })
     );
     assert_eq!(e.generated_by(), Some("drawn by generator"));
     assert_eq!(g.edge_by_id(11).unwrap().environment(), None);
     assert!(g.edge_by_id(11).unwrap().cues().is_empty());
     assert_eq!(g.next_free_node_id(), 13);
-    assert_eq!(g.poi_names().collect::<Vec<_>>(), vec![("cardiology", 3), ("entrance", 1)]);
+    assert_eq!(
+        g.poi_names().collect::<Vec<_>>(),
+        vec![("cardiology", 3), ("entrance", 1)]
+    );
     assert!(g.endpoint_mismatches(ENDPOINT_TOLERANCE_M).is_empty());
 }
 
@@ -69,12 +89,30 @@ fn code<T>(r: Result<T, RouteError>) -> Option<&'static str> {
 fn builder_rejects_bad_input() {
     let mut g = small_graph();
     let line = vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0)];
-    assert_eq!(code(g.add_node(1, Vec2::zeros(), None)), Some("routes::duplicate-id"));
-    assert_eq!(code(g.add_node(4, Vec2::zeros(), Some("entrance"))), Some("routes::duplicate-name"));
-    assert_eq!(code(g.add_node(5, Vec2::new(f64::NAN, 0.0), None)), Some("routes::bad-geometry"));
-    assert_eq!(code(g.add_edge(10, 1, 2, line.clone(), Map::new())), Some("routes::duplicate-id"));
-    assert_eq!(code(g.add_edge(20, 1, 99, line.clone(), Map::new())), Some("routes::missing-node"));
-    assert_eq!(code(g.add_edge(21, 1, 2, vec![Vec2::zeros()], Map::new())), Some("routes::bad-geometry"));
+    assert_eq!(
+        code(g.add_node(1, Vec2::zeros(), None)),
+        Some("routes::duplicate-id")
+    );
+    assert_eq!(
+        code(g.add_node(4, Vec2::zeros(), Some("entrance"))),
+        Some("routes::duplicate-name")
+    );
+    assert_eq!(
+        code(g.add_node(5, Vec2::new(f64::NAN, 0.0), None)),
+        Some("routes::bad-geometry")
+    );
+    assert_eq!(
+        code(g.add_edge(10, 1, 2, line.clone(), Map::new())),
+        Some("routes::duplicate-id")
+    );
+    assert_eq!(
+        code(g.add_edge(20, 1, 99, line.clone(), Map::new())),
+        Some("routes::missing-node")
+    );
+    assert_eq!(
+        code(g.add_edge(21, 1, 2, vec![Vec2::zeros()], Map::new())),
+        Some("routes::bad-geometry")
+    );
     let bad = [
         json!({ "environment": "inside" }),
         json!({ "speed_limit_mps": -1.0 }),
@@ -104,7 +142,10 @@ fn remove_edge_keeps_id_maps_consistent() {
     }
     assert!(g.remove_edge(10).is_none());
     assert_eq!(g.shortest_path(1, 3), None);
-    assert_eq!(g.shortest_path(2, 1).map(|r| r.edge_ids), Some(vec![11, 12]));
+    assert_eq!(
+        g.shortest_path(2, 1).map(|r| r.edge_ids),
+        Some(vec![11, 12])
+    );
 }
 
 #[test]
@@ -112,8 +153,14 @@ fn one_way_edges_are_respected() {
     let mut g = RouteGraph::new("one-way");
     g.add_node(0, Vec2::new(0.0, 0.0), Some("a")).unwrap();
     g.add_node(1, Vec2::new(3.0, 4.0), Some("b")).unwrap();
-    g.add_edge(2, 0, 1, vec![Vec2::new(0.0, 0.0), Vec2::new(3.0, 4.0)], Map::new())
-        .unwrap();
+    g.add_edge(
+        2,
+        0,
+        1,
+        vec![Vec2::new(0.0, 0.0), Vec2::new(3.0, 4.0)],
+        Map::new(),
+    )
+    .unwrap();
     let r = g.shortest_path(0, 1).unwrap();
     // 3-4-5 triangle: the straight edge is 5 m.
     assert!((r.length_m - 5.0).abs() < 1e-12);
@@ -133,11 +180,20 @@ fn save_and_reload_keep_everything() {
     g.save(&path).unwrap();
     let back = RouteGraph::load(&path).unwrap();
     assert!(back.warnings().is_empty());
-    assert_eq!(back.nodes().collect::<Vec<_>>(), g.nodes().collect::<Vec<_>>());
-    assert_eq!(back.edges().collect::<Vec<_>>(), g.edges().collect::<Vec<_>>());
+    assert_eq!(
+        back.nodes().collect::<Vec<_>>(),
+        g.nodes().collect::<Vec<_>>()
+    );
+    assert_eq!(
+        back.edges().collect::<Vec<_>>(),
+        g.edges().collect::<Vec<_>>()
+    );
     assert_eq!(back.collection_members, g.collection_members);
     // Atomic save leaves no temporary file behind.
-    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names, vec![std::ffi::OsString::from("routes.geojson")]);
 }
 
@@ -167,7 +223,10 @@ fn assert_error(text: &str, code: &str, line: usize) {
     assert_eq!(e.code(), code, "{e}");
     let loc = e.location().unwrap_or_else(|| panic!("no location: {e}"));
     assert_eq!((loc.file.as_str(), loc.line), ("bad.geojson", line), "{e}");
-    assert!(e.to_string().starts_with(&format!("bad.geojson:{line}:")), "{e}");
+    assert!(
+        e.to_string().starts_with(&format!("bad.geojson:{line}:")),
+        "{e}"
+    );
 }
 
 #[test]
@@ -214,7 +273,14 @@ fn missing_node_points_at_the_missing_end() {
     let text = collection(&[N0, N1, edge]);
     assert_error(&text, "routes::missing-node", 9);
     let e = error_of(&text);
-    assert!(matches!(e, RouteError::MissingNode { node_id: 9, end: EdgeEnd::End, .. }));
+    assert!(matches!(
+        e,
+        RouteError::MissingNode {
+            node_id: 9,
+            end: EdgeEnd::End,
+            ..
+        }
+    ));
 }
 
 #[test]
@@ -246,7 +312,9 @@ fn endpoint_mismatch_is_a_located_warning() {
     assert_eq!(w[0].code(), "routes::edge-endpoint-mismatch");
     assert!(w[0].is_warning());
     assert_eq!(w[0].location().map(|l| l.line), Some(6));
-    assert!(matches!(w[0], RouteError::EdgeEndpointMismatch { gap_m, end: EdgeEnd::End, .. } if (gap_m - 0.5).abs() < 1e-12));
+    assert!(
+        matches!(w[0], RouteError::EdgeEndpointMismatch { gap_m, end: EdgeEnd::End, .. } if (gap_m - 0.5).abs() < 1e-12)
+    );
 }
 
 #[test]
@@ -269,7 +337,14 @@ fn nav2_saver_output_without_coordinates_gets_straight_edges() {
 
 /// Minimum over all simple paths of the summed edge lengths (exhaustive DFS).
 fn brute_force_min(g: &RouteGraph, from: u64, to: u64) -> Option<f64> {
-    fn dfs(g: &RouteGraph, at: u64, to: u64, seen: &mut Vec<u64>, so_far: f64, best: &mut Option<f64>) {
+    fn dfs(
+        g: &RouteGraph,
+        at: u64,
+        to: u64,
+        seen: &mut Vec<u64>,
+        so_far: f64,
+        best: &mut Option<f64>,
+    ) {
         if at == to {
             *best = Some(best.map_or(so_far, |b| b.min(so_far)));
             return;
@@ -287,10 +362,7 @@ fn brute_force_min(g: &RouteGraph, from: u64, to: u64) -> Option<f64> {
     best
 }
 
-fn random_graph(
-    points: &[(f64, f64)],
-    edges: &[(usize, usize, (f64, f64))],
-) -> RouteGraph {
+fn random_graph(points: &[(f64, f64)], edges: &[(usize, usize, (f64, f64))]) -> RouteGraph {
     let mut g = RouteGraph::new("random");
     for (i, &(x, y)) in points.iter().enumerate() {
         g.add_node(i as u64, Vec2::new(x, y), None).unwrap();
