@@ -153,15 +153,11 @@ impl MissionPlan {
                         to: to_name.to_owned(),
                         reachable: reachable_pois(graph, from_id),
                     })?;
-<<<<<<< HEAD
             for edge in route
                 .edge_indices
                 .iter()
                 .filter_map(|&e| graph.graph().edge_weight(e))
             {
-=======
-            for edge in route.edge_ids.iter().filter_map(|&id| graph.edge_by_id(id)) {
->>>>>>> nav
                 // Its first point either repeats the previous end (dropped) or starts a connector.
                 let mut points = edge.polyline.iter();
                 if let Some(&first) = points.next() {
