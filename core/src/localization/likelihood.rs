@@ -1,0 +1,441 @@
+//! Likelihood field of an occupancy grid (SPEC §4.7, map-based layer): an exact
+//! Euclidean distance transform (Felzenszwalb–Huttenlocher 2012, separable
+//! lower envelope of parabolas) capped at a maximum distance, turned into a
+//! per-cell likelihood `exp(-d² / 2σ²)`, plus max-pooled copies that give the
+//! correlative matcher its coarse pass (Olson 2009) and the relocalizer its
+//! wide search.
+
+use super::LocalizationError;
+use crate::geom::{Pose2, Vec2};
+
+/// A plain occupancy grid as handed over by the map module.
+#[derive(Debug, Clone, Copy)]
+pub struct GridView<'a> {
+    pub width: u32,
+    pub height: u32,
+    /// Cell edge, metres.
+    pub resolution_m: f64,
+    /// Pose of the lower-left corner of cell (0, 0) in the map frame (yaw handled).
+    pub origin: Pose2,
+    /// Row-major, `y = 0` is the bottom row.
+    pub occupied: &'a [bool],
+}
+
+/// A max-pooled copy of the likelihood: cell `i` holds the maximum of the fine
+/// likelihood over cells `[i - offset, i - offset + window)` in x and in y.
+#[derive(Debug, Clone)]
+pub struct MaxPooled {
+    pub window_cells: usize,
+    pub offset_cells: usize,
+    values: Vec<f32>,
+}
+
+/// Distance and likelihood per cell, in the grid frame (x right, y up, metres
+/// from the lower-left corner).
+#[derive(Debug, Clone)]
+pub struct LikelihoodField {
+    width: usize,
+    height: usize,
+    resolution_m: f64,
+    origin: Pose2,
+    max_distance_m: f64,
+    sigma_m: f64,
+    distance_m: Vec<f32>,
+    likelihood: Vec<f32>,
+    /// Upper bound over a block of `window` translations: the matcher's coarse pass.
+    pub tracking_pool: MaxPooled,
+    /// Centred, wider pooling used to score relocalization hypotheses.
+    pub global_pool: MaxPooled,
+}
+
+/// Parameters of the field.
+#[derive(Debug, Clone, Copy)]
+pub struct FieldParams {
+    /// Distances are capped here (cells farther from any obstacle are "free").
+    pub max_distance_m: f64,
+    /// Width of the likelihood around an obstacle.
+    pub sigma_m: f64,
+    /// Coarse-pass block of the matcher, in cells.
+    pub tracking_pool_cells: usize,
+    /// Window of the relocalizer's pooled field, in cells.
+    pub global_pool_cells: usize,
+}
+
+impl Default for FieldParams {
+    fn default() -> Self {
+        Self {
+            max_distance_m: 1.0,
+            sigma_m: 0.10,
+            tracking_pool_cells: 4,
+            global_pool_cells: 8,
+        }
+    }
+}
+
+/// Stand-in for +∞ in the distance transform: finite so that the parabola
+/// intersections never compute ∞ − ∞.
+const FAR_SQ: f64 = 1e20;
+
+/// 1-D squared distance transform of sampled function `f` (in cells²).
+fn edt_1d(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
+    let n = f.len();
+    if n == 0 {
+        return;
+    }
+    let mut k = 0usize;
+    v[0] = 0;
+    z[0] = f64::NEG_INFINITY;
+    z[1] = f64::INFINITY;
+    for q in 1..n {
+        let qf = q as f64;
+        loop {
+            let vk = v[k] as f64;
+            let s = ((f[q] + qf * qf) - (f[v[k]] + vk * vk)) / (2.0 * qf - 2.0 * vk);
+            if s <= z[k] && k > 0 {
+                k -= 1;
+            } else {
+                k += 1;
+                v[k] = q;
+                z[k] = s;
+                z[k + 1] = f64::INFINITY;
+                break;
+            }
+        }
+    }
+    k = 0;
+    for (q, o) in out.iter_mut().enumerate() {
+        let qf = q as f64;
+        while z[k + 1] < qf {
+            k += 1;
+        }
+        let d = qf - v[k] as f64;
+        *o = d * d + f[v[k]];
+    }
+}
+
+/// Exact squared Euclidean distance (in cells²) from every cell to the nearest
+/// occupied cell; `FAR_SQ`-ish where there is none.
+pub fn squared_distance_cells(width: usize, height: usize, occupied: &[bool]) -> Vec<f64> {
+    let n = width.max(height);
+    let (mut v, mut z) = (vec![0usize; n + 1], vec![0.0f64; n + 2]);
+    let (mut line, mut out) = (vec![0.0f64; n], vec![0.0f64; n]);
+    let mut grid: Vec<f64> = occupied
+        .iter()
+        .map(|&o| if o { 0.0 } else { FAR_SQ })
+        .collect();
+    for y in 0..height {
+        let row = &mut grid[y * width..(y + 1) * width];
+        line[..width].copy_from_slice(row);
+        edt_1d(&line[..width], &mut out[..width], &mut v, &mut z);
+        row.copy_from_slice(&out[..width]);
+    }
+    for x in 0..width {
+        for y in 0..height {
+            line[y] = grid[y * width + x];
+        }
+        edt_1d(&line[..height], &mut out[..height], &mut v, &mut z);
+        for y in 0..height {
+            grid[y * width + x] = out[y];
+        }
+    }
+    grid
+}
+
+/// Sliding-window maximum along one axis; `stride`/`len`/`count` describe the lines.
+fn pool_axis(
+    src: &[f32],
+    dst: &mut [f32],
+    len: usize,
+    lines: usize,
+    along: usize,
+    across: usize,
+    window: usize,
+    offset: usize,
+) {
+    for line in 0..lines {
+        for i in 0..len {
+            let lo = i.saturating_sub(offset);
+            let hi = (i + window).saturating_sub(offset).min(len);
+            let mut m = 0.0f32;
+            for j in lo..hi {
+                m = m.max(src[line * across + j * along]);
+            }
+            dst[line * across + i * along] = m;
+        }
+    }
+}
+
+impl MaxPooled {
+    fn build(fine: &[f32], width: usize, height: usize, window: usize, offset: usize) -> Self {
+        let window = window.max(1);
+        let mut tmp = vec![0.0f32; fine.len()];
+        let mut values = vec![0.0f32; fine.len()];
+        pool_axis(fine, &mut tmp, width, height, 1, width, window, offset);
+        pool_axis(&tmp, &mut values, height, width, width, 1, window, offset);
+        Self {
+            window_cells: window,
+            offset_cells: offset,
+            values,
+        }
+    }
+
+    /// Pooled value of cell (ix, iy); 0 outside the grid.
+    #[inline]
+    pub fn at(&self, width: usize, height: usize, ix: i64, iy: i64) -> f32 {
+        cell_value(&self.values, width, height, ix, iy)
+    }
+}
+
+#[inline]
+fn cell_value(values: &[f32], width: usize, height: usize, ix: i64, iy: i64) -> f32 {
+    if ix < 0 || iy < 0 || ix >= width as i64 || iy >= height as i64 {
+        return 0.0;
+    }
+    values[iy as usize * width + ix as usize]
+}
+
+impl LikelihoodField {
+    /// Builds the field; rejects grids whose size, resolution or origin are unusable.
+    pub fn new(grid: &GridView<'_>, params: &FieldParams) -> Result<Self, LocalizationError> {
+        let (width, height) = (grid.width as usize, grid.height as usize);
+        if width == 0 || height == 0 {
+            return Err(LocalizationError::InvalidGrid("grid has no cells".into()));
+        }
+        if width.checked_mul(height) != Some(grid.occupied.len()) {
+            return Err(LocalizationError::InvalidGrid(format!(
+                "{} cells given for a {width} x {height} grid",
+                grid.occupied.len()
+            )));
+        }
+        if !(grid.resolution_m.is_finite() && grid.resolution_m > 0.0) {
+            return Err(LocalizationError::InvalidGrid(
+                "resolution must be positive".into(),
+            ));
+        }
+        let o = grid.origin;
+        if !(o.x_m.is_finite() && o.y_m.is_finite() && o.yaw_rad.is_finite()) {
+            return Err(LocalizationError::InvalidGrid(
+                "origin is not finite".into(),
+            ));
+        }
+        if !(params.sigma_m > 0.0 && params.max_distance_m > 0.0) {
+            return Err(LocalizationError::InvalidGrid(
+                "sigma and max distance must be positive".into(),
+            ));
+        }
+        let res = grid.resolution_m;
+        let sq = squared_distance_cells(width, height, grid.occupied);
+        let distance_m: Vec<f32> = sq
+            .iter()
+            .map(|&d2| (d2.sqrt() * res).min(params.max_distance_m) as f32)
+            .collect();
+        let inv_two_sigma_sq = 1.0 / (2.0 * params.sigma_m * params.sigma_m);
+        let likelihood: Vec<f32> = distance_m
+            .iter()
+            .map(|&d| {
+                // Capped cells are "no obstacle near": likelihood 0, not exp(-cap²/2σ²).
+                if f64::from(d) >= params.max_distance_m {
+                    0.0
+                } else {
+                    (-f64::from(d) * f64::from(d) * inv_two_sigma_sq).exp() as f32
+                }
+            })
+            .collect();
+        let tracking_pool =
+            MaxPooled::build(&likelihood, width, height, params.tracking_pool_cells, 0);
+        let g = params.global_pool_cells;
+        let global_pool = MaxPooled::build(&likelihood, width, height, g, g / 2);
+        Ok(Self {
+            width,
+            height,
+            resolution_m: res,
+            origin: o,
+            max_distance_m: params.max_distance_m,
+            sigma_m: params.sigma_m,
+            distance_m,
+            likelihood,
+            tracking_pool,
+            global_pool,
+        })
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+    pub fn height(&self) -> usize {
+        self.height
+    }
+    pub fn resolution_m(&self) -> f64 {
+        self.resolution_m
+    }
+    pub fn max_distance_m(&self) -> f64 {
+        self.max_distance_m
+    }
+    pub fn sigma_m(&self) -> f64 {
+        self.sigma_m
+    }
+
+    /// Fine likelihood of cell (ix, iy); 0 outside the grid.
+    #[inline]
+    pub fn cell_likelihood(&self, ix: i64, iy: i64) -> f32 {
+        cell_value(&self.likelihood, self.width, self.height, ix, iy)
+    }
+
+    /// Capped distance (m) of cell (ix, iy) to the nearest obstacle; the cap outside.
+    pub fn cell_distance_m(&self, ix: i64, iy: i64) -> f64 {
+        if ix < 0 || iy < 0 || ix >= self.width as i64 || iy >= self.height as i64 {
+            return self.max_distance_m;
+        }
+        f64::from(self.distance_m[iy as usize * self.width + ix as usize])
+    }
+
+    /// Likelihood at a map-frame point (nearest cell); 0 for non-finite points.
+    pub fn likelihood_at(&self, map_point: Vec2) -> f64 {
+        if !(map_point.x.is_finite() && map_point.y.is_finite()) {
+            return 0.0;
+        }
+        let g = self.origin.inverse_transform_point(map_point);
+        let (ix, iy) = (
+            (g.x / self.resolution_m).floor(),
+            (g.y / self.resolution_m).floor(),
+        );
+        f64::from(self.cell_likelihood(ix as i64, iy as i64))
+    }
+
+    /// Expresses a map-frame pose in the grid frame.
+    pub fn grid_from_map(&self, map_pose: Pose2) -> Pose2 {
+        let p = self.origin.inverse_transform_point(map_pose.position());
+        Pose2::new(p.x, p.y, map_pose.yaw_rad - self.origin.yaw_rad)
+    }
+
+    /// Expresses a grid-frame pose in the map frame.
+    pub fn map_from_grid(&self, grid_pose: Pose2) -> Pose2 {
+        let p = self.origin.transform_point(grid_pose.position());
+        Pose2::new(
+            p.x,
+            p.y,
+            crate::geom::wrap_angle(grid_pose.yaw_rad + self.origin.yaw_rad),
+        )
+    }
+
+    /// Yaw of the grid in the map frame (to rotate covariances back).
+    pub fn origin_yaw_rad(&self) -> f64 {
+        self.origin.yaw_rad
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn brute_force(width: usize, height: usize, occ: &[bool]) -> Vec<f64> {
+        let obstacles: Vec<(usize, usize)> = (0..width * height)
+            .filter(|&i| occ[i])
+            .map(|i| (i % width, i / width))
+            .collect();
+        (0..width * height)
+            .map(|i| {
+                let (x, y) = ((i % width) as f64, (i / width) as f64);
+                obstacles
+                    .iter()
+                    .map(|&(ox, oy)| (x - ox as f64).powi(2) + (y - oy as f64).powi(2))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn distance_transform_matches_brute_force() {
+        // Exact EDT: integer squared distances must agree to rounding (1e-9 cells²).
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for trial in 0..20 {
+            let (w, h) = (rng.random_range(1..40), rng.random_range(1..40));
+            let density = [0.01, 0.05, 0.3][trial % 3];
+            let mut occ: Vec<bool> = (0..w * h).map(|_| rng.random_bool(density)).collect();
+            occ[0] = true; // at least one obstacle so that brute force is finite
+            let fast = squared_distance_cells(w, h, &occ);
+            let slow = brute_force(w, h, &occ);
+            for (a, b) in fast.iter().zip(&slow) {
+                assert!((a - b).abs() < 1e-9, "trial {trial}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn field_caps_and_pools() {
+        // One obstacle in the middle of a 21x21 grid at 0.1 m.
+        let mut occ = vec![false; 21 * 21];
+        occ[10 * 21 + 10] = true;
+        let grid = GridView {
+            width: 21,
+            height: 21,
+            resolution_m: 0.1,
+            origin: Pose2::default(),
+            occupied: &occ,
+        };
+        let params = FieldParams {
+            max_distance_m: 0.5,
+            sigma_m: 0.1,
+            tracking_pool_cells: 3,
+            global_pool_cells: 4,
+        };
+        let f = LikelihoodField::new(&grid, &params).expect("valid grid");
+        assert_eq!(f.cell_likelihood(10, 10), 1.0);
+        // Three cells away = 0.3 m: exp(-0.09/0.02), f32 rounding 1e-6.
+        assert!((f64::from(f.cell_likelihood(13, 10)) - (-4.5f64).exp()).abs() < 1e-6);
+        assert_eq!(f.cell_distance_m(0, 0), 0.5);
+        assert_eq!(f.cell_likelihood(0, 0), 0.0);
+        // Tracking pool covers [i, i+3): cell 8 sees cell 10, cell 7 does not.
+        assert_eq!(f.tracking_pool.at(21, 21, 8, 8), 1.0);
+        assert!(f.tracking_pool.at(21, 21, 7, 10) < 1.0);
+        // Map-frame lookup of the obstacle's centre.
+        assert_eq!(f.likelihood_at(Vec2::new(1.05, 1.05)), 1.0);
+        assert_eq!(f.likelihood_at(Vec2::new(f64::NAN, 1.0)), 0.0);
+    }
+
+    #[test]
+    fn rotated_origin_round_trips() {
+        let occ = vec![true; 4];
+        let grid = GridView {
+            width: 2,
+            height: 2,
+            resolution_m: 0.5,
+            origin: Pose2::new(3.0, -1.0, 0.4),
+            occupied: &occ,
+        };
+        let f = LikelihoodField::new(&grid, &FieldParams::default()).expect("valid grid");
+        let p = Pose2::new(1.0, 2.0, 0.3);
+        let back = f.map_from_grid(f.grid_from_map(p));
+        assert!((back.x_m - p.x_m).abs() < 1e-12 && (back.y_m - p.y_m).abs() < 1e-12);
+        assert!((back.yaw_rad - p.yaw_rad).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rejects_bad_grids() {
+        let occ = vec![false; 5];
+        let base = GridView {
+            width: 2,
+            height: 2,
+            resolution_m: 0.05,
+            origin: Pose2::default(),
+            occupied: &occ,
+        };
+        assert!(LikelihoodField::new(&base, &FieldParams::default()).is_err());
+        let occ4 = vec![false; 4];
+        let nan_res = GridView {
+            resolution_m: f64::NAN,
+            occupied: &occ4,
+            ..base
+        };
+        assert!(LikelihoodField::new(&nan_res, &FieldParams::default()).is_err());
+        let empty = GridView {
+            width: 0,
+            height: 0,
+            occupied: &[],
+            ..base
+        };
+        assert!(LikelihoodField::new(&empty, &FieldParams::default()).is_err());
+    }
+}

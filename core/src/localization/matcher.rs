@@ -1,0 +1,302 @@
+//! Correlative scan matching (SPEC §4.7, map-based layer; Olson 2009, "Real-time
+//! correlative scan matching"): an exhaustive search of a window of
+//! (x, y, yaw) around the predicted pose, scored by the mean likelihood of the
+//! transformed points. Coarse-to-fine: for each yaw, blocks of `k × k`
+//! translations are scored on the max-pooled field (an upper bound of every
+//! fine score in the block), visited best first, and refined at full
+//! resolution until no block can beat the best fine score — the same optimum
+//! as the brute-force search. The pose and its covariance are then the
+//! score-weighted mean and second moment of the surface around the peak.
+
+use super::likelihood::LikelihoodField;
+use crate::geom::{Pose2, Vec2, wrap_angle};
+use nalgebra::{Matrix2, Matrix3, Vector3};
+
+/// Search window and surface parameters of the matcher.
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(deny_unknown_fields)]
+pub struct MatcherParams {
+    /// Half-width of the translation window, metres. Example: 0.3
+    pub window_xy_m: f64,
+    /// Half-width of the yaw window, radians. Example: 0.1
+    pub window_yaw_rad: f64,
+    /// Yaw step of the search, radians. Example: 0.01
+    pub yaw_step_rad: f64,
+    /// Fewer valid points than this: no match. Example: 20
+    pub min_points: usize,
+    /// More points than this are subsampled evenly (cost bound). Example: 400
+    pub max_points: usize,
+    /// Sharpness of the surface weights `exp(gain · n · (s − s_best))`. Example: 0.3
+    pub surface_gain: f64,
+    /// Half-size, in cells, of the neighbourhood used for the covariance. Example: 3
+    pub surface_half_cells: usize,
+    /// Half-size, in yaw steps, of that neighbourhood. Example: 2
+    pub surface_half_yaw_steps: usize,
+}
+
+impl Default for MatcherParams {
+    fn default() -> Self {
+        Self {
+            window_xy_m: 0.3,
+            window_yaw_rad: 0.1,
+            yaw_step_rad: 0.01,
+            min_points: 20,
+            max_points: 400,
+            surface_gain: 0.3,
+            surface_half_cells: 3,
+            surface_half_yaw_steps: 2,
+        }
+    }
+}
+
+/// The best pose of a match, in the map frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MatchResult {
+    pub pose: Pose2,
+    /// Covariance of (x_m, y_m, yaw_rad) in the map frame.
+    pub covariance: Matrix3<f64>,
+    /// Mean likelihood of the points at the best discrete pose, in [0, 1].
+    pub score: f64,
+    /// Points actually used (finite, after subsampling).
+    pub n_points: usize,
+}
+
+/// Finite points of the scan, evenly subsampled down to `max_points`.
+pub fn usable_points(scan: &[Vec2], max_points: usize) -> Vec<Vec2> {
+    let finite: Vec<Vec2> = scan
+        .iter()
+        .copied()
+        .filter(|p| p.x.is_finite() && p.y.is_finite())
+        .collect();
+    if finite.len() <= max_points || max_points == 0 {
+        return finite;
+    }
+    let stride = finite.len() as f64 / max_points as f64;
+    (0..max_points)
+        .map(|i| finite[(i as f64 * stride) as usize])
+        .collect()
+}
+
+/// Points of one yaw candidate as base cell indices (pose translation included).
+struct YawCandidate {
+    yaw_rad: f64,
+    cells: Vec<(i64, i64)>,
+}
+
+fn rotated_cells(points: &[Vec2], grid_pose: Pose2, res: f64) -> Vec<(i64, i64)> {
+    let (s, c) = grid_pose.yaw_rad.sin_cos();
+    points
+        .iter()
+        .map(|p| {
+            let gx = grid_pose.x_m + c * p.x - s * p.y;
+            let gy = grid_pose.y_m + s * p.x + c * p.y;
+            ((gx / res).floor() as i64, (gy / res).floor() as i64)
+        })
+        .collect()
+}
+
+fn fine_score(field: &LikelihoodField, cells: &[(i64, i64)], dx: i64, dy: i64) -> f64 {
+    let sum: f64 = cells
+        .iter()
+        .map(|&(x, y)| f64::from(field.cell_likelihood(x + dx, y + dy)))
+        .sum();
+    sum / cells.len() as f64
+}
+
+fn coarse_score(field: &LikelihoodField, cells: &[(i64, i64)], dx: i64, dy: i64) -> f64 {
+    let (w, h) = (field.width(), field.height());
+    let sum: f64 = cells
+        .iter()
+        .map(|&(x, y)| f64::from(field.tracking_pool.at(w, h, x + dx, y + dy)))
+        .sum();
+    sum / cells.len() as f64
+}
+
+/// Matches `scan` (robot frame) against `field` around `predicted` (map frame).
+/// Returns `None` when fewer than `min_points` finite points remain.
+pub fn match_scan(
+    field: &LikelihoodField,
+    scan: &[Vec2],
+    predicted: Pose2,
+    params: &MatcherParams,
+) -> Option<MatchResult> {
+    let points = usable_points(scan, params.max_points);
+    match_points(field, &points, predicted, params)
+}
+
+/// As [`match_scan`] on points already filtered by [`usable_points`].
+pub fn match_points(
+    field: &LikelihoodField,
+    points: &[Vec2],
+    predicted: Pose2,
+    params: &MatcherParams,
+) -> Option<MatchResult> {
+    if points.len() < params.min_points.max(1) {
+        return None;
+    }
+    if !(predicted.x_m.is_finite() && predicted.y_m.is_finite() && predicted.yaw_rad.is_finite()) {
+        return None;
+    }
+    let res = field.resolution_m();
+    let grid_pred = field.grid_from_map(predicted);
+    let n_xy = (params.window_xy_m / res).round().max(0.0) as i64;
+    let yaw_step = params.yaw_step_rad.max(1e-4);
+    let n_yaw = (params.window_yaw_rad / yaw_step).round().max(0.0) as i64;
+    let candidates: Vec<YawCandidate> = (-n_yaw..=n_yaw)
+        .map(|j| {
+            let yaw_rad = grid_pred.yaw_rad + j as f64 * yaw_step;
+            let pose = Pose2::new(grid_pred.x_m, grid_pred.y_m, yaw_rad);
+            YawCandidate {
+                yaw_rad,
+                cells: rotated_cells(points, pose, res),
+            }
+        })
+        .collect();
+
+    // Coarse pass: one upper bound per (yaw, block of k×k translations).
+    let k = field.tracking_pool.window_cells.max(1) as i64;
+    let mut blocks: Vec<(f64, usize, i64, i64)> = Vec::new();
+    for (yi, cand) in candidates.iter().enumerate() {
+        let mut bx = -n_xy;
+        while bx <= n_xy {
+            let mut by = -n_xy;
+            while by <= n_xy {
+                blocks.push((coarse_score(field, &cand.cells, bx, by), yi, bx, by));
+                by += k;
+            }
+            bx += k;
+        }
+    }
+    // Deterministic order: score, then indices break ties.
+    blocks.sort_by(|a, b| {
+        b.0.total_cmp(&a.0)
+            .then(a.1.cmp(&b.1))
+            .then(a.2.cmp(&b.2))
+            .then(a.3.cmp(&b.3))
+    });
+
+    let mut best = (f64::NEG_INFINITY, 0usize, 0i64, 0i64);
+    for &(upper, yi, bx, by) in &blocks {
+        if upper <= best.0 {
+            break; // no remaining block can beat the best fine pose
+        }
+        let cells = &candidates[yi].cells;
+        for dx in bx..(bx + k).min(n_xy + 1) {
+            for dy in by..(by + k).min(n_xy + 1) {
+                let s = fine_score(field, cells, dx, dy);
+                if s > best.0 {
+                    best = (s, yi, dx, dy);
+                }
+            }
+        }
+    }
+    if !best.0.is_finite() {
+        return None;
+    }
+    let (best_score, best_yi, best_dx, best_dy) = best;
+
+    // Surface around the peak: weighted mean and covariance (grid frame).
+    let hc = params.surface_half_cells as i64;
+    let hy = params.surface_half_yaw_steps as i64;
+    let gain = params.surface_gain * points.len() as f64;
+    let (mut w_sum, mut mean) = (0.0, Vector3::zeros());
+    let mut samples: Vec<(f64, Vector3<f64>)> = Vec::new();
+    for j in -hy..=hy {
+        let yi = best_yi as i64 + j;
+        let cells_owned;
+        let (cells, yaw_rad) = if yi >= 0 && (yi as usize) < candidates.len() {
+            (
+                &candidates[yi as usize].cells,
+                candidates[yi as usize].yaw_rad,
+            )
+        } else {
+            let yaw_rad = grid_pred.yaw_rad + (yi - n_yaw) as f64 * yaw_step;
+            cells_owned = rotated_cells(
+                points,
+                Pose2::new(grid_pred.x_m, grid_pred.y_m, yaw_rad),
+                res,
+            );
+            (&cells_owned, yaw_rad)
+        };
+        for dx in (best_dx - hc)..=(best_dx + hc) {
+            for dy in (best_dy - hc)..=(best_dy + hc) {
+                let s = fine_score(field, cells, dx, dy);
+                let w = (gain * (s - best_score)).exp();
+                let x = Vector3::new(
+                    dx as f64 * res,
+                    dy as f64 * res,
+                    yaw_rad - grid_pred.yaw_rad,
+                );
+                w_sum += w;
+                mean += w * x;
+                samples.push((w, x));
+            }
+        }
+    }
+    // w_sum ≥ 1: the peak itself is in the neighbourhood with weight exp(0).
+    mean /= w_sum;
+    let mut cov = Matrix3::zeros();
+    for (w, x) in &samples {
+        let d = x - mean;
+        cov += *w * d * d.transpose();
+    }
+    cov /= w_sum;
+    // Discretisation floor: a uniform error over one cell / one yaw step.
+    cov[(0, 0)] += res * res / 12.0;
+    cov[(1, 1)] += res * res / 12.0;
+    cov[(2, 2)] += yaw_step * yaw_step / 12.0;
+
+    let grid_pose = Pose2::new(
+        grid_pred.x_m + mean.x,
+        grid_pred.y_m + mean.y,
+        wrap_angle(grid_pred.yaw_rad + mean.z),
+    );
+    let pose = field.map_from_grid(grid_pose);
+    let (s, c) = field.origin_yaw_rad().sin_cos();
+    let r = Matrix2::new(c, -s, s, c);
+    let xy = r * cov.fixed_view::<2, 2>(0, 0) * r.transpose();
+    let xyaw = r * cov.fixed_view::<2, 1>(0, 2);
+    let mut covariance = cov;
+    covariance.fixed_view_mut::<2, 2>(0, 0).copy_from(&xy);
+    covariance.fixed_view_mut::<2, 1>(0, 2).copy_from(&xyaw);
+    covariance
+        .fixed_view_mut::<1, 2>(2, 0)
+        .copy_from(&xyaw.transpose());
+    Some(MatchResult {
+        pose,
+        covariance,
+        score: best_score,
+        n_points: points.len(),
+    })
+}
+
+/// Brute-force reference: every fine pose of the window, no pooling.
+#[cfg(test)]
+pub(crate) fn brute_force_best(
+    field: &LikelihoodField,
+    points: &[Vec2],
+    predicted: Pose2,
+    params: &MatcherParams,
+) -> (f64, Pose2) {
+    let res = field.resolution_m();
+    let g = field.grid_from_map(predicted);
+    let n_xy = (params.window_xy_m / res).round() as i64;
+    let n_yaw = (params.window_yaw_rad / params.yaw_step_rad).round() as i64;
+    let mut best = (f64::NEG_INFINITY, predicted);
+    for j in -n_yaw..=n_yaw {
+        let yaw = g.yaw_rad + j as f64 * params.yaw_step_rad;
+        let cells = rotated_cells(points, Pose2::new(g.x_m, g.y_m, yaw), res);
+        for dx in -n_xy..=n_xy {
+            for dy in -n_xy..=n_xy {
+                let s = fine_score(field, &cells, dx, dy);
+                if s > best.0 {
+                    let pose = Pose2::new(g.x_m + dx as f64 * res, g.y_m + dy as f64 * res, yaw);
+                    best = (s, field.map_from_grid(pose));
+                }
+            }
+        }
+    }
+    best
+}

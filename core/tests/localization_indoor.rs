@@ -1,0 +1,89 @@
+//! Indoor scenario (SPEC §4.7, issue 5): 50 m through the ring corridor of a
+//! synthetic building with realistic odometry drift (2 % scale, 0.01 rad/s gyro
+//! bias, noise), 360-beam scans with 2 cm noise. Targets: position RMS ≤ 0.10 m,
+//! heading RMS ≤ 2°, never LOST.
+
+mod localization_support;
+
+use budde_core::geom::{Pose2, Vec2};
+use localization_support::*;
+
+fn corridor_loop() -> Vec<Vec2> {
+    vec![
+        Vec2::new(28.8, 3.2),
+        Vec2::new(28.8, 18.8),
+        Vec2::new(3.2, 18.8),
+        Vec2::new(3.2, 3.2),
+    ]
+}
+
+fn indoor_run(seed: u64, drift: Drift) -> RunStats {
+    let grid = indoor_map();
+    let field = grid.field();
+    let start = Pose2::new(3.2, 3.2, 0.0);
+    let truth = drive(start, &corridor_loop(), 1.0, 0.1, 50.0);
+    let no_gnss = |_: Pose2| None;
+    run(&Scenario {
+        grid: &grid,
+        field: &field,
+        truth: &truth,
+        start,
+        drift,
+        max_range_m: 12.0,
+        gnss: &no_gnss,
+        seed,
+    })
+}
+
+#[test]
+fn indoor_50m_with_drift_meets_accuracy_and_never_lost() {
+    let st = indoor_run(1, REALISTIC_DRIFT);
+    println!("indoor: {st:?}");
+    assert!(st.ticks >= 500, "drove {} ticks", st.ticks);
+    assert!(
+        st.position_rms_m <= 0.10,
+        "position RMS {:.3} m",
+        st.position_rms_m
+    );
+    assert!(
+        st.heading_rms_rad.to_degrees() <= 2.0,
+        "heading RMS {:.2} deg",
+        st.heading_rms_rad.to_degrees()
+    );
+    assert!(!st.ever_lost, "lost (min quality {:.2})", st.min_quality);
+}
+
+#[test]
+fn dead_reckoning_alone_would_fail_the_target() {
+    // The same drift without a map: the test above is not passing trivially.
+    let grid = Grid::new(32.0, 22.0, false);
+    let field = grid.field();
+    let start = Pose2::new(3.2, 3.2, 0.0);
+    let truth = drive(start, &corridor_loop(), 1.0, 0.1, 50.0);
+    let no_gnss = |_: Pose2| None;
+    let st = run(&Scenario {
+        grid: &grid,
+        field: &field,
+        truth: &truth,
+        start,
+        drift: REALISTIC_DRIFT,
+        max_range_m: 12.0,
+        gnss: &no_gnss,
+        seed: 1,
+    });
+    println!("dead reckoning: {st:?}");
+    assert!(
+        st.position_rms_m > 0.3,
+        "odometry RMS {:.3} m",
+        st.position_rms_m
+    );
+    assert!(st.ever_lost, "an empty map must lower the quality to LOST");
+}
+
+#[test]
+fn same_seed_gives_bit_identical_results() {
+    let a = indoor_run(5, REALISTIC_DRIFT);
+    let b = indoor_run(5, REALISTIC_DRIFT);
+    assert_eq!(a.position_rms_m.to_bits(), b.position_rms_m.to_bits());
+    assert_eq!(a.final_pose, b.final_pose);
+}
