@@ -4,7 +4,8 @@
 //! to 0 as the filter's position σ grows from `sigma_good_m` to `sigma_bad_m`,
 //! and the evidence is a low-pass (time constant `evidence_tau_s`) of what each
 //! tick brought: an accepted map match scores by its match score, an accepted
-//! GNSS fix by its σ, a gated or missing measurement scores 0, and bad input
+//! GNSS fix by its σ (a match is discounted by up to half as its innovation
+//! approaches the χ² gate), a gated or missing measurement scores 0, and bad input
 //! (NaN points, invalid odometry) scales the tick down.
 
 /// Thresholds of the quality figure and of LOST.
@@ -17,14 +18,16 @@ pub struct QualityParams {
     pub sigma_good_m: f64,
     /// Position σ giving a zero covariance term, m. Example: 0.60
     pub sigma_bad_m: f64,
-    /// Match score giving full evidence. Example: 0.65
+    /// Match score giving full evidence. Example: 0.8
     pub score_good: f64,
-    /// Match score giving no evidence (and below which a match is not fused). Example: 0.35
+    /// Match score giving no evidence (and below which a match is not fused). Example: 0.55
     pub score_bad: f64,
     /// GNSS σ giving full evidence, m. Example: 0.5
     pub gnss_sigma_good_m: f64,
     /// GNSS σ giving no evidence, m. Example: 2.0
     pub gnss_sigma_bad_m: f64,
+    /// A GNSS fix keeps counting as evidence this long (receivers send 1–10 Hz), s. Example: 0.6
+    pub gnss_hold_s: f64,
     /// Time constant of the evidence low-pass, s. Example: 0.3
     pub evidence_tau_s: f64,
     /// Quality below this is "poor" (T1). Example: 0.3
@@ -42,10 +45,11 @@ impl Default for QualityParams {
         Self {
             sigma_good_m: 0.10,
             sigma_bad_m: 0.60,
-            score_good: 0.65,
-            score_bad: 0.35,
+            score_good: 0.8,
+            score_bad: 0.55,
             gnss_sigma_good_m: 0.5,
             gnss_sigma_bad_m: 2.0,
+            gnss_hold_s: 0.6,
             evidence_tau_s: 0.3,
             lost_below: 0.3,
             lost_after_s: 0.3,
@@ -60,6 +64,8 @@ impl Default for QualityParams {
 pub struct TickEvidence {
     /// Score of a fused (accepted) map match.
     pub accepted_match_score: Option<f64>,
+    /// Its innovation d² as a fraction of the gate (0: on the prediction, 1: at the gate).
+    pub match_gate_fraction: f64,
     /// σ of a fused (accepted) GNSS fix, m.
     pub accepted_gnss_sigma_m: Option<f64>,
     /// Fraction of scan points that were finite (1 for an empty scan: nothing was bad).
@@ -79,6 +85,9 @@ fn ramp(x: f64, zero_at: f64, one_at: f64) -> f64 {
 pub struct QualityMonitor {
     pub params: QualityParams,
     evidence: f64,
+    /// Evidence of the last accepted GNSS fix and its age, s.
+    gnss_term: f64,
+    gnss_age_s: f64,
 }
 
 impl QualityMonitor {
@@ -87,6 +96,8 @@ impl QualityMonitor {
         Self {
             params,
             evidence: 1.0,
+            gnss_term: 0.0,
+            gnss_age_s: f64::INFINITY,
         }
     }
 
@@ -98,22 +109,33 @@ impl QualityMonitor {
     /// Folds one tick in and returns the quality.
     pub fn update(&mut self, dt_s: f64, tick: &TickEvidence, position_sigma_m: f64) -> f64 {
         let p = &self.params;
-        let match_term = tick
-            .accepted_match_score
-            .map_or(0.0, |s| ramp(s, p.score_bad, p.score_good));
-        let gnss_term = tick
-            .accepted_gnss_sigma_m
-            .map_or(0.0, |s| ramp(s, p.gnss_sigma_bad_m, p.gnss_sigma_good_m));
-        let mut e = match_term.max(gnss_term);
-        e *= tick.finite_point_fraction.clamp(0.0, 1.0);
-        if !tick.is_odometry_valid {
-            e *= 0.5;
-        }
         let dt = if dt_s.is_finite() && dt_s > 0.0 {
             dt_s.min(1.0)
         } else {
             0.1
         };
+        // Gating history: a match accepted just inside the gate is weak evidence.
+        let consistency = 1.0 - 0.5 * tick.match_gate_fraction.clamp(0.0, 1.0);
+        let match_term = tick
+            .accepted_match_score
+            .map_or(0.0, |s| ramp(s, p.score_bad, p.score_good) * consistency);
+        match tick.accepted_gnss_sigma_m {
+            Some(s) => {
+                (self.gnss_term, self.gnss_age_s) =
+                    (ramp(s, p.gnss_sigma_bad_m, p.gnss_sigma_good_m), 0.0)
+            }
+            None => self.gnss_age_s += dt,
+        }
+        let gnss_term = if self.gnss_age_s <= p.gnss_hold_s + 1e-9 {
+            self.gnss_term
+        } else {
+            0.0
+        };
+        let mut e = match_term.max(gnss_term);
+        e *= tick.finite_point_fraction.clamp(0.0, 1.0);
+        if !tick.is_odometry_valid {
+            e *= 0.5;
+        }
         let alpha = 1.0 - (-dt / p.evidence_tau_s.max(1e-3)).exp();
         self.evidence += alpha * (e - self.evidence);
         let cov_term = ramp(position_sigma_m, p.sigma_bad_m, p.sigma_good_m);
