@@ -46,7 +46,7 @@ fn gnss_5hz<'a>(
 ) -> impl Fn(Pose2) -> Option<f64> + 'a {
     move |p: Pose2| {
         tick.set(tick.get() + 1);
-        (tick.get() % 2 == 0 && open_sky(p)).then_some(0.3)
+        (tick.get().is_multiple_of(2) && open_sky(p)).then_some(0.3)
     }
 }
 

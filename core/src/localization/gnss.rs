@@ -86,7 +86,7 @@ impl Datum {
     /// A usable fix from a GGA sentence; `None` without a satellite fix, HDOP or position.
     pub fn fix_from_gga(&self, gga: &Gga) -> Option<Fix> {
         let (lat, lon, hdop) = (gga.lat_deg?, gga.lon_deg?, gga.hdop?);
-        if !gga.quality.is_satellite_fix() || !(hdop.is_finite() && hdop > 0.0) {
+        if !(gga.quality.is_satellite_fix() && hdop.is_finite() && hdop > 0.0) {
             return None;
         }
         let p = self.map_from_geodetic(lat, lon);

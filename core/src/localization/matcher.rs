@@ -271,32 +271,3 @@ pub fn match_points(
         n_points: points.len(),
     })
 }
-
-/// Brute-force reference: every fine pose of the window, no pooling.
-#[cfg(test)]
-pub(crate) fn brute_force_best(
-    field: &LikelihoodField,
-    points: &[Vec2],
-    predicted: Pose2,
-    params: &MatcherParams,
-) -> (f64, Pose2) {
-    let res = field.resolution_m();
-    let g = field.grid_from_map(predicted);
-    let n_xy = (params.window_xy_m / res).round() as i64;
-    let n_yaw = (params.window_yaw_rad / params.yaw_step_rad).round() as i64;
-    let mut best = (f64::NEG_INFINITY, predicted);
-    for j in -n_yaw..=n_yaw {
-        let yaw = g.yaw_rad + j as f64 * params.yaw_step_rad;
-        let cells = rotated_cells(points, Pose2::new(g.x_m, g.y_m, yaw), res);
-        for dx in -n_xy..=n_xy {
-            for dy in -n_xy..=n_xy {
-                let s = fine_score(field, &cells, dx, dy);
-                if s > best.0 {
-                    let pose = Pose2::new(g.x_m + dx as f64 * res, g.y_m + dy as f64 * res, yaw);
-                    best = (s, field.map_from_grid(pose));
-                }
-            }
-        }
-    }
-    best
-}

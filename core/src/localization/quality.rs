@@ -203,6 +203,7 @@ mod tests {
     fn good_tick() -> TickEvidence {
         TickEvidence {
             accepted_match_score: Some(0.9),
+            match_gate_fraction: 0.0,
             accepted_gnss_sigma_m: None,
             finite_point_fraction: 1.0,
             is_odometry_valid: true,
