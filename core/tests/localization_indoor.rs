@@ -87,3 +87,38 @@ fn same_seed_gives_bit_identical_results() {
     assert_eq!(a.position_rms_m.to_bits(), b.position_rms_m.to_bits());
     assert_eq!(a.final_pose, b.final_pose);
 }
+
+#[test]
+fn wheel_slip_of_30_percent_is_absorbed_by_the_map() {
+    // Odometry over-reads speed by 30 % for the whole drive (slipping wheels).
+    let slip = Drift {
+        speed_scale: 1.3,
+        ..REALISTIC_DRIFT
+    };
+    let st = indoor_run(3, slip);
+    println!("slip: {st:?}");
+    assert!(
+        st.position_rms_m <= 0.10,
+        "position RMS {:.3} m",
+        st.position_rms_m
+    );
+    assert!(!st.ever_lost, "lost (min quality {:.2})", st.min_quality);
+}
+
+#[test]
+fn indoor_accuracy_holds_across_seeds() {
+    for seed in 10..14 {
+        let st = indoor_run(seed, REALISTIC_DRIFT);
+        assert!(
+            st.position_rms_m <= 0.10,
+            "seed {seed}: position RMS {:.3} m",
+            st.position_rms_m
+        );
+        assert!(
+            st.heading_rms_rad.to_degrees() <= 2.0,
+            "seed {seed}: heading RMS {:.2} deg",
+            st.heading_rms_rad.to_degrees()
+        );
+        assert!(!st.ever_lost, "seed {seed}: lost");
+    }
+}

@@ -14,7 +14,7 @@ use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector2, Vector3};
 pub struct EkfParams {
     /// Wheel-speed noise independent of speed, m/s. Example: 0.02
     pub sigma_speed_mps: f64,
-    /// Wheel-speed noise proportional to speed (slip, radius error), fraction. Example: 0.05
+    /// Wheel-speed noise proportional to speed (slip, radius error), fraction. Example: 0.15
     pub sigma_speed_fraction: f64,
     /// Yaw-rate noise including an unmodelled gyro bias, rad/s. Example: 0.02
     pub sigma_yaw_rate_rps: f64,
@@ -38,7 +38,7 @@ impl Default for EkfParams {
     fn default() -> Self {
         Self {
             sigma_speed_mps: 0.02,
-            sigma_speed_fraction: 0.05,
+            sigma_speed_fraction: 0.15,
             sigma_yaw_rate_rps: 0.02,
             sigma_speed_missing_mps: 1.5,
             sigma_yaw_rate_missing_rps: 1.0,

@@ -3,6 +3,7 @@
 //! filter with innovation gating, the quality figure and LOST, and
 //! relocalization. Entry point: [`Localizer::step`], once per control tick.
 
+pub mod distance;
 pub mod ekf;
 pub mod gnss;
 pub mod likelihood;

@@ -295,6 +295,21 @@ pub fn run(s: &Scenario<'_>) -> RunStats {
         se_pos += err.norm_squared();
         se_yaw += yaw_err * yaw_err;
         st.max_error_m = st.max_error_m.max(err.norm());
+        if std::env::var_os("LOC_DIAG").is_some() && (err.norm() > 0.1 || out.quality < 0.5) {
+            println!(
+                "t{} truth {:.2},{:.2} err {:.3},{:.3} q {:.2} score {:?} {:?} cov {:.4} {:.4}",
+                st.ticks,
+                truth.x_m,
+                truth.y_m,
+                err.x,
+                err.y,
+                out.quality,
+                out.match_score,
+                out.match_outcome,
+                out.covariance[(0, 0)],
+                out.covariance[(1, 1)]
+            );
+        }
         if let Some(prev) = last_err {
             st.max_error_jump_m = st.max_error_jump_m.max((err - prev).norm());
         }
@@ -310,4 +325,73 @@ pub fn run(s: &Scenario<'_>) -> RunStats {
     st.heading_rms_rad = (se_yaw / n).sqrt();
     st.mean_quality = q_sum / n;
     st
+}
+
+/// `<project root>/../shared`, or `$BUDDE_SHARED_DIR`.
+pub fn shared_dir() -> std::path::PathBuf {
+    match std::env::var_os("BUDDE_SHARED_DIR") {
+        Some(d) => d.into(),
+        None => std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("..")
+            .join("..")
+            .join("shared"),
+    }
+}
+
+/// Tiny binary-PGM (P5, maxval ≤ 255) reader: (width, height, pixels with row 0 at the top).
+pub fn read_pgm(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
+    let mut fields = Vec::new();
+    let mut i = 0;
+    while fields.len() < 4 {
+        while i < bytes.len() && bytes[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        if i < bytes.len() && bytes[i] == b'#' {
+            while i < bytes.len() && bytes[i] != b'\n' {
+                i += 1;
+            }
+            continue;
+        }
+        let start = i;
+        while i < bytes.len() && !bytes[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        if start == i {
+            return Err("truncated header".into());
+        }
+        fields.push(String::from_utf8_lossy(&bytes[start..i]).into_owned());
+    }
+    if fields[0] != "P5" {
+        return Err(format!("not a binary PGM: {}", fields[0]));
+    }
+    let num = |s: &str| s.parse::<u32>().map_err(|e| format!("{s}: {e}"));
+    let (w, h, maxval) = (num(&fields[1])?, num(&fields[2])?, num(&fields[3])?);
+    if maxval > 255 {
+        return Err("16-bit PGM not supported".into());
+    }
+    let data = bytes
+        .get(i + 1..i + 1 + (w * h) as usize)
+        .ok_or("truncated pixels")?;
+    Ok((w, h, data.to_vec()))
+}
+
+/// The Nav2 depot map (0.05 m, origin [0, 0, 0]); pixel < 100 = occupied.
+pub fn depot_map() -> Grid {
+    let path = shared_dir().join("interop").join("nav2").join("depot.pgm");
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let (w, h, px) = read_pgm(&bytes).expect("valid depot.pgm");
+    let mut occupied = vec![false; (w * h) as usize];
+    for row in 0..h {
+        for col in 0..w {
+            // Image row 0 is the top; grid row 0 is the bottom.
+            occupied[((h - 1 - row) * w + col) as usize] = px[(row * w + col) as usize] < 100;
+        }
+    }
+    Grid {
+        width: w,
+        height: h,
+        resolution_m: 0.05,
+        origin: Pose2::default(),
+        occupied,
+    }
 }
