@@ -6,10 +6,12 @@
 mod localization_support;
 
 use budde_core::geom::Pose2;
+use budde_core::localization::RelocalizeParams;
+use budde_core::localization::relocalize::Relocalizer;
 use budde_core::localization::{
     LocalizationInput, LocalizationParams, Localizer, MatcherParams, match_scan,
 };
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use localization_support::indoor_map;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -44,6 +46,17 @@ fn bench(c: &mut Criterion) {
                 &MatcherParams::default(),
             ))
         })
+    });
+    // One tick of the wide relocalization sweep (8000 hypotheses × 90 points).
+    let points = budde_core::localization::matcher::usable_points(&scan, 400);
+    let mut fresh = Relocalizer::new(RelocalizeParams::default());
+    fresh.start(Pose2::new(13.5, 5.0, 0.0));
+    c.bench_function("relocalize_sweep_tick", |b| {
+        b.iter_batched(
+            || fresh.clone(),
+            |mut r| black_box(r.step(&field, &points, Pose2::default(), &MatcherParams::default())),
+            BatchSize::SmallInput,
+        )
     });
     c.bench_function("likelihood_field_640x440", |b| {
         b.iter(|| black_box(grid.field()))

@@ -26,11 +26,24 @@ fn still_input(scan: &[Vec2]) -> LocalizationInput<'_> {
 
 #[test]
 fn kidnap_of_3m_is_detected_within_1s_and_recovered_within_10s() {
+    // 3 m north, through the wall into the first room.
+    kidnap(Pose2::new(9.0, 3.2, 0.3), Pose2::new(9.0, 6.2, 0.3), 11);
+}
+
+#[test]
+fn kidnap_with_a_turn_is_recovered() {
+    // 3 m along the right corridor and turned by 100°.
+    kidnap(
+        Pose2::new(28.8, 8.0, 1.57),
+        Pose2::new(28.6, 11.0, 3.32),
+        12,
+    );
+}
+
+fn kidnap(before: Pose2, after: Pose2, seed: u64) {
     let grid = indoor_map();
     let field = grid.field();
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let before = Pose2::new(9.0, 3.2, 0.3);
-    let after = Pose2::new(9.0, 6.2, 0.3); // 3 m north, through the wall into the first room
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut loc = Localizer::new(LocalizationParams::default(), before);
     for _ in 0..20 {
         let scan = grid.scan(before, 360, 12.0, 0.02, &mut rng);

@@ -26,9 +26,9 @@ pub struct RelocalizeParams {
     pub step_yaw_rad: f64,
     /// Scan points used to score the sweep. Example: 90
     pub sweep_points: usize,
-    /// Hypotheses scored per tick (bounds the cost of a tick). Example: 8000
+    /// Hypotheses scored per tick (bounds the cost of a tick: ~2 ms). Example: 2500
     pub hypotheses_per_tick: usize,
-    /// Distinct hypotheses kept for refinement. Example: 8
+    /// Distinct hypotheses kept for refinement (each costs one match per tick). Example: 6
     pub keep_best: usize,
     /// A refined hypothesis must score at least this. Example: 0.6
     pub accept_score: f64,
@@ -48,8 +48,8 @@ impl Default for RelocalizeParams {
             step_xy_m: 0.25,
             step_yaw_rad: 10f64.to_radians(),
             sweep_points: 90,
-            hypotheses_per_tick: 8000,
-            keep_best: 8,
+            hypotheses_per_tick: 2500,
+            keep_best: 6,
             accept_score: 0.6,
             accept_margin: 0.05,
             confirm_ticks: 3,
@@ -322,4 +322,48 @@ fn sweep_score(field: &LikelihoodField, points: &[Vec2], pose: Pose2) -> f64 {
         })
         .sum();
     sum / points.len().max(1) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn h(x: f64, score: f64) -> Hypothesis {
+        Hypothesis {
+            pose: Pose2::new(x, 0.0, 0.0),
+            score,
+        }
+    }
+
+    #[test]
+    fn best_list_is_sorted_capped_and_distinct() {
+        let mut list = Vec::new();
+        for (x, s) in [
+            (0.0, 0.5),
+            (3.0, 0.9),
+            (0.2, 0.7),
+            (6.0, 0.1),
+            (9.0, 0.8),
+            (12.0, 0.6),
+        ] {
+            insert_distinct(&mut list, h(x, s), 3);
+        }
+        // (0.2, 0.7) replaced its neighbour (0.0, 0.5); the cap of 3 drops 0.6 and 0.1.
+        let got: Vec<(f64, f64)> = list.iter().map(|h| (h.pose.x_m, h.score)).collect();
+        assert_eq!(got, vec![(3.0, 0.9), (9.0, 0.8), (0.2, 0.7)]);
+    }
+
+    #[test]
+    fn lattice_covers_the_window() {
+        let r = Relocalizer::new(RelocalizeParams::default());
+        let (side, n_yaw) = r.lattice_dims();
+        // ±4 m at 0.25 m: 33 per axis; 2π at 10°: 36 headings.
+        assert_eq!((side, n_yaw), (33, 36));
+        let c = Pose2::new(1.0, 2.0, 0.0);
+        let first = r.lattice_pose(c, 0);
+        let last = r.lattice_pose(c, side * side * n_yaw - 1);
+        assert!((first.x_m + 3.0).abs() < 1e-12 && (first.y_m + 2.0).abs() < 1e-12);
+        assert!((last.x_m - 5.0).abs() < 1e-12 && (last.y_m - 6.0).abs() < 1e-12);
+        assert!((wrap_angle(last.yaw_rad - first.yaw_rad) + 10f64.to_radians()).abs() < 1e-9);
+    }
 }
