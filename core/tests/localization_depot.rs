@@ -50,8 +50,9 @@ fn depot_aisles_meet_the_indoor_numbers() {
         max_range_m: 12.0,
         gnss: &no_gnss,
         seed: 8,
+        initial_error: Pose2::default(),
     });
-    println!("depot: {st:?}");
+    println!("depot: {}", st.summary());
     assert!(st.ticks >= 500, "drove {} ticks", st.ticks);
     assert!(
         st.position_rms_m <= 0.10,

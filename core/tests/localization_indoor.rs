@@ -32,13 +32,14 @@ fn indoor_run(seed: u64, drift: Drift) -> RunStats {
         max_range_m: 12.0,
         gnss: &no_gnss,
         seed,
+        initial_error: Pose2::default(),
     })
 }
 
 #[test]
 fn indoor_50m_with_drift_meets_accuracy_and_never_lost() {
     let st = indoor_run(1, REALISTIC_DRIFT);
-    println!("indoor: {st:?}");
+    println!("indoor: {}", st.summary());
     assert!(st.ticks >= 500, "drove {} ticks", st.ticks);
     assert!(
         st.position_rms_m <= 0.10,
@@ -70,8 +71,9 @@ fn dead_reckoning_alone_would_fail_the_target() {
         max_range_m: 12.0,
         gnss: &no_gnss,
         seed: 1,
+        initial_error: Pose2::default(),
     });
-    println!("dead reckoning: {st:?}");
+    println!("dead reckoning: {}", st.summary());
     assert!(
         st.position_rms_m > 0.3,
         "odometry RMS {:.3} m",
@@ -96,7 +98,7 @@ fn wheel_slip_of_30_percent_is_absorbed_by_the_map() {
         ..REALISTIC_DRIFT
     };
     let st = indoor_run(3, slip);
-    println!("slip: {st:?}");
+    println!("slip: {}", st.summary());
     assert!(
         st.position_rms_m <= 0.10,
         "position RMS {:.3} m",

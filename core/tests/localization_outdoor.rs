@@ -74,8 +74,9 @@ fn outdoor_sidewalk_with_gnss_meets_accuracy() {
         max_range_m: 15.0,
         gnss: &gnss,
         seed: 2,
+        initial_error: Pose2::default(),
     });
-    println!("outdoor: {st:?}");
+    println!("outdoor: {}", st.summary());
     assert!(st.ticks >= 400);
     assert!(
         st.position_rms_m <= 0.30,
@@ -109,8 +110,9 @@ fn open_field_gnss_only_stays_localized() {
         max_range_m: 15.0,
         gnss: &gnss,
         seed: 9,
+        initial_error: Pose2::default(),
     });
-    println!("gnss only: {st:?}");
+    println!("gnss only: {}", st.summary());
     assert!(
         st.position_rms_m <= 0.30,
         "position RMS {:.3} m",
@@ -137,8 +139,9 @@ fn entrance_transition_without_jump() {
         max_range_m: 15.0,
         gnss: &gnss,
         seed: 6,
+        initial_error: Pose2::default(),
     });
-    println!("entrance: {st:?}");
+    println!("entrance: {}", st.summary());
     assert!(st.final_pose.x_m > 40.0, "drove inside");
     assert!(
         st.max_error_jump_m <= 0.2,
@@ -151,4 +154,49 @@ fn entrance_transition_without_jump() {
         st.position_rms_m
     );
     assert!(!st.ever_lost, "lost (min quality {:.2})", st.min_quality);
+}
+
+#[test]
+fn wrong_start_outdoors_is_recovered_from_gnss() {
+    // The start POI is 5 m off: GNSS is gated, quality collapses, LOST, and a run
+    // of consistent fixes re-initialises the position within 3 s.
+    let grid = sidewalk_map();
+    let field = grid.field();
+    let start = Pose2::new(2.0, 8.0, 0.0);
+    let truth = drive(
+        start,
+        &[Vec2::new(30.0, 9.0), Vec2::new(56.0, 8.0)],
+        1.2,
+        0.1,
+        30.0,
+    );
+    let tick = Cell::new(0);
+    let sky = |_: Pose2| true;
+    let gnss = gnss_5hz(&sky, &tick);
+    let initial_error = Pose2::new(4.0, -3.0, 0.0);
+    let st = run(&Scenario {
+        grid: &grid,
+        field: &field,
+        truth: &truth,
+        start,
+        drift: REALISTIC_DRIFT,
+        max_range_m: 15.0,
+        gnss: &gnss,
+        seed: 4,
+        initial_error,
+    });
+    let recovered = st
+        .errors_m
+        .iter()
+        .position(|&e| e < 0.5)
+        .expect("never recovered");
+    println!(
+        "wrong start: recovered after {recovered} ticks, lost {}",
+        st.ever_lost
+    );
+    assert!(st.ever_lost, "a 5 m start error must be noticed");
+    assert!(recovered <= 30, "recovered after {recovered} ticks");
+    let tail = &st.errors_m[recovered + 20..];
+    let tail_rms = (tail.iter().map(|e| e * e).sum::<f64>() / tail.len() as f64).sqrt();
+    assert!(tail_rms <= 0.30, "RMS after recovery {tail_rms:.3} m");
 }

@@ -184,3 +184,38 @@ fn nan_odometry_while_driving_keeps_tracking() {
     }
     assert!(worst < 0.15, "worst error {worst:.3} m");
 }
+
+fn wild() -> impl proptest::strategy::Strategy<Value = f64> {
+    use proptest::prelude::*;
+    prop_oneof![
+        -20.0..20.0f64,
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(1e300),
+        Just(-1e300),
+        Just(0.0),
+    ]
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    #[test]
+    fn hostile_input_never_panics_and_keeps_the_state_finite(
+        ticks in proptest::collection::vec((wild(), wild(), wild(), wild(), proptest::collection::vec((wild(), wild()), 0..60), proptest::option::of((wild(), wild(), wild()))), 1..8)
+    ) {
+        let grid = indoor_map();
+        let field = grid.field();
+        let mut loc = Localizer::new(LocalizationParams::default(), Pose2::new(9.0, 3.2, 0.0));
+        for (dt, v, w, imu, pts, gnss) in &ticks {
+            let scan: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+            let gnss = gnss.map(|(x, y, hdop)| budde_core::localization::Fix { x_m: x, y_m: y, hdop, quality: budde_core::localization::FixQuality::Gps });
+            let input = LocalizationInput { dt_s: *dt, odom_v_mps: *v, odom_yaw_rate_rps: *w, imu_yaw_rate_rps: *imu, scan_points: &scan, gnss };
+            let out = loc.step(&input, &field);
+            proptest::prop_assert!(finite(&out), "{:?}", out);
+            proptest::prop_assert!((0.0..=1.0).contains(&out.quality));
+            // Implausible odometry is ignored, not integrated: the pose stays on the site.
+            proptest::prop_assert!(out.pose.x_m.abs() < 1e3 && out.pose.y_m.abs() < 1e3, "{:?}", out.pose);
+        }
+    }
+}

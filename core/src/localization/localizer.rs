@@ -7,11 +7,16 @@ use super::LocalizationParams;
 use super::ekf::{PoseEkf, UpdateOutcome};
 use super::gnss::Fix;
 use super::likelihood::LikelihoodField;
-use super::matcher::{match_points, usable_points};
+use super::matcher::{is_usable_point, match_points, usable_points};
 use super::quality::{LostDetector, QualityMonitor, TickEvidence};
 use super::relocalize::Relocalizer;
 use crate::geom::{Pose2, Vec2, wrap_angle};
 use nalgebra::Matrix3;
+
+/// Odometry beyond these is a sensor fault, not motion (the robot is capped at
+/// 1.5 m/s and 1 rad/s, SPEC §4.14): treated as missing.
+const MAX_PLAUSIBLE_SPEED_MPS: f64 = 5.0;
+const MAX_PLAUSIBLE_YAW_RATE_RPS: f64 = 2.0 * std::f64::consts::PI;
 
 /// Sensor data of one tick.
 #[derive(Debug, Clone, Copy)]
@@ -56,7 +61,12 @@ pub struct Localizer {
     lost: LostDetector,
     relocalizer: Relocalizer,
     last_quality: f64,
+    /// Gated but mutually consistent GNSS fixes while relocalizing: (last fix, count).
+    gnss_streak: Option<(Vec2, u32)>,
 }
+
+/// Consistent gated GNSS fixes needed to re-initialise the position from GNSS.
+const GNSS_REINIT_FIXES: u32 = 3;
 
 /// Pose `b` expressed in the frame of pose `a`.
 fn relative(a: Pose2, b: Pose2) -> Pose2 {
@@ -75,6 +85,7 @@ impl Localizer {
             lost: LostDetector::new(),
             relocalizer: Relocalizer::new(params.relocalize),
             last_quality: 1.0,
+            gnss_streak: None,
             params,
         }
     }
@@ -88,6 +99,36 @@ impl Localizer {
         *self = Self::new(self.params, pose);
     }
 
+    /// While lost outdoors: a run of good GNSS fixes that agree with each other
+    /// but not with the filter re-initialises the position (heading kept, its
+    /// variance widened; if it is wrong the matcher loses again and the sweep,
+    /// now centred on the right place, fixes it).
+    fn gnss_reinit(&mut self, fix: Vec2, sigma_m: f64) -> bool {
+        if sigma_m > self.params.quality.gnss_sigma_good_m {
+            return false;
+        }
+        let count = match self.gnss_streak {
+            Some((last, n)) if (fix - last).norm() <= 3.0 * sigma_m + 0.5 => n + 1,
+            _ => 1,
+        };
+        self.gnss_streak = Some((fix, count));
+        if count < GNSS_REINIT_FIXES {
+            return false;
+        }
+        let yaw = self.ekf.pose().yaw_rad;
+        let yaw_var = self.ekf.covariance()[(2, 2)].max(0.3 * 0.3);
+        let p = Matrix3::from_diagonal(&nalgebra::Vector3::new(
+            sigma_m * sigma_m,
+            sigma_m * sigma_m,
+            yaw_var,
+        ));
+        self.ekf.reset(Pose2::new(fix.x, fix.y, yaw), p);
+        self.quality.reset_evidence(self.params.quality.good_above);
+        self.relocalizer.stop();
+        self.gnss_streak = None;
+        true
+    }
+
     pub fn step(
         &mut self,
         input: &LocalizationInput<'_>,
@@ -98,10 +139,11 @@ impl Localizer {
         } else {
             0.0
         };
-        let speed = Some(input.odom_v_mps).filter(|v| v.is_finite());
+        let speed =
+            Some(input.odom_v_mps).filter(|v| v.is_finite() && v.abs() <= MAX_PLAUSIBLE_SPEED_MPS);
         let yaw_rate = [input.imu_yaw_rate_rps, input.odom_yaw_rate_rps]
             .into_iter()
-            .find(|w| w.is_finite());
+            .find(|w| w.is_finite() && w.abs() <= MAX_PLAUSIBLE_YAW_RATE_RPS);
         let before = self.ekf.pose();
         self.ekf.predict(dt_s, speed, yaw_rate);
         let motion = relative(before, self.ekf.pose());
@@ -110,7 +152,7 @@ impl Localizer {
         let n_finite = input
             .scan_points
             .iter()
-            .filter(|p| p.x.is_finite() && p.y.is_finite())
+            .filter(|p| is_usable_point(p))
             .count();
         let finite_point_fraction = if input.scan_points.is_empty() {
             1.0
@@ -146,17 +188,21 @@ impl Localizer {
                 }
                 out
             });
-        let gnss_outcome = input
-            .gnss
-            .filter(|f| f.quality.is_satellite_fix())
-            .map(|f| {
+        let gnss_outcome = match input.gnss.filter(|f| f.quality.is_satellite_fix()) {
+            Some(f) => {
                 let sigma_m = f.hdop * self.params.ekf.gnss_sigma_per_hdop_m;
                 let out = self.ekf.update_position(f.x_m, f.y_m, sigma_m);
                 if out.is_accepted() {
                     tick.accepted_gnss_sigma_m = Some(sigma_m);
+                    self.gnss_streak = None;
+                } else if matches!(out, UpdateOutcome::Gated { .. }) && self.relocalizer.is_active()
+                {
+                    relocalized |= self.gnss_reinit(Vec2::new(f.x_m, f.y_m), sigma_m);
                 }
-                out
-            });
+                Some(out)
+            }
+            None => None,
+        };
 
         let tick_dt = if dt_s > 0.0 { dt_s } else { 0.1 };
         let quality = self

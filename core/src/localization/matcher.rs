@@ -63,16 +63,28 @@ pub struct MatchResult {
     pub n_points: usize,
 }
 
-/// Finite points of the scan, evenly subsampled down to `max_points`.
+/// Points farther than this are corrupt (the RS16 reaches 150 m); also keeps
+/// cell indices far from integer overflow.
+pub const MAX_POINT_RANGE_M: f64 = 200.0;
+
+/// Poses farther than this from the map origin are not searched (overflow guard).
+const MAX_POSE_ABS_M: f64 = 1.0e6;
+
+/// Whether a scan point is usable: finite and within [`MAX_POINT_RANGE_M`].
+pub fn is_usable_point(p: &Vec2) -> bool {
+    p.x.is_finite()
+        && p.y.is_finite()
+        && p.x.abs() <= MAX_POINT_RANGE_M
+        && p.y.abs() <= MAX_POINT_RANGE_M
+}
+
+/// Usable points of the scan, evenly subsampled down to `max_points`.
 pub fn usable_points(scan: &[Vec2], max_points: usize) -> Vec<Vec2> {
-    let finite: Vec<Vec2> = scan
-        .iter()
-        .copied()
-        .filter(|p| p.x.is_finite() && p.y.is_finite())
-        .collect();
+    let finite: Vec<Vec2> = scan.iter().copied().filter(is_usable_point).collect();
     if finite.len() <= max_points || max_points == 0 {
         return finite;
     }
+    // i · stride ≤ (max − 1) · len / max < len − 1: the index stays in bounds.
     let stride = finite.len() as f64 / max_points as f64;
     (0..max_points)
         .map(|i| finite[(i as f64 * stride) as usize])
@@ -136,7 +148,8 @@ pub fn match_points(
     if points.len() < params.min_points.max(1) {
         return None;
     }
-    if !(predicted.x_m.is_finite() && predicted.y_m.is_finite() && predicted.yaw_rad.is_finite()) {
+    let in_bounds = |v: f64| v.is_finite() && v.abs() <= MAX_POSE_ABS_M;
+    if !(in_bounds(predicted.x_m) && in_bounds(predicted.y_m) && predicted.yaw_rad.is_finite()) {
         return None;
     }
     let res = field.resolution_m();

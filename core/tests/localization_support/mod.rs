@@ -243,6 +243,8 @@ pub struct RunStats {
     pub mean_quality: f64,
     pub ticks: usize,
     pub final_pose: Pose2,
+    /// Position error per tick, m.
+    pub errors_m: Vec<f64>,
 }
 
 pub struct Scenario<'a> {
@@ -255,12 +257,20 @@ pub struct Scenario<'a> {
     /// GNSS σ (m) when the truth is in the open sky area, per tick.
     pub gnss: &'a dyn Fn(Pose2) -> Option<f64>,
     pub seed: u64,
+    /// Error of the initial estimate (a wrong start POI), added to `start`.
+    pub initial_error: Pose2,
 }
 
 pub fn run(s: &Scenario<'_>) -> RunStats {
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let n01 = Normal::new(0.0, 1.0).expect("unit normal");
-    let mut loc = Localizer::new(LocalizationParams::default(), s.start);
+    let e = s.initial_error;
+    let initial = Pose2::new(
+        s.start.x_m + e.x_m,
+        s.start.y_m + e.y_m,
+        s.start.yaw_rad + e.yaw_rad,
+    );
+    let mut loc = Localizer::new(LocalizationParams::default(), initial);
     let (mut se_pos, mut se_yaw, mut st) = (
         0.0,
         0.0,
@@ -295,21 +305,7 @@ pub fn run(s: &Scenario<'_>) -> RunStats {
         se_pos += err.norm_squared();
         se_yaw += yaw_err * yaw_err;
         st.max_error_m = st.max_error_m.max(err.norm());
-        if std::env::var_os("LOC_DIAG").is_some() && (err.norm() > 0.1 || out.quality < 0.5) {
-            println!(
-                "t{} truth {:.2},{:.2} err {:.3},{:.3} q {:.2} score {:?} {:?} cov {:.4} {:.4}",
-                st.ticks,
-                truth.x_m,
-                truth.y_m,
-                err.x,
-                err.y,
-                out.quality,
-                out.match_score,
-                out.match_outcome,
-                out.covariance[(0, 0)],
-                out.covariance[(1, 1)]
-            );
-        }
+        st.errors_m.push(err.norm());
         if let Some(prev) = last_err {
             st.max_error_jump_m = st.max_error_jump_m.max((err - prev).norm());
         }
@@ -393,5 +389,22 @@ pub fn depot_map() -> Grid {
         resolution_m: 0.05,
         origin: Pose2::default(),
         occupied,
+    }
+}
+
+impl RunStats {
+    /// One line for test output (without the per-tick errors).
+    pub fn summary(&self) -> String {
+        format!(
+            "ticks {} | position RMS {:.3} m, max {:.3} m, max jump {:.3} m | heading RMS {:.2} deg | quality min {:.2} mean {:.2} | lost {}",
+            self.ticks,
+            self.position_rms_m,
+            self.max_error_m,
+            self.max_error_jump_m,
+            self.heading_rms_rad.to_degrees(),
+            self.min_quality,
+            self.mean_quality,
+            self.ever_lost
+        )
     }
 }
