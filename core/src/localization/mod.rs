@@ -57,3 +57,27 @@ impl Default for LocalizationParams {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn params_round_trip_through_toml_and_reject_unknown_keys() {
+        let p = LocalizationParams::default();
+        let text = toml::to_string(&p).expect("serialisable");
+        let back: LocalizationParams = toml::from_str(&text).expect("parses back");
+        assert_eq!(back, p);
+        let bad = text.replace("window_xy_m", "window_xy");
+        let err = toml::from_str::<LocalizationParams>(&bad).expect_err("unknown key");
+        assert!(err.to_string().contains("window_xy"), "{err}");
+        // A partial table keeps the defaults of the rest.
+        let partial: LocalizationParams =
+            toml::from_str("initial_sigma_xy_m = 0.5").expect("partial");
+        assert_eq!(partial.initial_sigma_xy_m, 0.5);
+        assert_eq!(partial.matcher, MatcherParams::default());
+        let schema =
+            serde_json::to_string(&schemars::schema_for!(LocalizationParams)).expect("schema");
+        assert!(schema.contains("gate_pose_chi2"));
+    }
+}
