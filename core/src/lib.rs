@@ -11,5 +11,6 @@ pub mod model;
 pub mod perception;
 pub mod planning;
 pub mod sim;
+pub mod stack;
 pub mod supervisor;
 pub mod tracking;

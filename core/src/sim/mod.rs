@@ -16,6 +16,7 @@ mod primitives;
 mod raycast;
 mod world;
 mod world_config;
+pub mod truth;
 
 pub use doors::{DOOR_PANEL_THICKNESS_M, DoorState};
 pub use error::{FieldIssue, WorldError};
@@ -29,3 +30,4 @@ pub use world_config::{
 
 #[cfg(test)]
 mod raycast_tests;
+pub use truth::{GroundTruth, PersonTruth};
