@@ -1,0 +1,38 @@
+//! Route recording by driving (issue 7 item 1; SPEC §3 "Route graph", §4.8).
+//!
+//! The flow: [`RecordingSession::start`] → [`RecordingSession::push_pose`]
+//! per localized pose (journaled to `<routes>.journal`), [`annotate`] for
+//! cues → [`RecordingSession::finish`] (decimate, Douglas–Peucker, snap the
+//! ends, metadata) → [`RouteStore::commit_edge`] (diff and confirm when
+//! re-recording; atomic write; journal removed; undo entry) →
+//! [`RouteStore::undo`]. [`teleop`] reads `budde record --script` files.
+//!
+//! [`annotate`]: RecordingSession::annotate
+
+pub mod atomic;
+mod build;
+pub mod decimate;
+pub mod diff;
+mod error;
+mod features;
+pub mod journal;
+mod params;
+pub mod polyline;
+mod session;
+pub mod simplify;
+pub mod snap;
+mod store;
+pub mod teleop;
+mod undo;
+
+pub use atomic::FailPoint;
+pub use build::{NewNode, PROVENANCE, RecordedEdge, RecordedRoute, RecordingStats};
+pub use diff::EdgeDiff;
+pub use error::RecorderError;
+pub use features::RemovedFeature;
+pub use journal::journal_path_for;
+pub use params::{EndPoint, RecorderParams, StartPoint};
+pub use session::{AcceptedPose, PendingCue, PoseVerdict, RecordingSession, RejectCounts};
+pub use store::{CommitOutcome, RouteStore, undo_path_for};
+pub use teleop::{TeleopScript, drive_unicycle};
+pub use undo::UndoEntry;
