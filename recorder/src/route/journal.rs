@@ -11,7 +11,6 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 
-use budde_core::geom::Pose2;
 use budde_core::planning::routes::{CueKind, Environment};
 use serde::{Deserialize, Serialize};
 
@@ -48,9 +47,18 @@ pub enum JournalRecord {
         params: RecorderParams,
         start: StartPoint,
     },
+    /// Numbers as decimal strings: serde_json's default parser may be one ulp
+    /// off, Rust's `f64` parse is exact, and recovery must rebuild the same edge.
     Pose {
+        #[serde(with = "exact_f64")]
         t_s: f64,
-        pose: Pose2,
+        #[serde(with = "exact_f64")]
+        x_m: f64,
+        #[serde(with = "exact_f64")]
+        y_m: f64,
+        #[serde(with = "exact_f64")]
+        yaw_rad: f64,
+        #[serde(with = "exact_f64")]
         quality: f64,
     },
     Cue {
@@ -210,4 +218,18 @@ pub fn read_journal(path: &Path) -> Result<Option<ReadJournal>, RecorderError> {
         dropped_partial_line,
         writer,
     }))
+}
+
+/// `f64` as its shortest round-trip decimal string (Rust's `Display`), parsed back exactly.
+mod exact_f64 {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(v)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse().map_err(serde::de::Error::custom)
+    }
 }

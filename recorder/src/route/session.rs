@@ -143,8 +143,14 @@ impl RecordingSession {
         let mut session = Self::start_in_memory(graph, read.params, read.start)?;
         for record in read.records {
             match record {
-                JournalRecord::Pose { t_s, pose, quality } => {
-                    session.push_pose(t_s, pose, quality)?;
+                JournalRecord::Pose {
+                    t_s,
+                    x_m,
+                    y_m,
+                    yaw_rad,
+                    quality,
+                } => {
+                    session.push_pose(t_s, Pose2::new(x_m, y_m, yaw_rad), quality)?;
                 }
                 JournalRecord::Cue { kind, text } => session.annotate(kind, text)?,
                 JournalRecord::Environment(env) => session.set_environment(env)?,
@@ -166,7 +172,13 @@ impl RecordingSession {
         match verdict {
             PoseVerdict::Accepted => {
                 self.poses.push(AcceptedPose { t_s, pose, quality });
-                self.journal_append(&JournalRecord::Pose { t_s, pose, quality })?;
+                self.journal_append(&JournalRecord::Pose {
+                    t_s,
+                    x_m: pose.x_m,
+                    y_m: pose.y_m,
+                    yaw_rad: pose.yaw_rad,
+                    quality,
+                })?;
             }
             PoseVerdict::RejectedNonFinite => self.rejected.non_finite += 1,
             PoseVerdict::RejectedBadQuality => self.rejected.bad_quality += 1,
