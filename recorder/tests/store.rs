@@ -3,7 +3,7 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use budde_core::geom::{Pose2, Vec2};
 use budde_core::planning::routes::RouteGraph;
@@ -341,5 +341,27 @@ fn undo_refuses_when_the_file_changed_behind_its_back() {
     assert_eq!(std::fs::read_to_string(&path).expect("read"), edited);
 }
 
-#[allow(dead_code)]
-fn _paths_are_relative(_: &Path) {}
+#[test]
+fn a_damaged_journal_is_an_error_not_a_guess() {
+    let (_dir, path) = site(&hospital(None));
+    let journal = journal_path_for(&path);
+    {
+        let mut s = RecordingSession::start(&path, RecorderParams::default(), StartPoint::Auto)
+            .expect("start");
+        for (t, p) in straight(0.0, 2.0, 0.0) {
+            s.push_pose(t, p, 0.9).expect("push");
+        }
+    }
+    let text = std::fs::read_to_string(&journal).expect("journal");
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines[3] = "{\"pose\": garbage}";
+    std::fs::write(&journal, lines.join("\n") + "\n").expect("write");
+    match RecordingSession::recover(&journal) {
+        Err(RecorderError::BadFile { line, .. }) => assert_eq!(line, 4),
+        other => panic!("expected a damaged-journal error, got {other:?}"),
+    }
+    // A journal whose name does not follow `<routes>.journal` cannot find its graph.
+    let odd = path.with_file_name("recording.log");
+    std::fs::copy(&journal, &odd).expect("copy");
+    assert!(RecordingSession::recover(&odd).is_err());
+}
