@@ -375,3 +375,81 @@ fn degenerate_recordings_are_errors() {
         route.edges[0].length_m()
     );
 }
+
+#[test]
+fn a_cue_on_the_way_back_along_the_same_corridor_gets_the_later_station() {
+    // Out 10 m east, pivot 180° in place, back 8 m: the point x = 5 is passed
+    // twice. A door annotated on the way back is at station 10 + 5 = 15 m
+    // (the pivot adds no length), not 5 m. Noiseless, tolerance 1e-9.
+    let script = budde_recorder::route::TeleopScript::parse(
+        "start = \"auto\"\nend = \"junction\"\n[[commands]]\nduration_s = 10.0\nv_mps = 1.0\nomega_rps = 0.0\n[[commands]]\nduration_s = 3.141592653589793\nv_mps = 0.0\nomega_rps = 1.0\n[[commands]]\nduration_s = 8.0\nv_mps = 1.0\nomega_rps = 0.0\n",
+        "u.toml",
+    )
+    .expect("script");
+    let poses = budde_recorder::route::drive_unicycle(Pose2::default(), &script, 0.1);
+    let mut s = RecordingSession::start_in_memory(
+        budde_core::planning::routes::RouteGraph::new("u"),
+        RecorderParams::default(),
+        script.start_point(),
+    )
+    .expect("start");
+    let mut annotated = false;
+    for (t, p) in &poses {
+        s.push_pose(*t, *p, 0.9).expect("push");
+        if *t > 14.0 && !annotated && (p.x_m - 5.0).abs() < 1e-6 {
+            s.annotate(CueKind::Door, None).expect("cue");
+            annotated = true;
+        }
+    }
+    assert!(annotated);
+    let route = s
+        .finish(
+            script.end_point(),
+            false,
+            RECORDED_AT.into(),
+            MAP_SHA.into(),
+        )
+        .expect("route");
+    let edge = &route.edges[0];
+    assert!((edge.length_m() - 18.0).abs() < 1e-9, "{}", edge.length_m());
+    let station_m = edge.metadata["cues"][0]["station_m"]
+        .as_f64()
+        .expect("station");
+    assert!((station_m - 15.0).abs() < 1e-9, "{station_m}");
+    assert_eq!(route.new_nodes.len(), 2, "a new junction at each end");
+}
+
+#[test]
+fn a_loop_back_to_the_start_is_refused() {
+    // Out 5 m, pivot, back 5 m: both ends new and coincident.
+    let poses: Vec<(f64, Pose2)> = (0..=50)
+        .map(|i| (i as f64 * 0.1, Pose2::new(i as f64 * 0.1, 0.0, 0.0)))
+        .chain((0..=50).map(|i| {
+            (
+                5.1 + i as f64 * 0.1,
+                Pose2::new(5.0 - i as f64 * 0.1, 0.0, std::f64::consts::PI),
+            )
+        }))
+        .collect();
+    let mut s = RecordingSession::start_in_memory(
+        budde_core::planning::routes::RouteGraph::new("loop"),
+        RecorderParams::default(),
+        StartPoint::Auto,
+    )
+    .expect("start");
+    for (t, p) in &poses {
+        s.push_pose(*t, *p, 0.9).expect("push");
+    }
+    let err = s
+        .finish(
+            EndPoint::Junction,
+            false,
+            RECORDED_AT.into(),
+            MAP_SHA.into(),
+        )
+        .expect_err("loop");
+    assert!(
+        matches!(err, RecorderError::SameStartAndEnd { .. }),
+        "{err}"
+    );
+}

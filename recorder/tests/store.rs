@@ -365,3 +365,50 @@ fn a_damaged_journal_is_an_error_not_a_guess() {
     std::fs::copy(&journal, &odd).expect("copy");
     assert!(RecordingSession::recover(&odd).is_err());
 }
+
+/// The shipped Niguarda route graph (written by our generator, with Nav2's extra properties).
+fn niguarda_routes() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../maps/niguarda/routes.geojson")
+}
+
+#[test]
+fn recording_on_the_shipped_site_commits_plans_and_undoes() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("routes.geojson");
+    std::fs::copy(niguarda_routes(), &path).expect("copy");
+    let original = RouteGraph::load(&path).expect("load");
+    let bar = original.node_by_name("bar").expect("bar").position;
+    let mut store = RouteStore::open(&path).expect("open");
+    // 6 m from the bar heading −y, to a new POI.
+    let drive: Vec<(f64, Pose2)> = (0..=60)
+        .map(|i| {
+            (
+                i as f64 * 0.1,
+                Pose2::new(bar.x, bar.y - i as f64 * 0.1, -std::f64::consts::FRAC_PI_2),
+            )
+        })
+        .collect();
+    let route = record_in_memory(
+        store.graph(),
+        StartPoint::ExistingPoi("bar".into()),
+        &drive,
+        EndPoint::NewPoi("pharmacy".into()),
+        true,
+    );
+    committed(store.commit_edge(&route, false).expect("commit"));
+    let g = RouteGraph::load(&path).expect("reload");
+    assert!(g.warnings().is_empty(), "{:?}", g.warnings());
+    let pharmacy = g.node_by_name("pharmacy").expect("pharmacy").id;
+    let plan = g
+        .shortest_path(g.node_by_name("bar").expect("bar").id, pharmacy)
+        .expect("path");
+    // A straight 6 m edge, within 1e-9.
+    assert!((plan.length_m - 6.0).abs() < 1e-9, "{}", plan.length_m);
+    assert_eq!(g.edge_count(), original.edge_count() + 2);
+    store.undo().expect("undo");
+    // Undo restores the graph exactly, as our writer formats it.
+    assert_eq!(
+        std::fs::read_to_string(&path).expect("read"),
+        original.to_string()
+    );
+}

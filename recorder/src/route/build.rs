@@ -113,6 +113,14 @@ pub(crate) fn build_route(
             id
         }
     };
+    // Two new nodes within the snap radius of each other would be one place
+    // recorded twice: a loop, refused like a snapped one.
+    if let (NodeChoice::New { position: a, .. }, NodeChoice::New { position: b, .. }) =
+        (&start_node, &end_node)
+        && (a - b).norm() <= params.snap_radius_m
+    {
+        return Err(RecorderError::SameStartAndEnd { id: next_id });
+    }
     let start_id = node_id(&start_node, &mut new_nodes);
     let end_id = node_id(&end_node, &mut new_nodes);
     if start_id == end_id {
