@@ -7,7 +7,8 @@
 use crate::geom::Vec2;
 
 use super::primitives::{
-    Aabb2, Ray, cylinder_first_hit, point_polygon_distance, prism_first_hit,
+    Aabb2, OrientedBox, Ray, box_first_hit, cylinder_first_hit, point_polygon_distance,
+    prism_first_hit,
 };
 use super::world::World;
 
@@ -54,8 +55,17 @@ pub(crate) struct PreparedPerson {
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum SolidShape {
     /// Vertices `first .. first + len` of [`Solids::vertices`].
-    Polygon { first: u32, len: u32, convex: bool },
-    Circle { center: Vec2, radius_m: f64 },
+    Polygon {
+        first: u32,
+        len: u32,
+        convex: bool,
+    },
+    /// Walls and extruded cells.
+    Box(OrientedBox),
+    Circle {
+        center: Vec2,
+        radius_m: f64,
+    },
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -90,6 +100,15 @@ impl Solids {
         });
     }
 
+    pub fn push_box(&mut self, b: OrientedBox, top_z_m: f64, kind: HitKind) {
+        self.solids.push(Solid {
+            shape: SolidShape::Box(b),
+            top_z_m,
+            kind,
+            bbox: Aabb2::of_points(&b.corners()),
+        });
+    }
+
     pub fn push_circle(&mut self, center: Vec2, radius_m: f64, top_z_m: f64, kind: HitKind) {
         self.solids.push(Solid {
             shape: SolidShape::Circle { center, radius_m },
@@ -109,8 +128,9 @@ impl Solids {
     pub fn first_hit(&self, s: &Solid, ray: &Ray, t_max: f64) -> Option<f64> {
         match s.shape {
             SolidShape::Polygon { first, len, .. } => {
-                prism_first_hit(self.verts(first, len), s.top_z_m, ray, t_max)
+                prism_first_hit(self.verts(first, len), &s.bbox, s.top_z_m, ray, t_max)
             }
+            SolidShape::Box(b) => box_first_hit(&b, s.top_z_m, ray, t_max),
             SolidShape::Circle { center, radius_m } => {
                 cylinder_first_hit(center, radius_m, s.top_z_m, ray, t_max)
             }
@@ -123,6 +143,7 @@ impl Solids {
             SolidShape::Polygon { first, len, .. } => {
                 point_polygon_distance(p, self.verts(first, len))
             }
+            SolidShape::Box(b) => b.distance(p),
             SolidShape::Circle { center, radius_m } => ((p - center).norm() - radius_m).max(0.0),
         }
     }
@@ -136,6 +157,7 @@ impl Solids {
             SolidShape::Polygon { first, len, convex } => {
                 !convex || convex_overlaps_box(self.verts(first, len), cell)
             }
+            SolidShape::Box(b) => convex_overlaps_box(&b.corners(), cell),
         }
     }
 }
@@ -157,11 +179,15 @@ fn convex_overlaps_box(verts: &[Vec2], cell: &Aabb2) -> bool {
         let (pmin, pmax) = verts
             .iter()
             .map(proj)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
         let (cmin, cmax) = corners
             .iter()
             .map(proj)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
         if pmax < cmin || cmax < pmin {
             return false;
         }
@@ -185,7 +211,12 @@ const MAX_CELLS: f64 = 4.0e6;
 
 impl UniformGrid {
     pub fn build(solids: &Solids) -> UniformGrid {
-        let Some(bounds) = solids.solids.iter().map(|s| s.bbox).reduce(|a, b| a.union(&b)) else {
+        let Some(bounds) = solids
+            .solids
+            .iter()
+            .map(|s| s.bbox)
+            .reduce(|a, b| a.union(&b))
+        else {
             return UniformGrid {
                 bounds: Aabb2 {
                     min: Vec2::zeros(),
@@ -205,8 +236,9 @@ impl UniformGrid {
         let size = bounds.max - bounds.min;
         let area = (size.x * size.y).max(1e-6);
         let n = solids.solids.len() as f64;
-        // About 4 cells per solid, 0.5–8 m cells: short walks, few items per cell.
-        let mut cell_m = (area / (4.0 * n)).sqrt().clamp(0.5, 8.0);
+        // About 16 cells per solid (the fastest of 1, 4, 16, 64 in the
+        // sim_lidar benchmark), 0.25–8 m cells.
+        let mut cell_m = (area / (16.0 * n)).sqrt().clamp(0.25, 8.0);
         if area / (cell_m * cell_m) > MAX_CELLS {
             cell_m = (area / MAX_CELLS).sqrt();
         }
@@ -267,7 +299,9 @@ impl UniformGrid {
         {
             return None;
         }
-        let f = |v: f64, lo: f64, n: usize| (((v - lo) / self.cell_m).floor().max(0.0) as usize).min(n - 1);
+        let f = |v: f64, lo: f64, n: usize| {
+            (((v - lo) / self.cell_m).floor().max(0.0) as usize).min(n - 1)
+        };
         Some((
             f(b.min.x, self.bounds.min.x, self.nx),
             f(b.max.x, self.bounds.min.x, self.nx),
@@ -279,30 +313,58 @@ impl UniformGrid {
     /// Walks the cells pierced by `o + d t`, `t ∈ [0, t_max]` (Amanatides–Woo).
     /// `visit(items, best)` tests a cell's items and returns the new best `t`;
     /// the walk stops once the best hit lies inside the cells already visited.
-    pub fn traverse(&self, o: Vec2, d: Vec2, t_max: f64, mut visit: impl FnMut(&[u32], f64) -> f64) {
-        let Some((t0, t1)) = self.bounds.ray_interval(o, d) else {
-            return;
-        };
-        let t_start = t0.max(0.0);
-        let t_end = t1.min(t_max);
-        if t_start > t_end || self.nx == 0 {
+    pub fn traverse(
+        &self,
+        o: Vec2,
+        d: Vec2,
+        t_max: f64,
+        mut visit: impl FnMut(&[u32], f64) -> f64,
+    ) {
+        if self.nx == 0 {
             return;
         }
+        // One reciprocal per axis serves the clip and the walk.
+        let inv = Vec2::new(
+            if d.x == 0.0 { f64::INFINITY } else { 1.0 / d.x },
+            if d.y == 0.0 { f64::INFINITY } else { 1.0 / d.y },
+        );
+        let mut t0 = 0.0f64;
+        let mut t1 = t_max;
+        for k in 0..2 {
+            if d[k] == 0.0 {
+                if o[k] < self.bounds.min[k] || o[k] > self.bounds.max[k] {
+                    return;
+                }
+            } else {
+                let (a, b) = (
+                    (self.bounds.min[k] - o[k]) * inv[k],
+                    (self.bounds.max[k] - o[k]) * inv[k],
+                );
+                t0 = t0.max(a.min(b));
+                t1 = t1.min(a.max(b));
+            }
+        }
+        if t0 > t1 {
+            return;
+        }
+        let (t_start, t_end) = (t0, t1);
         let p = o + d * t_start;
         let rel = (p - self.bounds.min) / self.cell_m;
-        let mut ix = (rel.x.floor().max(0.0) as usize).min(self.nx - 1);
-        let mut iy = (rel.y.floor().max(0.0) as usize).min(self.ny - 1);
-        let axis = |d: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
-            if d > 0.0 {
-                ((lo + (i + 1) as f64 * self.cell_m - ok) / d, self.cell_m / d)
-            } else if d < 0.0 {
-                ((lo + i as f64 * self.cell_m - ok) / d, -self.cell_m / d)
-            } else {
-                (f64::INFINITY, f64::INFINITY)
+        // rel ≥ 0 up to rounding: truncation is floor here (and inlines, unlike floor()).
+        let mut ix = (rel.x.max(0.0) as usize).min(self.nx - 1);
+        let mut iy = (rel.y.max(0.0) as usize).min(self.ny - 1);
+        let axis = |d: f64, inv: f64, i: usize, lo: f64, ok: f64| -> (f64, f64) {
+            if d == 0.0 {
+                return (f64::INFINITY, f64::INFINITY);
             }
+            let edge = if d > 0.0 { i + 1 } else { i };
+            (
+                (lo + edge as f64 * self.cell_m - ok) * inv,
+                self.cell_m * inv.abs(),
+            )
         };
-        let (mut t_next_x, dt_x) = axis(d.x, ix, self.bounds.min.x, o.x);
-        let (mut t_next_y, dt_y) = axis(d.y, iy, self.bounds.min.y, o.y);
+        let (mut t_next_x, dt_x) = axis(d.x, inv.x, ix, self.bounds.min.x, o.x);
+        let (mut t_next_y, dt_y) = axis(d.y, inv.y, iy, self.bounds.min.y, o.y);
         let mut best = t_max;
         loop {
             best = visit(self.cell_items(ix, iy), best);
@@ -340,6 +402,9 @@ impl UniformGrid {
         }
     }
 }
+
+/// Size of the per-ray mailbox (a handful of recent solids suffices).
+const MAILBOX: usize = 8;
 
 impl World {
     /// Nearest hit of a ray from `origin` along `dir` (any length, normalised
@@ -385,8 +450,13 @@ impl World {
     }
 
     /// The hot path: `ray.d` is unit length, people are prepared.
-    pub(crate) fn cast(&self, ray: &Ray, max_range_m: f64, people: &[PreparedPerson]) -> Option<Hit> {
-        if !(max_range_m > 0.0) {
+    pub(crate) fn cast(
+        &self,
+        ray: &Ray,
+        max_range_m: f64,
+        people: &[PreparedPerson],
+    ) -> Option<Hit> {
+        if max_range_m.is_nan() || max_range_m <= 0.0 {
             return None;
         }
         let mut best_t = max_range_m;
@@ -396,20 +466,31 @@ impl World {
             best_kind = Some(kind);
         }
         let solids = &self.solids;
-        self.grid.traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
-            for &i in items {
-                if let Some(s) = solids.solids.get(i as usize) {
-                    if let Some(t) = solids.first_hit(s, ray, best) {
+        // Mailbox of recently tested solids: a wall spanning several cells
+        // along the ray is tested once.
+        let mut recent = [u32::MAX; MAILBOX];
+        let mut next_slot = 0;
+        self.grid
+            .traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
+                for &i in items {
+                    if recent.contains(&i) {
+                        continue;
+                    }
+                    recent[next_slot] = i;
+                    next_slot = (next_slot + 1) % MAILBOX;
+                    if let Some(s) = solids.solids.get(i as usize)
+                        && let Some(t) = solids.first_hit(s, ray, best)
+                    {
                         best = t;
                         best_kind = Some(s.kind);
                         best_t = t;
                     }
                 }
-            }
-            best
-        });
+                best
+            });
         for panel in &self.door_panels {
-            if let Some(t) = prism_first_hit(&panel.corners, panel.top_z_m, ray, best_t) {
+            let bbox = Aabb2::of_points(&panel.corners);
+            if let Some(t) = prism_first_hit(&panel.corners, &bbox, panel.top_z_m, ray, best_t) {
                 best_t = t;
                 best_kind = Some(HitKind::Door);
             }

@@ -1,4 +1,4 @@
-//! Reading and writing Nav2 Route Server GeoJSON (SPEC §3 "Route graph").
+//! Reading Nav2 Route Server GeoJSON (SPEC §3 "Route graph").
 //!
 //! Follows Nav2's `nav2_route` loader: Point features are nodes; LineString and
 //! MultiLineString features are edges. Unlike Nav2 (which draws an edge as the
@@ -11,8 +11,8 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::ser::{Serialize, SerializeMap, Serializer};
-use serde_json::{Map, Value};
+use petgraph::graph::EdgeIndex;
+use serde_json::Value;
 
 use super::error::{ElementKind, Location, RouteError};
 use super::locate::{FeatureMarks, locate_features};
@@ -21,7 +21,8 @@ use crate::geom::Vec2;
 
 impl RouteGraph {
     /// Reads a route graph file.
-    pub fn load(path: &Path) -> Result<Self, RouteError> {
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, RouteError> {
+        let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| RouteError::Io {
             path: path.display().to_string(),
             action: "read",
@@ -77,63 +78,40 @@ impl RouteGraph {
                 Parsed::Other(value) => graph.other_features.push(value),
             }
         }
-        // Where each edge's geometry is, for the endpoint warnings below.
-        let mut geometry_offsets = BTreeMap::new();
+        // Where each edge's geometry is (by index, as ids may repeat), for warnings.
+        let mut edge_offsets: BTreeMap<EdgeIndex, usize> = BTreeMap::new();
+        let mut first_offset_of_id: BTreeMap<u64, usize> = BTreeMap::new();
+        let mut warnings = Vec::new();
         for (mut edge, mark) in edges {
             let at = |offset: usize| Location::at_offset(file, text, offset);
             if edge.polyline.is_empty() {
                 edge.polyline = implicit_polyline(&graph, &edge);
             }
-            geometry_offsets.insert(edge.id, mark.geometry.unwrap_or(mark.start));
-            graph.insert_edge(edge).map_err(|e| locate(e, &mark, &at))?;
+            let id = edge.id;
+            let index = graph
+                .insert_edge(edge, true)
+                .map_err(|e| locate(e, &mark, &at))?;
+            if let Some(&first) = first_offset_of_id.get(&id) {
+                warnings.push(RouteError::DuplicateEdgeId {
+                    id,
+                    first_line: Location::at_offset(file, text, first).line,
+                    location: Some(at(mark.id_or_start())),
+                });
+            }
+            first_offset_of_id.entry(id).or_insert(mark.id_or_start());
+            edge_offsets.insert(index, mark.geometry.unwrap_or(mark.start));
         }
-        graph.warnings = graph
-            .endpoint_mismatches(ENDPOINT_TOLERANCE_M)
-            .into_iter()
-            .map(|w| {
-                let offset = match &w {
-                    RouteError::EdgeEndpointMismatch { edge_id, .. } => {
-                        geometry_offsets.get(edge_id).copied().unwrap_or(0)
-                    }
-                    _ => 0,
-                };
-                w.with_location(Location::at_offset(file, text, offset))
-            })
-            .collect();
+        warnings.extend(
+            graph
+                .endpoint_mismatches_by_index(ENDPOINT_TOLERANCE_M)
+                .into_iter()
+                .map(|(index, w)| {
+                    let offset = edge_offsets.get(&index).copied().unwrap_or(0);
+                    w.with_location(Location::at_offset(file, text, offset))
+                }),
+        );
+        graph.warnings = warnings;
         Ok(graph)
-    }
-
-    /// Writes the graph atomically (temporary file in the same directory, then rename).
-    pub fn save(&self, path: &Path) -> Result<(), RouteError> {
-        let io = |action, e: std::io::Error| RouteError::Io {
-            path: path.display().to_string(),
-            action,
-            message: e.to_string(),
-        };
-        let file_name = path
-            .file_name()
-            .map_or_else(|| "routes".into(), |n| n.to_string_lossy().into_owned());
-        let tmp = path.with_file_name(format!(".{file_name}.tmp"));
-        std::fs::write(&tmp, self.to_string()).map_err(|e| io("write", e))?;
-        std::fs::rename(&tmp, path).map_err(|e| {
-            // Best effort: do not leave the temporary file behind.
-            let _ = std::fs::remove_file(&tmp);
-            io("rename into place", e)
-        })
-    }
-
-    /// Pretty GeoJSON (4-space indent, as Nav2 writes), nodes first, then edges.
-    #[allow(clippy::inherent_to_string_shadow_display)] // No Display: this is a file format.
-    pub fn to_string(&self) -> String {
-        let mut out = Vec::new();
-        let formatter = serde_json::ser::PrettyFormatter::with_indent(b"    ");
-        let mut ser = serde_json::Serializer::with_formatter(&mut out, formatter);
-        // Serializing Values and maps of Values into memory cannot fail.
-        if CollectionOut(self).serialize(&mut ser).is_err() {
-            return String::new();
-        }
-        out.push(b'\n');
-        String::from_utf8(out).unwrap_or_default()
     }
 }
 
@@ -289,121 +267,4 @@ fn multi_line(value: &Value) -> Option<Vec<Vec2>> {
         }
     }
     Some(out)
-}
-
-struct CollectionOut<'a>(&'a RouteGraph);
-struct NodeOut<'a>(&'a RouteNode);
-struct EdgeOut<'a>(&'a RouteEdge);
-
-fn coords(p: &Vec2) -> [f64; 2] {
-    [p.x, p.y]
-}
-
-impl Serialize for CollectionOut<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let g = self.0;
-        let mut map = s.serialize_map(None)?;
-        map.serialize_entry(
-            "type",
-            g.collection_members
-                .get("type")
-                .unwrap_or(&Value::from("FeatureCollection")),
-        )?;
-        for (k, v) in g.collection_members.iter().filter(|(k, _)| *k != "type") {
-            map.serialize_entry(k, v)?;
-        }
-        struct Features<'a>(&'a RouteGraph);
-        impl Serialize for Features<'_> {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                use serde::ser::SerializeSeq;
-                let g = self.0;
-                let mut seq = s.serialize_seq(None)?;
-                for n in g.nodes() {
-                    seq.serialize_element(&NodeOut(n))?;
-                }
-                for e in g.edges() {
-                    seq.serialize_element(&EdgeOut(e))?;
-                }
-                for f in &g.other_features {
-                    seq.serialize_element(f)?;
-                }
-                seq.end()
-            }
-        }
-        map.serialize_entry("features", &Features(g))?;
-        map.end()
-    }
-}
-
-/// `properties` with the ids first, then the kept members.
-struct PropsOut<'a> {
-    ids: Vec<(&'static str, u64)>,
-    rest: &'a Map<String, Value>,
-}
-
-impl Serialize for PropsOut<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let mut map = s.serialize_map(None)?;
-        for (k, v) in &self.ids {
-            map.serialize_entry(k, v)?;
-        }
-        for (k, v) in self.rest {
-            if !self.ids.iter().any(|(id_key, _)| id_key == k) {
-                map.serialize_entry(k, v)?;
-            }
-        }
-        map.end()
-    }
-}
-
-impl Serialize for NodeOut<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let n = self.0;
-        let mut map = s.serialize_map(None)?;
-        map.serialize_entry("type", "Feature")?;
-        for (k, v) in &n.extra_members {
-            map.serialize_entry(k, v)?;
-        }
-        map.serialize_entry(
-            "properties",
-            &PropsOut {
-                ids: vec![("id", n.id)],
-                rest: &n.properties,
-            },
-        )?;
-        map.serialize_entry(
-            "geometry",
-            &serde_json::json!({ "type": "Point", "coordinates": coords(&n.position) }),
-        )?;
-        map.end()
-    }
-}
-
-impl Serialize for EdgeOut<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let e = self.0;
-        let points: Vec<[f64; 2]> = e.polyline.iter().map(coords).collect();
-        let geometry = match e.geometry_kind {
-            EdgeGeometryKind::LineString => {
-                serde_json::json!({ "type": "LineString", "coordinates": points })
-            }
-            EdgeGeometryKind::MultiLineString => {
-                serde_json::json!({ "type": "MultiLineString", "coordinates": [points] })
-            }
-        };
-        let mut map = s.serialize_map(None)?;
-        map.serialize_entry("type", "Feature")?;
-        for (k, v) in &e.extra_members {
-            map.serialize_entry(k, v)?;
-        }
-        map.serialize_entry(
-            "properties",
-            &PropsOut {
-                ids: vec![("id", e.id), ("startid", e.start_id), ("endid", e.end_id)],
-                rest: &e.properties,
-            },
-        )?;
-        map.serialize_entry("geometry", &geometry)?;
-        map.end()
-    }
 }
