@@ -73,6 +73,12 @@ pub struct Site {
     /// The simulator's world, relative to this file; without it the map is extruded. Example: `world = "world.toml"`
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub world: Option<String>,
+    /// What the LiDAR sees, for scan matching (map_server YAML; a SLAM map of walls and fixed objects), relative to this file; without it the navigability map is used. Example: `localization_map = "localization.yaml"`
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub localization_map: Option<String>,
+    /// Where the map frame sits on the Earth, for GNSS fixes. Example: `gnss_datum = { lat0_deg = 45.5106, lon0_deg = 9.1880, height0_m = 140.0, map_from_enu_x_m = 0.0, map_from_enu_y_m = 0.0, map_from_enu_yaw_rad = 0.0 }`
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gnss_datum: Option<crate::localization::Datum>,
     /// Clearance kept around the footprint when checking routes against the map, metres. Example: `route_margin_m = 0.05`
     #[serde(default = "default_route_margin_m")]
     pub route_margin_m: f64,
@@ -80,4 +86,27 @@ pub struct Site {
 
 fn default_route_margin_m() -> f64 {
     0.05
+}
+
+/// Which of a stop's cues to look up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CueWhenLookup {
+    OnStart,
+    OnApproach,
+    OnArrival,
+}
+
+impl Stop {
+    /// The first cue of this kind: its distance (approach only) and text.
+    pub fn cue_text(&self, when: CueWhenLookup) -> Option<(Option<f64>, String)> {
+        let want = match when {
+            CueWhenLookup::OnStart => CueWhen::OnStart,
+            CueWhenLookup::OnApproach => CueWhen::OnApproach,
+            CueWhenLookup::OnArrival => CueWhen::OnArrival,
+        };
+        self.cues
+            .iter()
+            .find(|c| c.when == want)
+            .map(|c| (c.distance_m, c.text.clone()))
+    }
 }

@@ -14,9 +14,9 @@ mod ground;
 mod lidar;
 mod primitives;
 mod raycast;
+pub mod truth;
 mod world;
 mod world_config;
-pub mod truth;
 
 pub use doors::{DOOR_PANEL_THICKNESS_M, DoorState};
 pub use error::{FieldIssue, WorldError};

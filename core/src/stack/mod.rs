@@ -1,9 +1,94 @@
 //! The onboard stack as one deterministic tick (SPEC §2): localization →
 //! perception → tracking → user selection → costmap → DWA → distance
-//! controller → velocity selector → supervisor → tether setpoint → cues.
+//! controller → supervisor → velocity selector → tether setpoint → cues.
+//! No I/O, no clock, no threads: given the same configuration and inputs it
+//! gives bit-identical outputs.
 
+mod build;
 pub mod io;
+pub mod params;
 pub mod record;
+mod tick;
 
-pub use io::{Buttons, Imu, Inputs, Odometry, Outputs, Telemetry, TetherReport, TetherSetpoint, TrackView};
+pub use build::{SiteMaps, StackError};
+pub use io::{
+    Buttons, Imu, Inputs, Odometry, Outputs, Telemetry, TetherReport, TetherSetpoint, TrackView,
+};
+pub use params::StackParams;
 pub use record::{TickRecord, TickSink};
+
+use crate::control::DistanceController;
+use crate::geom::{Pose2, Vec2};
+use crate::localization::{Datum, LikelihoodField, Localizer};
+use crate::map::OccupancyGrid;
+use crate::perception::{Perception, PerceptionOutput};
+use crate::planning::costmap::Costmap;
+use crate::planning::dwa::Dwa;
+use crate::planning::plan::MissionPlan;
+use crate::supervisor::{CueEngine, Supervisor, SupervisorState};
+use crate::tracking::{Tracker, UserSelector};
+use std::sync::Arc;
+
+/// The whole onboard stack for one mission.
+#[derive(Debug)]
+pub struct Stack {
+    params: StackParams,
+    perception: Perception,
+    perceived: PerceptionOutput,
+    obstacle_local: Vec<Vec2>,
+    slice: Vec<Vec2>,
+    slice_bin_best: Vec<Option<(f64, Vec2)>>,
+    datum: Option<Datum>,
+    localizer: Localizer,
+    field: Arc<LikelihoodField>,
+    tracker: Tracker,
+    user_selector: UserSelector,
+    user_missing_s: f64,
+    costmap: Costmap,
+    costmap_points: Vec<Vec2>,
+    map: Arc<OccupancyGrid>,
+    lidar_x_m: f64,
+    whole: MissionPlan,
+    legs: Vec<MissionPlan>,
+    leg: usize,
+    station_m: f64,
+    leg_offset_m: f64,
+    total_length_m: f64,
+    dwa_low: Dwa,
+    dwa_cruise: Dwa,
+    v_cmd_mps: f64,
+    omega_cmd_rps: f64,
+    distance: DistanceController,
+    supervisor: Supervisor,
+    cues: CueEngine,
+    mission_complete: bool,
+    start_pose: Pose2,
+}
+
+impl Stack {
+    pub fn params(&self) -> &StackParams {
+        &self.params
+    }
+
+    /// Where the mission starts (the start POI, heading along the route).
+    pub fn start_pose(&self) -> Pose2 {
+        self.start_pose
+    }
+
+    /// The whole mission's plan.
+    pub fn plan(&self) -> &MissionPlan {
+        &self.whole
+    }
+
+    pub fn state(&self) -> SupervisorState {
+        self.supervisor.state()
+    }
+
+    pub fn supervisor(&self) -> &Supervisor {
+        &self.supervisor
+    }
+
+    pub fn is_complete(&self) -> bool {
+        self.mission_complete
+    }
+}

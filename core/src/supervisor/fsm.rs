@@ -203,12 +203,8 @@ impl SupervisorParams {
 }
 
 /// Tether mode commanded with the state (SPEC §4.4): constant force while
-/// moving, reel held while stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum TetherMode {
-    Normal,
-    Stop,
-}
+/// moving, reel held while stopped. One type with the tether controller's.
+pub use crate::control::TetherMode;
 
 /// The supervisor's answer for one tick.
 #[derive(Debug, Clone, PartialEq)]

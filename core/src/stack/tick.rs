@@ -1,0 +1,340 @@
+//! `Stack::tick`: one 0.1 s step of the whole onboard pipeline (SPEC §2).
+//!
+//! Order inside a tick: localization → perception → tracking → user
+//! selection → costmap → DWA → distance controller → supervisor → velocity
+//! selector → tether setpoint → cues. The supervisor runs before the selector
+//! (SPEC lists it after) so that a stop decided this tick also stops the
+//! command of this tick, not the next one.
+
+use super::Stack;
+use super::io::{Inputs, Outputs, Telemetry, TetherSetpoint, TrackView};
+use crate::control::{DistanceInput, TetherMode};
+use crate::geom::{Pose2, Vec2};
+use crate::localization::{LocalizationInput, nmea};
+use crate::planning::dwa::DwaOutput;
+use crate::supervisor::{
+    DwaCommand, SupervisorInput, SupervisorState, UserObservation, select_velocity,
+};
+use crate::tracking::Detection;
+
+impl Stack {
+    /// One tick. Pure: the same stack and inputs give the same outputs.
+    pub fn tick(&mut self, inputs: &Inputs, dt_s: f64) -> Outputs {
+        let dt_s = if dt_s.is_finite() && dt_s > 0.0 {
+            dt_s
+        } else {
+            0.0
+        };
+        let t_s = inputs.t_s;
+
+        // Perception first: its non-ground slice feeds the scan matcher.
+        let have_scan = match &inputs.scan {
+            Some(scan) => {
+                self.perception.process_into(scan, &mut self.perceived);
+                self.perceived.input_error.is_none()
+            }
+            None => false,
+        };
+        if !have_scan {
+            self.perceived.obstacle_points.clear();
+            self.perceived.clusters.clear();
+        }
+        self.split_points();
+
+        // Localization.
+        let gnss = inputs
+            .nmea
+            .iter()
+            .filter_map(|s| nmea::parse(s).ok())
+            .filter_map(|s| self.datum.as_ref().and_then(|d| d.fix_from_sentence(&s)))
+            .last();
+        let loc = self.localizer.step(
+            &LocalizationInput {
+                dt_s,
+                odom_v_mps: inputs.odometry.v_mps,
+                odom_yaw_rate_rps: inputs.odometry.yaw_rate_rps,
+                imu_yaw_rate_rps: inputs.imu.yaw_rate_rps,
+                scan_points: &self.slice,
+                gnss,
+            },
+            &self.field,
+        );
+        let pose = loc.pose;
+
+        // Tracking and user selection, in the map frame.
+        let detections: Vec<Detection> = self
+            .perceived
+            .clusters
+            .iter()
+            .filter(|c| c.is_human)
+            .map(|c| Detection {
+                position: pose.transform_point(c.obb.center),
+                extent_m: c.obb.half_extents_m * 2.0,
+                height_m: c.height_m,
+            })
+            .collect();
+        let tracks = if have_scan {
+            self.tracker.update(&detections, dt_s).to_vec()
+        } else {
+            self.tracker.tracks().to_vec()
+        };
+        let user = self.user_selector.select(&tracks, &pose, dt_s);
+        let user_seen = user.is_some() && self.user_selector.ticks_since_seen() == 0;
+        if user_seen {
+            self.user_missing_s = 0.0;
+        } else {
+            self.user_missing_s += dt_s;
+        }
+
+        // Costmap from the map window and the obstacle points (the user's excluded).
+        self.costmap_points.clear();
+        let user_pos = user.as_ref().map(|u| u.position);
+        for p in &self.obstacle_local {
+            let w = pose.transform_point(*p);
+            if user_pos.is_some_and(|u| (w - u).norm() < 0.5) {
+                continue;
+            }
+            self.costmap_points.push(w);
+        }
+        let sensor = pose.transform_point(Vec2::new(self.lidar_x_m, 0.0));
+        self.costmap
+            .update(pose, &self.map, &self.costmap_points, sensor);
+
+        // Station along the current leg.
+        let leg = &self.legs[self.leg];
+        if let Some(proj) = leg.project(pose.position(), Some(self.station_m)) {
+            self.station_m = proj.station_m;
+        }
+        let leg_length = leg.length_m();
+
+        // DWA with the cap of the state we are in.
+        let state_before = self.supervisor.state();
+        let dwa = if state_before == SupervisorState::Cruise {
+            &mut self.dwa_cruise
+        } else {
+            &mut self.dwa_low
+        };
+        let dwa_out = dwa.plan(
+            pose,
+            self.v_cmd_mps,
+            self.omega_cmd_rps,
+            &self.costmap,
+            leg,
+            self.station_m,
+        );
+        let (dwa_cmd, dwa_viable, at_goal, local_plan) = match dwa_out {
+            DwaOutput::Cmd {
+                v_mps,
+                omega_rps,
+                trajectory,
+                ..
+            } => (
+                Some(DwaCommand {
+                    speed_mps: v_mps,
+                    yaw_rate_radps: omega_rps,
+                }),
+                true,
+                false,
+                trajectory,
+            ),
+            DwaOutput::NoViableTrajectory => (None, false, false, Vec::new()),
+            DwaOutput::GoalReached => (
+                Some(DwaCommand {
+                    speed_mps: 0.0,
+                    yaw_rate_radps: 0.0,
+                }),
+                true,
+                true,
+                Vec::new(),
+            ),
+        };
+
+        // Distance controller: keep the robot d0 ahead of the user.
+        let moving = state_before.is_moving();
+        let v_dist = match (&user, moving) {
+            (Some(u), true) => self.distance.step(&DistanceInput {
+                d_m: u.distance_m,
+                d0_m: self.params.d0_m,
+                v_robot_mps: inputs.odometry.v_mps,
+                v_user_mps: user_seen.then_some(u.speed_along_mps),
+            }),
+            (None, true) => self.distance.step(&DistanceInput {
+                d_m: self.params.d0_m,
+                d0_m: self.params.d0_m,
+                v_robot_mps: inputs.odometry.v_mps,
+                v_user_mps: None,
+            }),
+            (_, false) => {
+                self.distance.reset();
+                0.0
+            }
+        };
+
+        // Supervisor.
+        let user_obs = user
+            .as_ref()
+            .filter(|_| self.user_missing_s < self.params.supervisor.user_lost_after_s)
+            .map(|u| UserObservation {
+                distance_m: u.distance_m,
+                speed_mps: u.speed_along_mps,
+            });
+        let arrived = at_goal
+            || (leg_length - self.station_m < 0.3 && inputs.odometry.v_mps.abs() < 0.05 && moving);
+        let sup = self.supervisor.step(
+            &SupervisorInput {
+                t_s,
+                localization_quality: loc.quality,
+                user: user_obs,
+                winch_at_full_travel: inputs.tether.at_full_travel,
+                robot_speed_mps: inputs.odometry.v_mps,
+                dwa_viable,
+                acknowledged: inputs.buttons.acknowledge,
+                manual_stop: inputs.buttons.manual_stop,
+                destination_reached: arrived,
+                tether_fault: inputs.tether.fault.is_some(),
+            },
+            dt_s,
+        );
+        let mut mission_complete = self.mission_complete;
+        if sup
+            .transition
+            .as_ref()
+            .is_some_and(|t| t.transition == crate::supervisor::Transition::T5DestinationReached)
+        {
+            if self.leg + 1 < self.legs.len() {
+                self.leg_offset_m += leg_length;
+                self.leg += 1;
+                self.station_m = 0.0;
+            } else {
+                mission_complete = true;
+            }
+        }
+        self.mission_complete = mission_complete;
+
+        // Velocity selector.
+        let v_max = if sup.state == SupervisorState::Cruise {
+            self.params.cruise_speed_mps
+        } else {
+            self.params.low_speed_mps
+        };
+        let cmd = if mission_complete {
+            crate::supervisor::VelocityCommand::STOP
+        } else {
+            select_velocity(sup.state, dwa_cmd, v_dist, v_max)
+        };
+        self.v_cmd_mps = cmd.speed_mps;
+        self.omega_cmd_rps = cmd.yaw_rate_radps;
+
+        // Tether setpoint: lighter in curves.
+        let turning = cmd.yaw_rate_radps.abs() > self.params.curve_yaw_rate_rps;
+        let force_ref_n = (self.params.force_ref_n
+            + if turning {
+                self.params.curve_force_change_n
+            } else {
+                0.0
+            })
+        .max(1.0);
+        let tether = TetherSetpoint {
+            mode: if mission_complete {
+                TetherMode::Stop
+            } else {
+                sup.tether_mode
+            },
+            force_ref_n,
+        };
+
+        // Cues over the whole mission's stations.
+        let mission_station = self.leg_offset_m + self.station_m;
+        let cues = self
+            .cues
+            .step(mission_station, sup.state, sup.transition.as_ref(), t_s);
+
+        let user_track = user.as_ref().map(|u| u.track_id);
+        let telemetry = Telemetry {
+            pose,
+            localization_quality: loc.quality,
+            station_m: mission_station,
+            remaining_m: (self.total_length_m - mission_station).max(0.0),
+            user_distance_m: user.as_ref().map(|u| u.distance_m),
+            user_speed_mps: user.as_ref().map(|u| u.speed_along_mps),
+            user_position: user_pos,
+            tracks: tracks
+                .iter()
+                .map(|t| TrackView {
+                    id: t.id,
+                    position: t.position,
+                    velocity: t.velocity,
+                    confirmed: t.confirmed,
+                    is_user: Some(t.id) == user_track,
+                })
+                .collect(),
+            local_plan,
+            v_dist_mps: v_dist,
+            v_dwa_mps: dwa_cmd.map(|c| c.speed_mps),
+            omega_dwa_rps: dwa_cmd.map(|c| c.yaw_rate_radps),
+            obstacle_points: self.costmap_points.iter().step_by(8).copied().collect(),
+            handle_force_n: inputs.tether.force_n,
+        };
+        Outputs {
+            t_s,
+            v_ref_mps: cmd.speed_mps,
+            omega_ref_rps: cmd.yaw_rate_radps,
+            tether,
+            state: sup.state,
+            transition: sup.transition,
+            cues,
+            acknowledgement_refused: sup.acknowledgement_refused,
+            mission_complete,
+            telemetry,
+        }
+    }
+
+    /// Splits this tick's non-ground points into the costmap's obstacle points
+    /// and the scan-matching slice (one nearest point per azimuth bin), both
+    /// without the points of human-sized clusters (people are not in the map).
+    fn split_points(&mut self) {
+        self.obstacle_local.clear();
+        self.slice.clear();
+        let bins = self.params.slice_bins.max(1);
+        self.slice_bin_best.clear();
+        self.slice_bin_best.resize(bins, None);
+        let margin = self.params.human_margin_m;
+        let humans: Vec<_> = self
+            .perceived
+            .clusters
+            .iter()
+            .filter(|c| c.is_human)
+            .map(|c| c.obb)
+            .collect();
+        for p in &self.perceived.obstacle_points {
+            let (x, y, z) = (f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+            if !(x.is_finite() && y.is_finite() && z.is_finite()) {
+                continue;
+            }
+            let q = Vec2::new(x, y);
+            if humans.iter().any(|b| inside_box(b, q, margin)) {
+                continue;
+            }
+            if (self.params.obstacle_min_z_m..=self.params.obstacle_max_z_m).contains(&z) {
+                self.obstacle_local.push(q);
+            }
+            if (self.params.slice_min_z_m..=self.params.slice_max_z_m).contains(&z) {
+                let az = y.atan2(x);
+                let bin = (((az + std::f64::consts::PI) / std::f64::consts::TAU) * bins as f64)
+                    as usize
+                    % bins;
+                let r = q.norm();
+                if self.slice_bin_best[bin].is_none_or(|(best, _)| r < best) {
+                    self.slice_bin_best[bin] = Some((r, q));
+                }
+            }
+        }
+        self.slice
+            .extend(self.slice_bin_best.iter().flatten().map(|(_, q)| *q));
+    }
+}
+
+fn inside_box(b: &crate::perception::OrientedBox, p: Vec2, margin: f64) -> bool {
+    let local = Pose2::new(b.center.x, b.center.y, b.yaw_rad).inverse_transform_point(p);
+    local.x.abs() <= b.half_extents_m.x + margin && local.y.abs() <= b.half_extents_m.y + margin
+}
