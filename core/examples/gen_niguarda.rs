@@ -235,12 +235,15 @@ fn world() -> WorldConfig {
     }
 }
 
-/// The navigability map: walkable areas free, then walls, objects, grass and
-/// stairs marked not navigable.
-fn navigability(world: &WorldConfig) -> OccupancyGrid {
+/// The navigability map (`for_localization = false`): walkable areas free,
+/// then walls, objects, grass and stairs marked not navigable. The
+/// localization map (`true`) is what a SLAM run would give: walls and fixed
+/// objects occupied, everything else free (grass and stairs are floor to a LiDAR).
+fn rasterize(world: &WorldConfig, for_localization: bool) -> OccupancyGrid {
     let w = (WIDTH_M / RESOLUTION_M).round() as u32;
     let h = (HEIGHT_M / RESOLUTION_M).round() as u32;
-    let mut grid = OccupancyGrid::filled(w, h, RESOLUTION_M, Pose2::new(0.0, 0.0, 0.0), 100);
+    let background = if for_localization { 0 } else { 100 };
+    let mut grid = OccupancyGrid::filled(w, h, RESOLUTION_M, Pose2::new(0.0, 0.0, 0.0), background);
     let paint = |grid: &mut OccupancyGrid,
                  lo: [f64; 2],
                  hi: [f64; 2],
@@ -260,8 +263,10 @@ fn navigability(world: &WorldConfig) -> OccupancyGrid {
     };
     let in_rect =
         |r: Rect| move |p: Vec2| p.x >= r.0[0] && p.x <= r.1[0] && p.y >= r.0[1] && p.y <= r.1[1];
-    for r in FREE {
-        paint(&mut grid, r.0, r.1, &in_rect(r), 0);
+    if !for_localization {
+        for r in FREE {
+            paint(&mut grid, r.0, r.1, &in_rect(r), 0);
+        }
     }
     for wall in &world.walls {
         for seg in wall.polyline.windows(2) {
@@ -306,8 +311,10 @@ fn navigability(world: &WorldConfig) -> OccupancyGrid {
             }
         }
     }
-    for r in GRASS.iter().copied().chain(STAIRS.iter().map(|(r, _)| *r)) {
-        paint(&mut grid, r.0, r.1, &in_rect(r), 100);
+    if !for_localization {
+        for r in GRASS.iter().copied().chain(STAIRS.iter().map(|(r, _)| *r)) {
+            paint(&mut grid, r.0, r.1, &in_rect(r), 100);
+        }
     }
     grid
 }
@@ -470,8 +477,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     world
         .validate()
         .map_err(|issues| format!("generated world is invalid: {issues:?}"))?;
-    let grid = navigability(&world);
+    let grid = rasterize(&world, false);
     save_map(&grid, &out.join("navigability.yaml"), ImageFormat::Png)?;
+    save_map(
+        &rasterize(&world, true),
+        &out.join("localization.yaml"),
+        ImageFormat::Png,
+    )?;
     let png = std::fs::read(out.join("navigability.png"))?;
     let sha = format!("{:x}", Sha256::digest(&png));
     let header = "#:schema ../../schemas/world.schema.json\n\

@@ -16,6 +16,8 @@ pub struct LoadedSite {
     pub src: Source,
     pub map: OccupancyGrid,
     pub map_path: PathBuf,
+    /// The map the scan matcher uses, when the site has one.
+    pub localization_map: Option<OccupancyGrid>,
     pub graph: RouteGraph,
     pub routes_src: Source,
     pub world_path: Option<PathBuf>,
@@ -87,6 +89,7 @@ pub(super) fn load_site(v: &mut Validator, src: Source) -> Option<LoadedSite> {
         src,
         map,
         map_path: map_path?,
+        localization_map,
         graph,
         routes_src,
         world_path,
