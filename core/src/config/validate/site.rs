@@ -44,6 +44,19 @@ pub(super) fn load_site(v: &mut Validator, src: Source) -> Option<LoadedSite> {
         .world
         .as_ref()
         .and_then(|w| v.reference(&src, "world", w));
+    let loc_path = site
+        .localization_map
+        .as_ref()
+        .and_then(|m| v.reference(&src, "localization_map", m));
+    let localization_map = loc_path
+        .as_ref()
+        .and_then(|p| match crate::map::load_map(p) {
+            Ok(m) => Some(m),
+            Err(e) => {
+                v.push(map_error(&e, &src, p));
+                None
+            }
+        });
     if let Some(w) = &world_path
         && let Some(wsrc) = v.read(w)
     {
