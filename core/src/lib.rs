@@ -10,6 +10,7 @@ pub mod map;
 pub mod model;
 pub mod perception;
 pub mod planning;
+pub mod run;
 pub mod sim;
 pub mod stack;
 pub mod supervisor;

@@ -1,0 +1,6 @@
+//! Dry runs (issue 6): the runner that steps the simulator and the stack and
+//! hands every tick to its sinks, and the run summary (SPEC §6).
+
+pub mod summary;
+
+pub use summary::{ErrorStats, Outcome, RunSummary, Stats, SummaryBuilder, SummaryHead};
