@@ -14,9 +14,9 @@ mod ground;
 mod lidar;
 mod primitives;
 mod raycast;
+pub mod truth;
 mod world;
 mod world_config;
-pub mod truth;
 
 pub use doors::{DOOR_PANEL_THICKNESS_M, DoorState};
 pub use error::{FieldIssue, WorldError};
@@ -31,3 +31,17 @@ pub use world_config::{
 #[cfg(test)]
 mod raycast_tests;
 pub use truth::{GroundTruth, PersonTruth};
+
+pub mod geodetic;
+pub mod people;
+pub mod robot;
+pub mod scenario;
+pub mod sensors;
+pub mod sim_world;
+pub mod tether_sim;
+
+pub use scenario::{
+    Blocker, Crosser, CrowdLevel, Fault, FaultKind, LetGo, SideBySide, SimScenario, Toucher,
+    UserStop,
+};
+pub use sim_world::{SimError, SimWorld};

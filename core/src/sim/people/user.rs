@@ -1,0 +1,173 @@
+//! The guided user (SPEC §5): held by the tether, with per-user variability
+//! drawn from the seed. Blind: walks towards the handle's pull at a speed that
+//! grows with the felt force (v_pref·clamp(F/F_ref, 0, 1.3)), felt after a
+//! reaction delay and reached through the social-force relaxation (a
+//! first-order lag); stops when the pull goes. Low-vision: sees the robot,
+//! keeps a preferred distance a little shorter than d0 and matches or
+//! slightly overtakes the robot's speed, barely using the force. Both hesitate
+//! (random stops), stop when scripted, may let go, and avoid walls and people.
+
+use std::collections::VecDeque;
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::config::Vision;
+use crate::geom::{Pose2, Vec2};
+use crate::sim::World;
+use crate::sim::sensors::uniform;
+use crate::sim::tether_sim::attachment_point;
+
+use super::social::{SocialParams, acceleration, integrate};
+use super::{Body, PERSON_RADIUS_M};
+
+/// One user's traits, drawn from the seed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UserTraits {
+    pub vision: Vision,
+    /// Preferred walking speed, m/s (1.0–1.3).
+    pub preferred_speed_mps: f64,
+    /// Reaction delay to the pull (blind) or to the robot's motion (low-vision), s (0.3–0.6).
+    pub reaction_delay_s: f64,
+    /// Random hesitation stops per minute (0.2–1.0).
+    pub hesitations_per_min: f64,
+    /// Low-vision: preferred distance as a fraction of d0 (0.8–1.0).
+    pub distance_factor: f64,
+}
+
+impl UserTraits {
+    pub fn draw(vision: Vision, rng: &mut ChaCha8Rng) -> Self {
+        Self {
+            vision,
+            preferred_speed_mps: uniform(rng, 1.0, 1.3),
+            reaction_delay_s: uniform(rng, 0.3, 0.6),
+            hesitations_per_min: uniform(rng, 0.2, 1.0),
+            distance_factor: uniform(rng, 0.8, 1.0),
+        }
+    }
+}
+
+/// Speed gain of the low-vision user's distance keeping, 1/s.
+const DISTANCE_GAIN_PER_S: f64 = 0.8;
+/// The blind user's speed over the preferred speed at most (SPEC brief: 1.3).
+const FORCE_SPEED_CAP: f64 = 1.3;
+
+/// The guided user.
+#[derive(Debug, Clone)]
+pub struct GuidedUser {
+    pub traits: UserTraits,
+    pub position: Vec2,
+    pub velocity: Vec2,
+    pub radius_m: f64,
+    pub holding: bool,
+    d0_m: f64,
+    force_ref_n: f64,
+    /// (time, felt force, robot speed) samples for the reaction delay.
+    history: VecDeque<(f64, f64, f64)>,
+    hesitating_until_s: f64,
+    social: SocialParams,
+}
+
+impl GuidedUser {
+    pub fn new(traits: UserTraits, position: Vec2, d0_m: f64, force_ref_n: f64) -> Self {
+        Self {
+            traits,
+            position,
+            velocity: Vec2::zeros(),
+            radius_m: PERSON_RADIUS_M,
+            holding: true,
+            d0_m,
+            force_ref_n: force_ref_n.max(0.1),
+            history: VecDeque::new(),
+            hesitating_until_s: f64::NEG_INFINITY,
+            social: SocialParams::default(),
+        }
+    }
+
+    pub fn body(&self) -> Body {
+        Body {
+            position: self.position,
+            velocity: self.velocity,
+            radius_m: self.radius_m,
+        }
+    }
+
+    /// What the user perceived `reaction_delay_s` ago: (felt force, robot speed).
+    fn delayed(&self, t_s: f64) -> (f64, f64) {
+        let t = t_s - self.traits.reaction_delay_s;
+        let mut out = self.history.front().map_or((0.0, 0.0), |h| (h.1, h.2));
+        for h in &self.history {
+            if h.0 <= t + 1e-9 {
+                out = (h.1, h.2);
+            } else {
+                break;
+            }
+        }
+        out
+    }
+
+    /// Advances by `dt_s` at time `t_s`. `felt_force_n` is the handle force now
+    /// (0 when not holding); `stopped` = a scripted stop is active.
+    #[allow(clippy::too_many_arguments)] // the user's whole perception in one call
+    pub fn step(
+        &mut self,
+        t_s: f64,
+        dt_s: f64,
+        felt_force_n: f64,
+        robot: Pose2,
+        robot_speed_mps: f64,
+        stopped: bool,
+        others: &[Body],
+        world: &World,
+        rng: &mut ChaCha8Rng,
+    ) {
+        let felt = if self.holding && felt_force_n.is_finite() {
+            felt_force_n
+        } else {
+            0.0
+        };
+        self.history.push_back((t_s, felt, robot_speed_mps));
+        while self.history.len() > 2
+            && self
+                .history
+                .get(1)
+                .is_some_and(|h| h.0 < t_s - self.traits.reaction_delay_s - 0.2)
+        {
+            self.history.pop_front();
+        }
+        // Random hesitation: Poisson with the user's rate, 1–3 s each.
+        let p = self.traits.hesitations_per_min / 60.0 * dt_s;
+        if t_s >= self.hesitating_until_s && rng.random::<f64>() < p {
+            self.hesitating_until_s = t_s + uniform(rng, 1.0, 3.0);
+        }
+        let (f_delayed, v_robot_delayed) = self.delayed(t_s);
+        let attach = attachment_point(robot);
+        let to_robot = attach - self.position;
+        let dir = if to_robot.norm() > 1e-9 {
+            to_robot.normalize()
+        } else {
+            Vec2::zeros()
+        };
+        let speed = if stopped || t_s < self.hesitating_until_s {
+            0.0
+        } else {
+            match self.traits.vision {
+                Vision::Blind => {
+                    self.traits.preferred_speed_mps
+                        * (f_delayed / self.force_ref_n).clamp(0.0, FORCE_SPEED_CAP)
+                }
+                Vision::LowVision => {
+                    let d = (robot.position() - self.position).norm();
+                    let d_pref = self.traits.distance_factor * self.d0_m;
+                    (v_robot_delayed + DISTANCE_GAIN_PER_S * (d - d_pref))
+                        .clamp(0.0, FORCE_SPEED_CAP * self.traits.preferred_speed_mps)
+                }
+            }
+        };
+        let me = self.body();
+        let a = acceleration(&me, dir * speed, others, world, &self.social);
+        let (p, v) = integrate(&me, a, dt_s, world, &self.social);
+        self.position = p;
+        self.velocity = v;
+    }
+}
