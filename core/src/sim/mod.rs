@@ -31,3 +31,17 @@ pub use world_config::{
 #[cfg(test)]
 mod raycast_tests;
 pub use truth::{GroundTruth, PersonTruth};
+
+pub mod geodetic;
+pub mod people;
+pub mod robot;
+pub mod scenario;
+pub mod sensors;
+pub mod sim_world;
+pub mod tether_sim;
+
+pub use scenario::{
+    Blocker, Crosser, CrowdLevel, Fault, FaultKind, LetGo, SideBySide, SimScenario, Toucher,
+    UserStop,
+};
+pub use sim_world::{SimError, SimWorld};
