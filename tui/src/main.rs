@@ -55,6 +55,34 @@ enum Command {
         #[arg(long)]
         write: bool,
     },
+    /// A dry run of a mission in the simulator.
+    Run {
+        /// The mission file.
+        mission: PathBuf,
+        /// A profile instead of the mission's default.
+        #[arg(long)]
+        profile: Option<PathBuf>,
+        /// Run in the simulator (the default until hardware drivers exist).
+        #[arg(long, default_value_t = true)]
+        sim: bool,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// A scenario file (crowd level, actors, faults) for the simulator.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write the run to an MCAP file for Foxglove.
+        #[arg(long)]
+        mcap: Option<PathBuf>,
+        /// Run at the speed of the real robot.
+        #[arg(long)]
+        realtime: bool,
+        /// End the run after this much simulated time, s.
+        #[arg(long)]
+        max_time: Option<f64>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -83,5 +111,25 @@ fn main() -> ExitCode {
             json,
             write,
         } => cmd::design::run(&robot, q, r, json, write),
+        Command::Run {
+            mission,
+            profile,
+            sim: _,
+            seed,
+            scenario,
+            json,
+            mcap,
+            realtime,
+            max_time,
+        } => cmd::run::run(&cmd::run::RunArgs {
+            mission,
+            profile,
+            seed,
+            scenario,
+            json,
+            mcap,
+            realtime,
+            max_time_s: max_time,
+        }),
     }
 }

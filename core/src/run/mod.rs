@@ -4,3 +4,6 @@
 pub mod summary;
 
 pub use summary::{ErrorStats, Outcome, RunSummary, Stats, SummaryBuilder, SummaryHead};
+pub mod runner;
+
+pub use runner::{AckPolicy, DryRun, RunConfig, RunError};

@@ -1,5 +1,7 @@
 //! One module per `budde` subcommand.
 
 pub mod design;
+pub mod logs;
 pub mod plan;
+pub mod run;
 pub mod validate;

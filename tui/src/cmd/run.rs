@@ -1,0 +1,205 @@
+//! `budde run <mission.toml> [--profile P] [--sim] [--seed N] [--scenario FILE]
+//! [--json] [--mcap FILE] [--realtime]` (issue 6 item 6): a dry run in the
+//! simulator (the default until hardware drivers exist). Exit 0 when the
+//! mission was completed, 3 when it ended stopped or aborted, 1 on bad input.
+
+use crate::render::render;
+use budde_core::config::validate::{MissionBundle, Validator};
+use budde_core::config::{Profile, Source};
+use budde_core::run::{DryRun, Outcome, RunConfig, RunSummary};
+use budde_core::sim::{SimScenario, WorldConfig};
+use budde_core::stack::{SiteMaps, TickSink};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::rc::Rc;
+use std::time::Instant;
+
+/// What `budde run` was asked.
+#[derive(Debug, Clone)]
+pub struct RunArgs {
+    pub mission: PathBuf,
+    pub profile: Option<PathBuf>,
+    pub seed: u64,
+    pub scenario: Option<PathBuf>,
+    pub json: bool,
+    pub mcap: Option<PathBuf>,
+    pub realtime: bool,
+    pub max_time_s: Option<f64>,
+}
+
+/// A mission loaded and checked, ready to run any number of times.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    pub bundle: MissionBundle,
+    pub profile: Rc<Profile>,
+    pub maps: SiteMaps,
+    pub world: Option<WorldConfig>,
+}
+
+/// Loads and validates a mission (and an optional profile override); prints
+/// the diagnostics. `Err` carries the exit code.
+pub fn prepare(mission: &Path, profile: Option<&Path>) -> Result<Prepared, ExitCode> {
+    if !mission.exists() {
+        eprintln!("error: {} does not exist", mission.display());
+        return Err(ExitCode::from(1));
+    }
+    let mut v = Validator::default();
+    let bundle = v.load_mission(mission);
+    let override_profile = profile.map(|p| v.profile(p));
+    let report = v.finish();
+    for d in &report.diagnostics {
+        eprintln!("{}", render(d));
+    }
+    let (Some(bundle), 0) = (bundle, report.error_count()) else {
+        eprintln!("error: the mission is invalid: fix the errors above (see `budde validate`)");
+        return Err(ExitCode::from(1));
+    };
+    let profile = match override_profile {
+        Some(Some((p, _))) => p,
+        Some(None) => return Err(ExitCode::from(1)),
+        None => bundle.profile.clone(),
+    };
+    let world = match &bundle.site.world_path {
+        Some(p) => match WorldConfig::load(p) {
+            Ok(w) => Some(w),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return Err(ExitCode::from(1));
+            }
+        },
+        None => None,
+    };
+    let maps = SiteMaps::new(bundle.site.map.clone(), bundle.site.localization_map.as_ref()).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(1)
+    })?;
+    Ok(Prepared { bundle, profile, maps, world })
+}
+
+/// Loads a scenario file (TOML), with diagnostics.
+pub fn load_scenario(path: &Path) -> Result<SimScenario, ExitCode> {
+    let src = Source::read(path).map_err(|d| {
+        eprintln!("{}", render(&d));
+        ExitCode::from(1)
+    })?;
+    src.parse::<SimScenario>().map_err(|d| {
+        eprintln!("{}", render(&d));
+        ExitCode::from(1)
+    })
+}
+
+/// One dry run of a prepared mission.
+pub fn dry_run(p: &Prepared, config: RunConfig, sinks: &mut [&mut dyn TickSink], realtime: bool) -> Result<RunSummary, String> {
+    let b = &p.bundle;
+    let mut run = DryRun::new(
+        &b.mission,
+        &b.site.graph,
+        &p.maps,
+        p.world.as_ref(),
+        &b.robot,
+        &p.profile,
+        b.site.site.gnss_datum,
+        config,
+    )
+    .map_err(|e| e.to_string())?;
+    let start = Instant::now();
+    while run.step(sinks) {
+        if realtime {
+            let t = run.last_outputs().map_or(0.0, |o| o.t_s);
+            let ahead = t - start.elapsed().as_secs_f64();
+            if ahead > 0.0 {
+                std::thread::sleep(std::time::Duration::from_secs_f64(ahead));
+            }
+        }
+    }
+    Ok(run.summary(start.elapsed().as_secs_f64()))
+}
+
+pub fn run(args: &RunArgs) -> ExitCode {
+    let prepared = match prepare(&args.mission, args.profile.as_deref()) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let mut scenario = match &args.scenario {
+        Some(path) => match load_scenario(path) {
+            Ok(s) => s,
+            Err(code) => return code,
+        },
+        None => SimScenario::default(),
+    };
+    scenario.seed = args.seed;
+    let mut config = RunConfig { scenario, ..RunConfig::default() };
+    if let Some(t) = args.max_time_s {
+        config.max_time_s = t;
+    }
+    let mut log = match &args.mcap {
+        Some(path) => match crate::cmd::logs::open(path, &prepared) {
+            Ok(l) => Some(l),
+            Err(e) => {
+                eprintln!("error: cannot write {}: {e}", path.display());
+                return ExitCode::from(1);
+            }
+        },
+        None => None,
+    };
+    let mut printer = crate::cmd::logs::CuePrinter { enabled: !args.json };
+    let summary = {
+        let mut sinks: Vec<&mut dyn TickSink> = vec![&mut printer];
+        if let Some(l) = log.as_mut() {
+            sinks.push(l.as_sink());
+        }
+        match dry_run(&prepared, config, &mut sinks, args.realtime) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    };
+    if let Some(l) = log
+        && let Err(e) = l.finish()
+    {
+        eprintln!("error: the log: {e}");
+        return ExitCode::from(1);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary).unwrap_or_default());
+    } else {
+        print_summary(&summary);
+    }
+    if summary.outcome == Outcome::Arrived { ExitCode::SUCCESS } else { ExitCode::from(3) }
+}
+
+pub fn print_summary(s: &RunSummary) {
+    println!(
+        "{} with profile {} (seed {}): {:?} — {}",
+        s.mission, s.profile, s.seed, s.outcome, s.reason
+    );
+    println!(
+        "  simulated {:.1} s in {:.2} s wall ({:.0}× real time), {:.1} m driven",
+        s.sim_time_s,
+        s.wall_time_s,
+        if s.wall_time_s > 0.0 { s.sim_time_s / s.wall_time_s } else { 0.0 },
+        s.distance_m
+    );
+    println!(
+        "  collisions: robot {}, user {}; minimum clearance {:.2} m; ticks on non-navigable cells {}",
+        s.collisions, s.user_collisions, s.min_clearance_m, s.non_navigable_ticks
+    );
+    println!(
+        "  handle force while guiding: mean {:.2} N, p95 {:.2} N, max {:.2} N (all states: mean {:.2} N)",
+        s.handle_force_n.mean, s.handle_force_n.p95, s.handle_force_n.max, s.handle_force_all_n.mean
+    );
+    println!(
+        "  robot–user distance error: RMSE {:.2} m, max {:.2} m (mean distance {:.2} m); user selected in {:.1} % of ticks",
+        s.distance_error_m.rmse,
+        s.distance_error_m.max,
+        s.mean_user_distance_m,
+        100.0 * s.user_selection_accuracy
+    );
+    let times: Vec<String> = s.fsm_time_s.iter().map(|(k, v)| format!("{k} {v:.1} s")).collect();
+    println!("  time in states: {}", times.join(", "));
+    for t in &s.transitions {
+        println!("  {:>7.1} s  {} → {}  ({:?}: {})", t.t_s, t.from, t.to, t.transition, t.reason);
+    }
+}
