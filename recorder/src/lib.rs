@@ -4,5 +4,9 @@
 //! graph", §4.8): a stream of localized poses becomes a decimated, simplified
 //! edge snapped to the route graph's nodes, committed atomically with a crash
 //! journal, re-recording diffs and undo.
+//!
+//! [`log`]: run logs (issue 6 item 8; SPEC §6): MCAP with Foxglove's well-known
+//! schemas, and the live Foxglove WebSocket view behind the `live` feature.
 
+pub mod log;
 pub mod route;

@@ -1,0 +1,89 @@
+//! The run log as an MCAP file (SPEC §6): a [`TickSink`] that writes every
+//! tick onto the channels of [`super::channels`], zstd-compressed chunks, with
+//! the mission and profile as an MCAP metadata record named `run`.
+//!
+//! Each log has its own Foxglove `Context` (not the global one), so two logs
+//! (or tests) in one process never see each other's channels.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use budde_core::stack::{TickRecord, TickSink};
+use foxglove::{Context, McapWriterHandle};
+
+use super::channels::RunChannels;
+use super::{LogContext, LogError, LogStats};
+
+/// An open MCAP run log. Ticks with a bad time are skipped; the first such
+/// error is returned by [`McapLog::finish`] (after the file is closed).
+#[derive(Debug)]
+pub struct McapLog {
+    path: PathBuf,
+    /// Owns the channels and the sink; dropped with the log.
+    _context: Arc<Context>,
+    handle: McapWriterHandle<BufWriter<File>>,
+    channels: RunChannels,
+}
+
+impl McapLog {
+    /// Creates the file (refusing to overwrite an existing one: a previous
+    /// run's log is evidence) and declares the channels.
+    pub fn create(path: &Path, context: LogContext<'_>) -> Result<McapLog, LogError> {
+        let ctx = Context::new();
+        // Converts the map first, so a malformed map leaves no half-made file.
+        let channels = RunChannels::new(&ctx, &context)?;
+        let create_error = |source| LogError::Create {
+            path: path.to_path_buf(),
+            source,
+        };
+        let handle = ctx
+            .mcap_writer()
+            .create_new_buffered_file(path)
+            .map_err(create_error)?;
+        let run = BTreeMap::from([
+            ("mission".to_string(), context.mission.clone()),
+            ("profile".to_string(), context.profile.clone()),
+        ]);
+        handle.write_metadata("run", run).map_err(create_error)?;
+        Ok(McapLog {
+            path: path.to_path_buf(),
+            _context: ctx,
+            handle,
+            channels,
+        })
+    }
+
+    /// Messages written per topic so far.
+    pub fn messages_per_channel(&self) -> &BTreeMap<String, u64> {
+        self.channels.counts()
+    }
+
+    /// Flushes and closes the file. A log without ticks still gets its map
+    /// and mission plan (at time 0), so it opens on something.
+    pub fn finish(mut self) -> Result<LogStats, LogError> {
+        if !self.channels.has_published() {
+            self.channels.publish_static(0);
+        }
+        let stats = LogStats {
+            messages_per_channel: self.channels.counts().clone(),
+        };
+        let rejected = self.channels.take_error();
+        self.handle.close().map_err(|source| LogError::Finish {
+            path: self.path.clone(),
+            source,
+        })?;
+        match rejected {
+            Some(e) => Err(e),
+            None => Ok(stats),
+        }
+    }
+}
+
+impl TickSink for McapLog {
+    fn record(&mut self, tick: &TickRecord<'_>) {
+        self.channels.publish_tick(tick);
+    }
+}
