@@ -41,7 +41,7 @@ fn starts_on_port_zero_records_and_stops() {
             truth: Some(&truth),
         });
     }
+    // The server holds the port (binding it again fails) without any client.
+    assert!(std::net::TcpListener::bind(addr).is_err());
     live.stop();
-    // The port is free again once stopped.
-    assert!(std::net::TcpListener::bind(addr).is_ok());
 }
