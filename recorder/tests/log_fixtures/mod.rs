@@ -72,7 +72,7 @@ pub fn inputs(i: usize) -> Inputs {
     Inputs {
         t_s: t_s(i),
         // Scans on even ticks only: odd ticks are dropouts.
-        scan: (i % 2 == 0).then(tiny_scan),
+        scan: i.is_multiple_of(2).then(tiny_scan),
         ..Inputs::default()
     }
 }
