@@ -82,6 +82,9 @@ enum Command {
         /// End the run after this much simulated time, s.
         #[arg(long)]
         max_time: Option<f64>,
+        /// Print one line per tick (state, commands, estimates against the truth).
+        #[arg(long)]
+        trace: bool,
     },
 }
 
@@ -121,7 +124,9 @@ fn main() -> ExitCode {
             mcap,
             realtime,
             max_time,
+            trace,
         } => cmd::run::run(&cmd::run::RunArgs {
+            trace,
             mission,
             profile,
             seed,

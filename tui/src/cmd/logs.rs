@@ -1,7 +1,9 @@
-//! Tick sinks of the command line: spoken cues printed as they come, and (when
-//! the recorder's MCAP writer is built in) the run log.
+//! Tick sinks of the command line: spoken cues printed as they come, a per-tick
+//! trace for engineers, and the MCAP run log for Foxglove.
 
 use budde_core::stack::{TickRecord, TickSink};
+use budde_recorder::log::{LogContext, LogError, LogStats, McapLog};
+use std::path::Path;
 
 /// Prints each cue with its time, as the robot would speak it.
 #[derive(Debug)]
@@ -20,24 +22,71 @@ impl TickSink for CuePrinter {
     }
 }
 
-/// The MCAP run log (wired when the recorder's log module lands).
+/// One line per tick: state, commands, localization against the truth, the
+/// user estimate against the truth, the handle force.
 #[derive(Debug)]
-pub struct RunLog;
+pub struct TracePrinter;
+
+impl TickSink for TracePrinter {
+    fn record(&mut self, tick: &TickRecord<'_>) {
+        let o = tick.outputs;
+        let tel = &o.telemetry;
+        let mut line = format!(
+            "t={:7.1} {:<13} v_ref={:5.2} ω_ref={:5.2} est=({:7.2},{:7.2},{:5.2}) q={:.2} station={:6.1} user_d={} v_dist={:5.2} v_dwa={} F={:5.2}",
+            o.t_s,
+            o.state.to_string(),
+            o.v_ref_mps,
+            o.omega_ref_rps,
+            tel.pose.x_m,
+            tel.pose.y_m,
+            tel.pose.yaw_rad,
+            tel.localization_quality,
+            tel.station_m,
+            tel.user_distance_m.map_or_else(|| "  -  ".to_string(), |d| format!("{d:5.2}")),
+            tel.v_dist_mps,
+            tel.v_dwa_mps.map_or_else(|| "  -  ".to_string(), |v| format!("{v:5.2}")),
+            tel.handle_force_n,
+        );
+        if let Some(t) = tick.truth {
+            line.push_str(&format!(
+                " | truth robot=({:7.2},{:7.2},{:5.2}) v={:5.2} user=({:7.2},{:7.2}) F={:5.2} clearance={:5.2}",
+                t.robot.x_m, t.robot.y_m, t.robot.yaw_rad, t.robot_speed_mps, t.user.position.x, t.user.position.y, t.handle_force_n, t.robot_clearance_m
+            ));
+        }
+        println!("{line}");
+        if let Some(tr) = &o.transition {
+            println!("         {} → {} ({:?}: {})", tr.from, tr.to, tr.transition, tr.reason);
+        }
+    }
+}
+
+/// The MCAP run log.
+#[derive(Debug)]
+pub struct RunLog(McapLog);
 
 impl RunLog {
     pub fn as_sink(&mut self) -> &mut dyn TickSink {
-        self
+        &mut self.0
     }
 
-    pub fn finish(self) -> Result<(), String> {
-        Ok(())
+    pub fn finish(self) -> Result<LogStats, LogError> {
+        self.0.finish()
     }
 }
 
-impl TickSink for RunLog {
-    fn record(&mut self, _tick: &TickRecord<'_>) {}
-}
-
-pub fn open(_path: &std::path::Path, _prepared: &super::run::Prepared) -> Result<RunLog, String> {
-    Err("MCAP logs are not built into this binary yet".to_string())
+/// Opens an MCAP log of a run of `prepared`, with its plan and map.
+pub fn open(path: &Path, prepared: &super::run::Prepared) -> Result<RunLog, LogError> {
+    let b = &prepared.bundle;
+    let stops: Vec<&str> = b.mission.stops.iter().map(|s| s.poi.as_str()).collect();
+    let plan = budde_core::planning::plan::MissionPlan::build(&b.site.graph, &b.mission.start, &stops).ok();
+    McapLog::create(
+        path,
+        LogContext {
+            mission: b.mission.name.clone(),
+            profile: prepared.profile.name.clone(),
+            plan: plan.as_ref(),
+            map: Some(&b.site.map),
+        },
+    )
+    .map(RunLog)
 }

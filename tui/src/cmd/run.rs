@@ -25,6 +25,7 @@ pub struct RunArgs {
     pub mcap: Option<PathBuf>,
     pub realtime: bool,
     pub max_time_s: Option<f64>,
+    pub trace: bool,
 }
 
 /// A mission loaded and checked, ready to run any number of times.
@@ -142,9 +143,13 @@ pub fn run(args: &RunArgs) -> ExitCode {
         },
         None => None,
     };
-    let mut printer = crate::cmd::logs::CuePrinter { enabled: !args.json };
+    let mut printer = crate::cmd::logs::CuePrinter { enabled: !args.json && !args.trace };
+    let mut tracer = crate::cmd::logs::TracePrinter;
     let summary = {
         let mut sinks: Vec<&mut dyn TickSink> = vec![&mut printer];
+        if args.trace {
+            sinks.push(&mut tracer);
+        }
         if let Some(l) = log.as_mut() {
             sinks.push(l.as_sink());
         }
@@ -156,11 +161,18 @@ pub fn run(args: &RunArgs) -> ExitCode {
             }
         }
     };
-    if let Some(l) = log
-        && let Err(e) = l.finish()
-    {
-        eprintln!("error: the log: {e}");
-        return ExitCode::from(1);
+    if let Some(l) = log {
+        match l.finish() {
+            Ok(stats) if !args.json => {
+                let total: u64 = stats.messages_per_channel.values().sum();
+                println!("wrote {total} messages on {} channels to the MCAP log", stats.messages_per_channel.len());
+            }
+            Ok(_) => {}
+            Err(e) => {
+                eprintln!("error: the log: {e}");
+                return ExitCode::from(1);
+            }
+        }
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary).unwrap_or_default());
