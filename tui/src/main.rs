@@ -86,6 +86,44 @@ enum Command {
         #[arg(long)]
         trace: bool,
     },
+    /// Run the perception pipeline on a range image from elsewhere.
+    Perceive {
+        /// Little-endian float32, rows × columns, row 0 the top laser, 0 = no return.
+        #[arg(long)]
+        range_image: PathBuf,
+        /// JSON with rows, cols, row_angles_deg, col_angles_deg, pitch_deg, sensor_height_m.
+        #[arg(long)]
+        meta: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The simulator's tools.
+    Sim {
+        #[command(subcommand)]
+        command: SimCommand,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum SimCommand {
+    /// One simulated RS16 scan in a site's world, through the perception pipeline.
+    Scan {
+        /// The site folder, e.g. maps/niguarda.
+        #[arg(long)]
+        site: PathBuf,
+        /// The robot's pose: X,Y,YAW (m, m, rad).
+        #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true)]
+        at: Vec<f64>,
+        /// People standing around: "X,Y;X,Y".
+        #[arg(long, allow_hyphen_values = true)]
+        people: Option<String>,
+        #[arg(long, default_value = "missions/robots/yape.toml")]
+        robot: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -114,6 +152,22 @@ fn main() -> ExitCode {
             json,
             write,
         } => cmd::design::run(&robot, q, r, json, write),
+        Command::Perceive {
+            range_image,
+            meta,
+            json,
+        } => cmd::perceive::perceive(&range_image, &meta, json),
+        Command::Sim {
+            command:
+                SimCommand::Scan {
+                    site,
+                    at,
+                    people,
+                    robot,
+                    seed,
+                    json,
+                },
+        } => cmd::perceive::sim_scan(&site, &robot, &at, people.as_deref(), seed, json),
         Command::Run {
             mission,
             profile,

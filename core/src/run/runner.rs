@@ -165,7 +165,12 @@ impl DryRun {
         self.world.actuate(&outputs);
         self.world.step(dt);
         let truth = self.world.truth();
-        let record = TickRecord { tick: self.tick, inputs: &inputs, outputs: &outputs, truth: Some(&truth) };
+        let record = TickRecord {
+            tick: self.tick,
+            inputs: &inputs,
+            outputs: &outputs,
+            truth: Some(&truth),
+        };
         self.summary.record(&record);
         for s in sinks.iter_mut() {
             s.record(&record);
@@ -205,9 +210,14 @@ impl DryRun {
         let t = self.world.t_s();
         let press = match &self.config.ack {
             AckPolicy::Never => false,
-            AckPolicy::At(times) => times.iter().any(|&at| (t - at).abs() < self.config.ts_s / 2.0),
+            AckPolicy::At(times) => times
+                .iter()
+                .any(|&at| (t - at).abs() < self.config.ts_s / 2.0),
             AckPolicy::Auto { delay_s } => {
-                let holds = self.last_truth.as_ref().is_none_or(|tr| tr.user_holds_handle);
+                let holds = self
+                    .last_truth
+                    .as_ref()
+                    .is_none_or(|tr| tr.user_holds_handle);
                 state == SupervisorState::StoppedHuman
                     && self.stopped_human_s >= *delay_s
                     && holds
@@ -238,14 +248,26 @@ impl DryRun {
             self.stuck_s += dt;
         }
         if out.mission_complete {
-            self.finished = Some((Outcome::Arrived, format!("reached {}", self.reached.join(", "))));
+            self.finished = Some((
+                Outcome::Arrived,
+                format!("reached {}", self.reached.join(", ")),
+            ));
         } else if truth.robot_collision {
             self.finished = Some((
                 Outcome::Aborted,
-                format!("the robot collided at ({:.2}, {:.2}) m", truth.robot.x_m, truth.robot.y_m),
+                format!(
+                    "the robot collided at ({:.2}, {:.2}) m",
+                    truth.robot.x_m, truth.robot.y_m
+                ),
             ));
         } else if out.t_s >= self.config.max_time_s {
-            self.finished = Some((Outcome::Stopped, format!("time limit of {:.0} s reached in {}", self.config.max_time_s, out.state)));
+            self.finished = Some((
+                Outcome::Stopped,
+                format!(
+                    "time limit of {:.0} s reached in {}",
+                    self.config.max_time_s, out.state
+                ),
+            ));
         } else if self.stuck_s >= self.config.stuck_after_s {
             let why = self
                 .stack
@@ -253,7 +275,10 @@ impl DryRun {
                 .transitions()
                 .last()
                 .map_or_else(|| "never started".to_string(), |t| t.reason.clone());
-            self.finished = Some((Outcome::Stopped, format!("stopped in {} for {:.0} s: {why}", out.state, self.stuck_s)));
+            self.finished = Some((
+                Outcome::Stopped,
+                format!("stopped in {} for {:.0} s: {why}", out.state, self.stuck_s),
+            ));
         }
     }
 }

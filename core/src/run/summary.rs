@@ -39,7 +39,12 @@ impl Stats {
         let n = v.len();
         // Nearest-rank percentile.
         let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n) - 1;
-        Stats { mean: v.iter().sum::<f64>() / n as f64, p95: v[rank], max: v[n - 1], count: n }
+        Stats {
+            mean: v.iter().sum::<f64>() / n as f64,
+            p95: v[rank],
+            max: v[n - 1],
+            count: n,
+        }
     }
 }
 
@@ -140,7 +145,12 @@ pub struct SummaryBuilder {
 
 impl SummaryBuilder {
     pub fn new(d0_m: f64, navigability: Option<std::sync::Arc<crate::map::OccupancyGrid>>) -> Self {
-        Self { d0_m, min_clearance_m: f64::INFINITY, navigability, ..Self::default() }
+        Self {
+            d0_m,
+            min_clearance_m: f64::INFINITY,
+            navigability,
+            ..Self::default()
+        }
     }
 
     pub fn last_state(&self) -> Option<SupervisorState> {
@@ -165,7 +175,11 @@ impl SummaryBuilder {
             distance_m: self.distance_m,
             collisions: self.collisions,
             user_collisions: self.user_collisions,
-            min_clearance_m: if self.min_clearance_m.is_finite() { self.min_clearance_m } else { 0.0 },
+            min_clearance_m: if self.min_clearance_m.is_finite() {
+                self.min_clearance_m
+            } else {
+                0.0
+            },
             non_navigable_ticks: self.non_navigable_ticks,
             handle_force_n: Stats::of(&self.force_moving),
             handle_force_all_n: Stats::of(&self.force_all),
@@ -205,13 +219,18 @@ impl TickSink for SummaryBuilder {
         let dt = (out.t_s - self.last_t_s).max(0.0);
         self.ticks += 1;
         self.last_t_s = out.t_s;
-        *self.fsm_time_s.entry(out.state.to_string()).or_insert(0.0) += if self.ticks == 1 { 0.0 } else { dt };
+        *self.fsm_time_s.entry(out.state.to_string()).or_insert(0.0) +=
+            if self.ticks == 1 { 0.0 } else { dt };
         self.last_state = Some(out.state);
         if let Some(t) = &out.transition {
             self.transitions.push(t.clone());
         }
         for c in &out.cues {
-            self.cues.push(CueLine { t_s: c.t_s, kind: format!("{:?}", c.kind).to_lowercase(), text: c.text.clone() });
+            self.cues.push(CueLine {
+                t_s: c.t_s,
+                kind: format!("{:?}", c.kind).to_lowercase(),
+                text: c.text.clone(),
+            });
         }
         let Some(truth) = tick.truth else { return };
         let robot = truth.robot.position();
@@ -246,7 +265,11 @@ impl TickSink for SummaryBuilder {
         let local = truth.robot.inverse_transform_point(truth.user.position);
         if (-4.0..=-0.3).contains(&local.x) && local.y.abs() <= 1.5 {
             self.selection_ticks += 1;
-            if out.telemetry.user_position.is_some_and(|p| (p - truth.user.position).norm() <= 0.5) {
+            if out
+                .telemetry
+                .user_position
+                .is_some_and(|p| (p - truth.user.position).norm() <= 0.5)
+            {
                 self.selection_correct += 1;
             }
         }

@@ -42,9 +42,11 @@ impl TickSink for TracePrinter {
             tel.pose.yaw_rad,
             tel.localization_quality,
             tel.station_m,
-            tel.user_distance_m.map_or_else(|| "  -  ".to_string(), |d| format!("{d:5.2}")),
+            tel.user_distance_m
+                .map_or_else(|| "  -  ".to_string(), |d| format!("{d:5.2}")),
             tel.v_dist_mps,
-            tel.v_dwa_mps.map_or_else(|| "  -  ".to_string(), |v| format!("{v:5.2}")),
+            tel.v_dwa_mps
+                .map_or_else(|| "  -  ".to_string(), |v| format!("{v:5.2}")),
             tel.handle_force_n,
         );
         if let Some(t) = tick.truth {
@@ -55,7 +57,10 @@ impl TickSink for TracePrinter {
         }
         println!("{line}");
         if let Some(tr) = &o.transition {
-            println!("         {} → {} ({:?}: {})", tr.from, tr.to, tr.transition, tr.reason);
+            println!(
+                "         {} → {} ({:?}: {})",
+                tr.from, tr.to, tr.transition, tr.reason
+            );
         }
     }
 }
@@ -78,7 +83,9 @@ impl RunLog {
 pub fn open(path: &Path, prepared: &super::run::Prepared) -> Result<RunLog, LogError> {
     let b = &prepared.bundle;
     let stops: Vec<&str> = b.mission.stops.iter().map(|s| s.poi.as_str()).collect();
-    let plan = budde_core::planning::plan::MissionPlan::build(&b.site.graph, &b.mission.start, &stops).ok();
+    let plan =
+        budde_core::planning::plan::MissionPlan::build(&b.site.graph, &b.mission.start, &stops)
+            .ok();
     McapLog::create(
         path,
         LogContext {

@@ -2,6 +2,7 @@
 
 pub mod design;
 pub mod logs;
+pub mod perceive;
 pub mod plan;
 pub mod run;
 pub mod validate;

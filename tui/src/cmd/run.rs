@@ -70,11 +70,20 @@ pub fn prepare(mission: &Path, profile: Option<&Path>) -> Result<Prepared, ExitC
         },
         None => None,
     };
-    let maps = SiteMaps::new(bundle.site.map.clone(), bundle.site.localization_map.as_ref()).map_err(|e| {
+    let maps = SiteMaps::new(
+        bundle.site.map.clone(),
+        bundle.site.localization_map.as_ref(),
+    )
+    .map_err(|e| {
         eprintln!("error: {e}");
         ExitCode::from(1)
     })?;
-    Ok(Prepared { bundle, profile, maps, world })
+    Ok(Prepared {
+        bundle,
+        profile,
+        maps,
+        world,
+    })
 }
 
 /// Loads a scenario file (TOML), with diagnostics.
@@ -90,7 +99,12 @@ pub fn load_scenario(path: &Path) -> Result<SimScenario, ExitCode> {
 }
 
 /// One dry run of a prepared mission.
-pub fn dry_run(p: &Prepared, config: RunConfig, sinks: &mut [&mut dyn TickSink], realtime: bool) -> Result<RunSummary, String> {
+pub fn dry_run(
+    p: &Prepared,
+    config: RunConfig,
+    sinks: &mut [&mut dyn TickSink],
+    realtime: bool,
+) -> Result<RunSummary, String> {
     let b = &p.bundle;
     let mut run = DryRun::new(
         &b.mission,
@@ -129,7 +143,10 @@ pub fn run(args: &RunArgs) -> ExitCode {
         None => SimScenario::default(),
     };
     scenario.seed = args.seed;
-    let mut config = RunConfig { scenario, ..RunConfig::default() };
+    let mut config = RunConfig {
+        scenario,
+        ..RunConfig::default()
+    };
     if let Some(t) = args.max_time_s {
         config.max_time_s = t;
     }
@@ -143,7 +160,9 @@ pub fn run(args: &RunArgs) -> ExitCode {
         },
         None => None,
     };
-    let mut printer = crate::cmd::logs::CuePrinter { enabled: !args.json && !args.trace };
+    let mut printer = crate::cmd::logs::CuePrinter {
+        enabled: !args.json && !args.trace,
+    };
     let mut tracer = crate::cmd::logs::TracePrinter;
     let summary = {
         let mut sinks: Vec<&mut dyn TickSink> = vec![&mut printer];
@@ -165,7 +184,10 @@ pub fn run(args: &RunArgs) -> ExitCode {
         match l.finish() {
             Ok(stats) if !args.json => {
                 let total: u64 = stats.messages_per_channel.values().sum();
-                println!("wrote {total} messages on {} channels to the MCAP log", stats.messages_per_channel.len());
+                println!(
+                    "wrote {total} messages on {} channels to the MCAP log",
+                    stats.messages_per_channel.len()
+                );
             }
             Ok(_) => {}
             Err(e) => {
@@ -175,11 +197,18 @@ pub fn run(args: &RunArgs) -> ExitCode {
         }
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary).unwrap_or_default());
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).unwrap_or_default()
+        );
     } else {
         print_summary(&summary);
     }
-    if summary.outcome == Outcome::Arrived { ExitCode::SUCCESS } else { ExitCode::from(3) }
+    if summary.outcome == Outcome::Arrived {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    }
 }
 
 pub fn print_summary(s: &RunSummary) {
@@ -191,7 +220,11 @@ pub fn print_summary(s: &RunSummary) {
         "  simulated {:.1} s in {:.2} s wall ({:.0}× real time), {:.1} m driven",
         s.sim_time_s,
         s.wall_time_s,
-        if s.wall_time_s > 0.0 { s.sim_time_s / s.wall_time_s } else { 0.0 },
+        if s.wall_time_s > 0.0 {
+            s.sim_time_s / s.wall_time_s
+        } else {
+            0.0
+        },
         s.distance_m
     );
     println!(
@@ -200,7 +233,10 @@ pub fn print_summary(s: &RunSummary) {
     );
     println!(
         "  handle force while guiding: mean {:.2} N, p95 {:.2} N, max {:.2} N (all states: mean {:.2} N)",
-        s.handle_force_n.mean, s.handle_force_n.p95, s.handle_force_n.max, s.handle_force_all_n.mean
+        s.handle_force_n.mean,
+        s.handle_force_n.p95,
+        s.handle_force_n.max,
+        s.handle_force_all_n.mean
     );
     println!(
         "  robot–user distance error: RMSE {:.2} m, max {:.2} m (mean distance {:.2} m); user selected in {:.1} % of ticks",
@@ -209,9 +245,16 @@ pub fn print_summary(s: &RunSummary) {
         s.mean_user_distance_m,
         100.0 * s.user_selection_accuracy
     );
-    let times: Vec<String> = s.fsm_time_s.iter().map(|(k, v)| format!("{k} {v:.1} s")).collect();
+    let times: Vec<String> = s
+        .fsm_time_s
+        .iter()
+        .map(|(k, v)| format!("{k} {v:.1} s"))
+        .collect();
     println!("  time in states: {}", times.join(", "));
     for t in &s.transitions {
-        println!("  {:>7.1} s  {} → {}  ({:?}: {})", t.t_s, t.from, t.to, t.transition, t.reason);
+        println!(
+            "  {:>7.1} s  {} → {}  ({:?}: {})",
+            t.t_s, t.from, t.to, t.transition, t.reason
+        );
     }
 }
