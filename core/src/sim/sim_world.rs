@@ -405,8 +405,13 @@ impl SimWorld {
                 radius_m: p.radius_m,
             })
             .collect();
-        others.push(self.robot_body());
+        // The robot is not a social obstacle for the user holding it (the
+        // tether keeps them apart; contacts are still detected).
+        if !self.user.holding {
+            others.push(self.robot_body());
+        }
         let felt = self.tether.handle_force_n();
+        let user_before = self.user.position;
         self.user.step(
             t,
             dt_s,
@@ -418,6 +423,15 @@ impl SimWorld {
             &self.world,
             &mut self.streams.user,
         );
+        // Nobody walks through the robot: a step into its footprint is undone.
+        if self
+            .robot
+            .distance_to_footprint(robot_pose, self.user.position)
+            < self.user.radius_m
+        {
+            self.user.position = user_before;
+            self.user.velocity = Vec2::zeros();
+        }
         let robot_body = self.robot_body();
         self.crowd.step(
             t,

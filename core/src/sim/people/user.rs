@@ -1,10 +1,22 @@
 //! The guided user (SPEC §5): held by the tether, with per-user variability
-//! drawn from the seed. Blind: walks towards the handle's pull at a speed that
-//! grows with the felt force (v_pref·clamp(F/F_ref, 0, 1.3)), felt after a
-//! reaction delay and reached through the social-force relaxation (a
-//! first-order lag); stops when the pull goes. Low-vision: sees the robot,
+//! drawn from the seed. Blind (model ours): follows the tether's pull and
+//! direction. The tether holds F ≈ F_ref whatever the speeds, so the force's
+//! size alone cannot tell the robot's speed (a user walking at a fixed pace
+//! beside a robot at another speed would run the winch to an end of travel);
+//! what the arm feels is the handle drawn forward. So the user walks towards
+//! the handle at the speed the robot draws it (the robot's speed, felt a
+//! reaction delay ago; simplified: the arm's proprioception as a speed) times
+//! clamp(F/F_ref, 0, 1.3), at most 1.3·v_pref: a dropping force (robot
+//! stopped, slack) stops the user, a firmer one speeds them up. The walking
+//! speed follows through the social-force relaxation (a first-order lag).
+//! Low-vision: sees the robot,
 //! keeps a preferred distance a little shorter than d0 and matches or
-//! slightly overtakes the robot's speed, barely using the force. Both hesitate
+//! slightly overtakes the robot's speed, not using the force; seeing the robot
+//! stand, walks up to 0.9 m of it, so the cable (held in STOP) goes slack. In
+//! motion the winch holds F_ref for both users; including the stops the
+//! low-vision user's mean force and distance are lower (the paper's finding:
+//! normal-state forces did not differ, forces with stops and distances did).
+//! Both hesitate
 //! (random stops), stop when scripted, may let go, and avoid walls and people.
 
 use std::collections::VecDeque;
@@ -27,7 +39,7 @@ pub struct UserTraits {
     pub vision: Vision,
     /// Preferred walking speed, m/s (1.0–1.3).
     pub preferred_speed_mps: f64,
-    /// Reaction delay to the pull (blind) or to the robot's motion (low-vision), s (0.3–0.6).
+    /// Reaction delay to the handle's motion (blind) or the robot's (low-vision), s (0.3–0.6).
     pub reaction_delay_s: f64,
     /// Random hesitation stops per minute (0.2–1.0).
     pub hesitations_per_min: f64,
@@ -49,6 +61,10 @@ impl UserTraits {
 
 /// Speed gain of the low-vision user's distance keeping, 1/s.
 const DISTANCE_GAIN_PER_S: f64 = 0.8;
+/// Robot speed under which a low-vision user sees it as stopped, m/s.
+const LOW_VISION_STOPPED_MPS: f64 = 0.05;
+/// Centre distance a low-vision user keeps to a stopped robot, m (a 0.35 m gap).
+const LOW_VISION_STOP_DISTANCE_M: f64 = 0.9;
 /// The blind user's speed over the preferred speed at most (SPEC brief: 1.3).
 const FORCE_SPEED_CAP: f64 = 1.3;
 
@@ -65,6 +81,9 @@ pub struct GuidedUser {
     /// (time, felt force, robot speed) samples for the reaction delay.
     history: VecDeque<(f64, f64, f64)>,
     hesitating_until_s: f64,
+    /// Whether the robot has moved since the start (a low-vision user walks up
+    /// to a robot that stopped during the trip, not to one waiting to start).
+    robot_has_moved: bool,
     social: SocialParams,
 }
 
@@ -80,6 +99,7 @@ impl GuidedUser {
             force_ref_n: force_ref_n.max(0.1),
             history: VecDeque::new(),
             hesitating_until_s: f64::NEG_INFINITY,
+            robot_has_moved: false,
             social: SocialParams::default(),
         }
     }
@@ -141,6 +161,7 @@ impl GuidedUser {
             self.hesitating_until_s = t_s + uniform(rng, 1.0, 3.0);
         }
         let (f_delayed, v_robot_delayed) = self.delayed(t_s);
+        self.robot_has_moved |= v_robot_delayed.abs() > 0.3;
         let attach = attachment_point(robot);
         let to_robot = attach - self.position;
         let dir = if to_robot.norm() > 1e-9 {
@@ -152,13 +173,19 @@ impl GuidedUser {
             0.0
         } else {
             match self.traits.vision {
-                Vision::Blind => {
-                    self.traits.preferred_speed_mps
-                        * (f_delayed / self.force_ref_n).clamp(0.0, FORCE_SPEED_CAP)
-                }
+                Vision::Blind => (v_robot_delayed.max(0.0)
+                    * (f_delayed / self.force_ref_n).clamp(0.0, FORCE_SPEED_CAP))
+                .min(FORCE_SPEED_CAP * self.traits.preferred_speed_mps),
                 Vision::LowVision => {
                     let d = (robot.position() - self.position).norm();
-                    let d_pref = self.traits.distance_factor * self.d0_m;
+                    // Seeing the robot stand, they walk right up to it.
+                    let stopped_on_the_way =
+                        self.robot_has_moved && v_robot_delayed.abs() < LOW_VISION_STOPPED_MPS;
+                    let d_pref = if stopped_on_the_way {
+                        LOW_VISION_STOP_DISTANCE_M.min(self.traits.distance_factor * self.d0_m)
+                    } else {
+                        self.traits.distance_factor * self.d0_m
+                    };
                     (v_robot_delayed + DISTANCE_GAIN_PER_S * (d - d_pref))
                         .clamp(0.0, FORCE_SPEED_CAP * self.traits.preferred_speed_mps)
                 }
