@@ -86,6 +86,27 @@ enum Command {
         #[arg(long)]
         trace: bool,
     },
+    /// Many dry runs (missions × profiles × seeds) in parallel, with a table and aggregates.
+    Batch {
+        /// Mission files.
+        #[arg(long, num_args = 1.., required = true)]
+        missions: Vec<PathBuf>,
+        /// Profiles (default: each mission's own).
+        #[arg(long, num_args = 1..)]
+        profiles: Vec<PathBuf>,
+        /// Seeds, `A..B` inclusive or one number.
+        #[arg(long, default_value = "1..4", value_parser = cmd::batch::parse_seeds)]
+        seeds: (u64, u64),
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        #[arg(long)]
+        json: bool,
+        #[arg(long)]
+        max_time: Option<f64>,
+    },
     /// Run the perception pipeline on a range image from elsewhere.
     Perceive {
         /// Little-endian float32, rows × columns, row 0 the top laser, 0 = no return.
@@ -152,6 +173,23 @@ fn main() -> ExitCode {
             json,
             write,
         } => cmd::design::run(&robot, q, r, json, write),
+        Command::Batch {
+            missions,
+            profiles,
+            seeds,
+            scenario,
+            jobs,
+            json,
+            max_time,
+        } => cmd::batch::run(&cmd::batch::BatchArgs {
+            missions,
+            profiles,
+            seeds,
+            scenario,
+            jobs,
+            json,
+            max_time_s: max_time,
+        }),
         Command::Perceive {
             range_image,
             meta,

@@ -1,5 +1,6 @@
 //! One module per `budde` subcommand.
 
+pub mod batch;
 pub mod design;
 pub mod logs;
 pub mod perceive;

@@ -11,7 +11,7 @@ use budde_core::sim::{SimScenario, WorldConfig};
 use budde_core::stack::{SiteMaps, TickSink};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::rc::Rc;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// What `budde run` was asked.
@@ -32,7 +32,7 @@ pub struct RunArgs {
 #[derive(Debug, Clone)]
 pub struct Prepared {
     pub bundle: MissionBundle,
-    pub profile: Rc<Profile>,
+    pub profile: Arc<Profile>,
     pub maps: SiteMaps,
     pub world: Option<WorldConfig>,
 }

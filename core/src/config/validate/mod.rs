@@ -16,16 +16,16 @@ use crate::config::{ConfigKind, Mission, Profile, Robot, Source};
 use crate::planning::plan::{MissionPlan, PlanError};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::sync::Arc;
 
 /// A mission with everything it names, loaded and checked.
 #[derive(Debug, Clone)]
 pub struct MissionBundle {
     pub mission: Mission,
     pub mission_src: Source,
-    pub site: Rc<LoadedSite>,
-    pub robot: Rc<Robot>,
-    pub profile: Rc<Profile>,
+    pub site: Arc<LoadedSite>,
+    pub robot: Arc<Robot>,
+    pub profile: Arc<Profile>,
 }
 
 /// What validation found.
@@ -88,9 +88,9 @@ pub struct Validator {
     diagnostics: Vec<Diagnostic>,
     seen: BTreeSet<(PathBuf, usize, usize, String, String)>,
     files: Vec<PathBuf>,
-    robots: BTreeMap<PathBuf, Option<Rc<Robot>>>,
-    profiles: BTreeMap<PathBuf, Option<Rc<Profile>>>,
-    sites: BTreeMap<PathBuf, Option<Rc<LoadedSite>>>,
+    robots: BTreeMap<PathBuf, Option<Arc<Robot>>>,
+    profiles: BTreeMap<PathBuf, Option<Arc<Profile>>>,
+    sites: BTreeMap<PathBuf, Option<Arc<LoadedSite>>>,
     clearance_done: BTreeSet<(PathBuf, PathBuf)>,
 }
 
@@ -163,7 +163,7 @@ impl Validator {
         }
     }
 
-    pub fn robot(&mut self, path: &Path) -> Option<Rc<Robot>> {
+    pub fn robot(&mut self, path: &Path) -> Option<Arc<Robot>> {
         let key = crate::config::paths::normalise(&absolute(path));
         if let Some(r) = self.robots.get(&key) {
             return r.clone();
@@ -174,7 +174,7 @@ impl Validator {
                 robot::check_robot(&src, &r, &mut out);
                 let ok = !out.iter().any(Diagnostic::is_error);
                 out.into_iter().for_each(|d| self.push(d));
-                ok.then(|| Rc::new(r))
+                ok.then(|| Arc::new(r))
             }
             Err(d) => {
                 self.push(d);
@@ -185,7 +185,7 @@ impl Validator {
         loaded
     }
 
-    pub fn profile(&mut self, path: &Path) -> Option<(Rc<Profile>, Source)> {
+    pub fn profile(&mut self, path: &Path) -> Option<(Arc<Profile>, Source)> {
         let key = crate::config::paths::normalise(&absolute(path));
         let src = self.read(&key)?;
         if let Some(p) = self.profiles.get(&key) {
@@ -197,7 +197,7 @@ impl Validator {
                 limits::check_profile(&src, &p, &mut out);
                 let ok = !out.iter().any(Diagnostic::is_error);
                 out.into_iter().for_each(|d| self.push(d));
-                ok.then(|| Rc::new(p))
+                ok.then(|| Arc::new(p))
             }
             Err(d) => {
                 self.push(d);
@@ -208,7 +208,7 @@ impl Validator {
         loaded.map(|p| (p, src))
     }
 
-    pub fn site(&mut self, path: &Path) -> Option<Rc<LoadedSite>> {
+    pub fn site(&mut self, path: &Path) -> Option<Arc<LoadedSite>> {
         let key = crate::config::paths::normalise(&absolute(path));
         if let Some(s) = self.sites.get(&key) {
             return s.clone();
@@ -216,7 +216,7 @@ impl Validator {
         let loaded = self
             .read(&key)
             .and_then(|src| site::load_site(self, src))
-            .map(Rc::new);
+            .map(Arc::new);
         self.sites.insert(key, loaded.clone());
         loaded
     }
