@@ -2,4 +2,5 @@
 
 pub mod design;
 pub mod plan;
+pub mod tui;
 pub mod validate;

@@ -1,0 +1,4 @@
+//! The technician's terminal UI (`budde tui`, SPEC §1–§3, issue 7 items 2–3),
+//! as a library so its screens can be tested on ratatui's `TestBackend`.
+
+pub mod app;
