@@ -55,6 +55,16 @@ impl CatalogEntry {
         self.diagnostics.len() - self.errors()
     }
 
+    /// The status in at most 11 cells for the list: `✓`, `2 err`, `1 err 3 warn`.
+    pub fn short_status(&self) -> String {
+        match (self.errors(), self.warnings()) {
+            (0, 0) => "✓".into(),
+            (e, 0) => format!("{e} err"),
+            (0, w) => format!("{w} warn"),
+            (e, w) => format!("{e} err {w} warn"),
+        }
+    }
+
     /// `✓`, `2 errors`, `1 warning`, `1 error, 2 warnings`.
     pub fn status(&self) -> String {
         let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });

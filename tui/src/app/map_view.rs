@@ -62,12 +62,15 @@ impl OccupancyPyramid {
         Self { levels }
     }
 
-    /// The finest level whose cells are at least `dot_m` across (one dot per cell at most).
+    /// The coarsest level whose cells are no wider than a dot of `dot_m`:
+    /// every dot over an occupied area gets a point (no gaps), and no more
+    /// points than about one per dot are drawn.
     pub fn level_for(&self, dot_m: f64) -> &[(f64, f64)] {
         self.levels
             .iter()
-            .find(|(size, _)| *size >= dot_m)
-            .or(self.levels.last())
+            .rev()
+            .find(|(size, _)| *size <= dot_m)
+            .or(self.levels.first())
             .map_or(&[], |(_, c)| c.as_slice())
     }
 }
@@ -216,7 +219,7 @@ impl Widget for MapScene<'_> {
                 });
                 if let Some(g) = self.graph {
                     for n in g.nodes() {
-                        if let Some(name) = n.properties.get("name").and_then(|v| v.as_str()) {
+                        if let Some(name) = n.name() {
                             ctx.print(n.position.x, n.position.y, format!("•{name}"));
                         }
                     }
