@@ -245,7 +245,7 @@ pub fn diagnostic_lines_for_text(
 /// Draws the home screen.
 pub fn render_home(catalog: &Catalog, selected: usize, area: Rect, buf: &mut Buffer) {
     let [list_area, detail_area] =
-        Layout::horizontal([Constraint::Percentage(42), Constraint::Percentage(58)]).areas(area);
+        Layout::horizontal([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(area);
     let items: Vec<ListItem<'_>> = catalog
         .entries
         .iter()
@@ -258,12 +258,12 @@ pub fn render_home(catalog: &Catalog, selected: usize, area: Rect, buf: &mut Buf
                 Color::Green
             };
             ListItem::new(Line::from(vec![
+                Span::styled(format!("{:<6}", e.short_status()), Style::new().fg(colour)),
                 Span::styled(
                     format!("{:<8}", e.kind.tag()),
                     Style::new().fg(Color::DarkGray),
                 ),
-                Span::raw(format!("{} ", e.name)),
-                Span::styled(e.status(), Style::new().fg(colour)),
+                Span::raw(e.name.clone()),
             ]))
         })
         .collect();

@@ -158,7 +158,7 @@ pub const BINDINGS: &[KeyBinding] = &[
         S::Home,
         C::Select,
         "open",
-        "open the selected file: a mission on the map, a profile in the form",
+        "open: a mission on the map, a profile in the form",
     ),
     b(
         "v",
@@ -612,6 +612,14 @@ mod tests {
                     seen.push(*c);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn descriptions_fit_the_help_overlay() {
+        // The overlay is 76 cells wide: 2 borders, 2 + 10 for the key column.
+        for b in BINDINGS {
+            assert!(b.description.chars().count() <= 62, "{}", b.description);
         }
     }
 

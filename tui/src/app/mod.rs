@@ -140,7 +140,7 @@ impl App {
     pub fn scopes(&self) -> Vec<Scope> {
         match &self.popup {
             Some(Popup::NamePoi(_)) => return vec![Scope::Text],
-            Some(_) => return vec![Scope::Confirm],
+            Some(_) => return vec![Scope::Confirm, Scope::Global],
             None => {}
         }
         if self.form.as_ref().is_some_and(ProfileForm::is_editing) && self.mode == Mode::Profile {

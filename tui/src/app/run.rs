@@ -22,6 +22,8 @@ use std::collections::VecDeque;
 
 /// The sparklines show this much history, s.
 pub const HISTORY_S: f64 = 30.0;
+/// The run map starts 40 m across, following the robot.
+const RUN_VIEW_HALF_WIDTH_M: f64 = 20.0;
 /// The stack ticks at 10 Hz (SPEC §2).
 pub const TICK_RATE_HZ: f64 = 10.0;
 
@@ -176,6 +178,9 @@ impl App {
                                 ..RunState::default()
                             };
                             self.select_mission(&mission);
+                            // Start close in, following the robot.
+                            self.view.half_width_m = RUN_VIEW_HALF_WIDTH_M;
+                            self.view.follow_robot = true;
                         }
                         Err(e) => self.status = e,
                     }
@@ -272,7 +277,7 @@ impl App {
             None => format!(" {} ", r.title),
         };
         Paragraph::new(head_lines)
-            .wrap(Wrap { trim: true })
+            .wrap(Wrap { trim: false })
             .block(Block::bordered().title(title))
             .render(head, buf);
         let [map_area, side] =
@@ -380,19 +385,26 @@ impl App {
             f_area,
             buf,
         );
+        // Newest cues last; a long cue wraps, so keep as many as could show.
         let shown = usize::from(cue_area.height.saturating_sub(2));
         let skip = r.cues.len().saturating_sub(shown);
-        let cues: Vec<ListItem<'_>> = r
+        let cues: Vec<Line<'_>> = r
             .cues
             .iter()
             .skip(skip)
-            .map(|(t, text)| ListItem::new(format!("{t:>6.1} s  {text}")))
+            .map(|(t, text)| Line::from(format!("{t:>5.1} s {text}")))
             .collect();
-        Widget::render(
-            List::new(cues).block(Block::bordered().title(" cues ")),
-            cue_area,
-            buf,
-        );
+        let inner_width = cue_area.width.saturating_sub(2).max(1);
+        let wrapped_rows: usize = cues
+            .iter()
+            .map(|l| l.width().div_ceil(usize::from(inner_width)).max(1))
+            .sum();
+        let overflow = wrapped_rows.saturating_sub(shown) as u16;
+        Paragraph::new(cues)
+            .wrap(Wrap { trim: true })
+            .scroll((overflow, 0))
+            .block(Block::bordered().title(" cues "))
+            .render(cue_area, buf);
     }
 
     fn render_run_pick(&self, area: Rect, buf: &mut Buffer) {

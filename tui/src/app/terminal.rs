@@ -64,15 +64,12 @@ fn event_loop(terminal: &mut Terminal<CrosstermBackend<Stdout>>, app: &mut App) 
     loop {
         terminal.draw(|frame| frame.render_widget(&*app, frame.area()))?;
         if event::poll(FRAME)? {
-            match event::read()? {
-                Event::Key(key) if key.kind == KeyEventKind::Press => {
-                    if app.handle_key(key) == Action::Quit {
-                        return Ok(());
-                    }
-                }
-                // The next draw lays the screen out for the new size.
-                Event::Resize(..) => {}
-                _ => {}
+            // A resize needs nothing here: the next draw lays the screen out for the new size.
+            if let Event::Key(key) = event::read()?
+                && key.kind == KeyEventKind::Press
+                && app.handle_key(key) == Action::Quit
+            {
+                return Ok(());
             }
         }
         let now = Instant::now();
