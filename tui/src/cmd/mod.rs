@@ -6,4 +6,5 @@ pub mod logs;
 pub mod perceive;
 pub mod plan;
 pub mod run;
+pub mod tui;
 pub mod validate;
