@@ -107,6 +107,13 @@ enum Command {
         #[arg(long)]
         max_time: Option<f64>,
     },
+    /// The technician's terminal UI: sites, validation, map, recording and dry runs.
+    Tui {
+        #[arg(long, default_value = "maps/niguarda")]
+        site: PathBuf,
+        #[arg(long, default_value = "missions")]
+        missions: PathBuf,
+    },
     /// Run the perception pipeline on a range image from elsewhere.
     Perceive {
         /// Little-endian float32, rows × columns, row 0 the top laser, 0 = no return.
@@ -190,6 +197,7 @@ fn main() -> ExitCode {
             json,
             max_time_s: max_time,
         }),
+        Command::Tui { site, missions } => cmd::tui::run(&site, &missions),
         Command::Perceive {
             range_image,
             meta,

@@ -15,7 +15,7 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget, Wrap};
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::sync::Arc;
 use toml_edit::{DocumentMut, Item, Value};
 
 /// One field of [`Profile`] as the form shows it.
@@ -76,10 +76,10 @@ pub struct ProfileForm {
     /// Findings on the document as it would be written now.
     pub diagnostics: Vec<Diagnostic>,
     doc: DocumentMut,
-    robot: Option<Rc<Robot>>,
+    robot: Option<Arc<Robot>>,
 }
 
-fn load_robot(robot: Option<&Path>) -> Option<Rc<Robot>> {
+fn load_robot(robot: Option<&Path>) -> Option<Arc<Robot>> {
     robot.and_then(|p| Validator::default().robot(p))
 }
 
