@@ -471,7 +471,8 @@ impl SimWorld {
                 dyaw_rad,
             } = f.kind
                 && !self.kidnaps_done[i]
-                && f.at_s < t + dt_s
+                // Tick [t, t + dt) with 1e-9 s slack for sums of 0.1 s.
+                && f.at_s < t + dt_s - 1e-9
                 && f.at_s >= t - 1e-9
             {
                 self.kidnaps_done[i] = true;

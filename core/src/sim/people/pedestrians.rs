@@ -339,9 +339,11 @@ impl Crowd {
                 })
                 .collect();
             all.push(user);
+            all.push(robot_body);
+            // The user and the robot (the last two) are pinned: the crowd yields.
             let mut pinned = vec![false; all.len()];
-            if let Some(last) = pinned.last_mut() {
-                *last = true;
+            for p in pinned.iter_mut().rev().take(2) {
+                *p = true;
             }
             separate(&mut all, &pinned, world);
             for (p, b) in self.people.iter_mut().zip(all) {
@@ -430,22 +432,40 @@ fn desired_velocity(
             until_s,
             away,
         } => {
+            // The touching spot: just in front of the robot's front face (the
+            // footprint is square: its half length is the body radius here).
+            let (sy, cy) = robot.yaw_rad.sin_cos();
+            let spot =
+                robot.position() + Vec2::new(cy, sy) * (robot_body.radius_m + p.radius_m + 0.01);
             let gap = (robot_body.position - p.position).norm() - robot_body.radius_m - p.radius_m;
-            if until_s.is_none() && gap < 0.15 {
+            if until_s.is_none() && gap < 0.03 {
                 *until_s = Some(t_s + *duration_s); // arrived: the touching time starts
             }
             if until_s.is_none_or(|u| t_s < u) {
-                if gap > 0.02 {
-                    towards(p.position, robot_body.position, p.speed_mps)
-                } else {
-                    Vec2::zeros()
-                }
+                towards(p.position, spot, p.speed_mps)
             } else {
-                let a = *away.get_or_insert_with(|| away_point(world, p.position, rng));
+                let from_robot = p.position - robot.position();
+                let a = *away.get_or_insert_with(|| {
+                    away_from(world, p.position, from_robot.y.atan2(from_robot.x))
+                });
                 towards(p.position, a, p.speed_mps)
             }
         }
     }
+}
+
+/// A point 6 m away, leaving along `heading_rad` or the nearest of ±45°, ±90°
+/// that is free and visible (the toucher walks away from the robot).
+fn away_from(world: &World, from: Vec2, heading_rad: f64) -> Vec2 {
+    let q = std::f64::consts::FRAC_PI_4;
+    for da in [0.0, q, -q, 2.0 * q, -2.0 * q] {
+        let a = heading_rad + da;
+        let g = from + Vec2::new(a.cos(), a.sin()) * 6.0;
+        if !world.segment_hits_solid(from, g) && !world.is_blocked_2d(g, PERSON_RADIUS_M) {
+            return g;
+        }
+    }
+    from + Vec2::new(heading_rad.cos(), heading_rad.sin()) * 6.0
 }
 
 /// A random goal in `area` visible from `from` (20 tries, else a random point).
