@@ -13,16 +13,15 @@ use crate::control::TetherMode;
 use crate::geom::{Pose2, Vec2};
 use crate::localization::Datum;
 use crate::model::ModelError;
-use crate::sim::people::{Body, Crowd, GuidedUser, PERSON_HEIGHT_M, UserTraits};
+use crate::sim::people::{Body, Crowd, GuidedUser, UserTraits};
 use crate::sim::robot::{RobotDynamicsParams, RobotSim};
 use crate::sim::scenario::{FaultKind, SimScenario};
 use crate::sim::sensors::{self, GnssSim, SensorNoise, convex_hull, polygon_area_m2};
 use crate::sim::tether_sim::{
     LoadCellFault, TetherSim, attachment_point, hand_point, tether_params,
 };
-use crate::sim::truth::{GroundTruth, PersonTruth};
-use crate::sim::{CrowdConfig, PersonShape, Rs16Sim, World, WorldConfig, WorldError};
-use crate::stack::{Buttons, Inputs, Outputs, TetherSetpoint};
+use crate::sim::{CrowdConfig, Rs16Sim, World, WorldConfig, WorldError};
+use crate::stack::{Buttons, Outputs, TetherSetpoint};
 
 /// Why a simulation cannot start.
 #[derive(Debug, thiserror::Error)]
@@ -34,6 +33,8 @@ pub enum SimError {
     #[error("invalid start: {0}")]
     InvalidStart(String),
 }
+
+mod sense;
 
 /// Smallest closed-wall hull counted as a building for the GNSS outage, m².
 const MIN_BUILDING_AREA_M2: f64 = 20.0;
@@ -218,7 +219,7 @@ impl SimWorld {
     /// Buildings where GNSS has no fix.
     pub fn set_indoor_polygons(&mut self, polygons: Vec<Vec<Vec2>>) {
         if let Some(g) = &mut self.gnss {
-            *g = GnssSim::new(g_datum(g), polygons);
+            *g = GnssSim::new(g.datum(), polygons);
         }
     }
 
@@ -274,86 +275,6 @@ impl SimWorld {
 
     fn fault(&self, t_s: f64, pred: impl Fn(&FaultKind) -> bool) -> bool {
         self.scenario.fault_active(t_s, pred)
-    }
-
-    /// The sensors' view of the last step (at t = 0: the robot at rest).
-    pub fn sense(&mut self) -> Inputs {
-        // Faults are judged at the middle of the last step.
-        let (distance, yaw_change, dt) = self.robot.last_motion();
-        let t_mid = self.t_s - 0.5 * dt;
-        let slip = self
-            .scenario
-            .faults
-            .iter()
-            .filter(|f| f.active_at(t_mid))
-            .find_map(|f| match f.kind {
-                FaultKind::WheelSlip { scale } if scale.is_finite() => Some(scale),
-                _ => None,
-            })
-            .unwrap_or(1.0);
-        let odometry = sensors::odometry(
-            &self.noise,
-            distance,
-            yaw_change,
-            dt,
-            slip,
-            &mut self.streams.sensors,
-        );
-        let imu = sensors::imu(
-            &self.noise,
-            self.robot.yaw_rate_rps(),
-            self.robot.pitch_rad(),
-            self.robot.accel_mps2(),
-            &mut self.streams.sensors,
-        );
-        let gnss_ok = !self.fault(t_mid, |k| matches!(k, FaultKind::GnssLoss));
-        let samples = self.robot.samples();
-        let nmea = match &mut self.gnss {
-            Some(g) => g.sentences(
-                self.t_s,
-                |t| sensors::sample_at(samples, t).0.position(),
-                gnss_ok,
-                &self.noise,
-                &mut self.streams.gnss,
-            ),
-            None => Vec::new(),
-        };
-        let dropout = self.fault(t_mid, |k| matches!(k, FaultKind::LidarDropout));
-        let scan = (self.lidar_enabled && !dropout).then(|| {
-            let shapes = self.people_shapes();
-            sensors::lidar_scan(
-                &self.lidar,
-                &self.world,
-                &shapes,
-                self.robot.samples(),
-                &mut self.streams.lidar,
-            )
-        });
-        let buttons = std::mem::take(&mut self.buttons);
-        Inputs {
-            t_s: self.t_s,
-            scan,
-            odometry,
-            imu,
-            nmea,
-            tether: self.tether.report(),
-            buttons,
-        }
-    }
-
-    /// Everybody the LiDAR can see: the user first, then the pedestrians by id.
-    pub fn people_shapes(&self) -> Vec<PersonShape> {
-        std::iter::once(PersonShape {
-            position: self.user.position,
-            radius_m: self.user.radius_m,
-            height_m: PERSON_HEIGHT_M,
-        })
-        .chain(self.crowd.people.iter().map(|p| PersonShape {
-            position: p.position,
-            radius_m: p.radius_m,
-            height_m: p.height_m,
-        }))
-        .collect()
     }
 
     fn robot_body(&self) -> Body {
@@ -493,67 +414,4 @@ impl SimWorld {
             }
         }
     }
-
-    fn update_contacts(&mut self) {
-        let pose = self.robot.pose();
-        let mut clearance = self.robot.world_clearance_m(&self.world);
-        let mut person_contact = false;
-        for p in self.people_shapes() {
-            let c = self.robot.distance_to_footprint(pose, p.position) - p.radius_m;
-            clearance = clearance.min(c);
-            person_contact |= c < 0.0;
-        }
-        self.robot_clearance_m = clearance;
-        self.robot_collision = self.robot.collided() || person_contact;
-        let u = self.user.position;
-        let r = self.user.radius_m;
-        self.user_collision = self.world.min_clearance(u, r) < -0.01
-            || self.robot.distance_to_footprint(pose, u) < r
-            || self
-                .crowd
-                .people
-                .iter()
-                .any(|p| (p.position - u).norm() < p.radius_m + r - 0.01);
-    }
-
-    /// Ground truth at the end of the last step.
-    pub fn truth(&self) -> GroundTruth {
-        let pose = self.robot.pose();
-        GroundTruth {
-            t_s: self.t_s,
-            robot: pose,
-            robot_speed_mps: self.robot.speed_mps(),
-            robot_pitch_rad: self.robot.pitch_rad(),
-            user: PersonTruth {
-                id: 0,
-                position: self.user.position,
-                velocity: self.user.velocity,
-                radius_m: self.user.radius_m,
-                height_m: PERSON_HEIGHT_M,
-            },
-            pedestrians: self
-                .crowd
-                .people
-                .iter()
-                .map(|p| PersonTruth {
-                    id: p.id,
-                    position: p.position,
-                    velocity: p.velocity,
-                    radius_m: p.radius_m,
-                    height_m: p.height_m,
-                })
-                .collect(),
-            handle_force_n: self.tether.handle_force_n(),
-            user_holds_handle: self.user.holding,
-            robot_clearance_m: self.robot_clearance_m,
-            robot_collision: self.robot_collision,
-            user_collision: self.user_collision,
-            robot_surface: self.world.surface_at(pose.position()),
-            doors_open: self.world.doors().iter().map(|d| d.open_fraction).collect(),
-        }
-    }
-}
-
-fn g_datum(g: &GnssSim) -> Datum {
-    g.datum()
 }

@@ -52,7 +52,7 @@ pub fn acceleration(
     for o in others {
         let d = me.position - o.position;
         let dist = d.norm();
-        if dist < 1e-9 || dist > 3.0 {
+        if !(1e-9..=3.0).contains(&dist) {
             continue;
         }
         let n = d / dist;
