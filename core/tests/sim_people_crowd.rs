@@ -61,6 +61,10 @@ fn dense_crowd_never_enters_walls_or_each_other() {
         ids.dedup();
         assert_eq!(ids.len(), truth.pedestrians.len());
     }
+    println!(
+        "closest pair gap {min_pair:.3} m, at most {max_seen} people, {} ids",
+        ids_seen.len()
+    );
     assert!(min_pair >= -0.05, "closest pair overlap {min_pair}");
     assert!(
         max_seen >= 28,
@@ -99,6 +103,7 @@ fn side_by_side_walkers_keep_their_offset() {
             }
         }
     }
+    println!("worst lateral error {worst:.3} m");
     assert!(worst <= 0.2, "worst lateral error {worst}");
 }
 

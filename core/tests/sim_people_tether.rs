@@ -81,6 +81,10 @@ fn blind_user_keeps_the_force_near_its_reference() {
             cruise.len()
         );
         let peak = log.iter().map(|r| r.1).fold(0.0, f64::max);
+        println!(
+            "seed {seed}: {near}/{} cruise ticks within ±2 N, peak {peak:.2} N",
+            cruise.len()
+        );
         assert!(peak < 9.81, "seed {seed}: peak {peak}");
         // The user kept up: walking at about the robot's speed while cruising.
         let v_mean: f64 = cruise.iter().map(|r| r.3).sum::<f64>() / cruise.len() as f64;
@@ -95,8 +99,12 @@ fn blind_user_keeps_the_force_near_its_reference() {
 fn blind_user_follows_the_pull_and_stops_with_the_robot() {
     let mut sim = open_sim("blind", &quiet(1));
     let log = drive(&mut sim, 5.0, 50.0);
-    // Standing still at first: the user does not walk (F_ref is held but in STOP...
-    // the tether is NORMAL, yet the user stands until pulled: speed < 0.3 m/s).
+    // Before the robot leaves (t < 3 s) the user stands; after the stop at 40 s
+    // the user has come to rest by 47 s.
+    assert!(
+        log.iter().filter(|r| r.0 < 3.0).all(|r| r.3 < 0.05),
+        "stood while the robot stood"
+    );
     let moving_late: Vec<_> = log.iter().filter(|r| r.0 > 47.0).collect();
     assert!(
         moving_late.iter().all(|r| r.3 < 0.05),
@@ -118,6 +126,7 @@ fn low_vision_user_walks_closer_with_less_force() {
     lv_profile.vision = budde_core::config::Vision::LowVision;
     let mut forces = [0.0; 2];
     let mut dists = [0.0; 2];
+    let mut cruise = [0.0_f64; 2];
     for seed in 0..4 {
         for (i, p) in [profile("blind"), lv_profile.clone()].iter().enumerate() {
             let mut sim = SimWorld::new(
@@ -136,6 +145,8 @@ fn low_vision_user_walks_closer_with_less_force() {
             let log = drive(&mut sim, 5.0, 50.0);
             let all: Vec<_> = log.iter().filter(|r| r.0 > 3.0).collect();
             forces[i] += all.iter().map(|r| r.1).sum::<f64>() / all.len() as f64;
+            let moving: Vec<_> = log.iter().filter(|r| r.0 > 15.0 && r.0 < 40.0).collect();
+            cruise[i] += moving.iter().map(|r| r.1).sum::<f64>() / moving.len() as f64;
             dists[i] += all.iter().map(|r| r.2).sum::<f64>() / all.len() as f64;
         }
     }
@@ -147,6 +158,12 @@ fn low_vision_user_walks_closer_with_less_force() {
         dists[1] / 4.0
     );
     assert!(forces[1] < forces[0], "force {forces:?}");
+    // In motion (NORMAL, 15–40 s) the winch holds F_ref for both: within 0.5 N
+    // of each other (the paper: normal-state forces did not differ).
+    assert!(
+        (cruise[0] - cruise[1]).abs() / 4.0 < 0.5,
+        "cruise force {cruise:?}"
+    );
     assert!(dists[1] < dists[0], "distance {dists:?}");
 }
 
@@ -180,4 +197,49 @@ fn letting_go_slackens_the_handle() {
         slack_seen,
         "the winch reports slack after 1 s without force"
     );
+}
+
+#[test]
+fn scripted_user_stop_halts_the_user_and_hostile_commands_stop_the_robot() {
+    use budde_core::sim::UserStop;
+    let scenario = SimScenario {
+        user_stops: vec![UserStop {
+            at_s: 20.0,
+            duration_s: 4.0,
+        }],
+        ..quiet(3)
+    };
+    let mut sim = open_sim("low-vision", &scenario);
+    for k in 0..260 {
+        let t = k as f64 * 0.1;
+        sim.command(
+            if t < 3.0 { 0.0 } else { 0.8 },
+            0.0,
+            if t < 3.0 { stop(4.0) } else { normal(4.0) },
+        );
+        sim.step(0.1);
+        if (21.5..24.0).contains(&sim.t_s()) {
+            // Relaxation τ = 0.5 s: after 1.5 s below 5 % of 0.8 m/s.
+            assert!(
+                sim.truth().user.velocity.norm() < 0.05,
+                "t {}: {:?}",
+                sim.t_s(),
+                sim.truth().user
+            );
+        }
+    }
+    // NaN / infinite references: the robot brakes to a stop, nothing panics.
+    for _ in 0..60 {
+        sim.command(f64::NAN, f64::INFINITY, normal(f64::NAN));
+        sim.step(0.1);
+        let i = sim.sense();
+        assert!(i.odometry.v_mps.is_finite() && i.imu.pitch_rad.is_finite());
+    }
+    assert!(
+        sim.truth().robot_speed_mps.abs() < 0.05,
+        "{}",
+        sim.truth().robot_speed_mps
+    );
+    sim.step(f64::NAN); // ignored
+    assert!(sim.truth().t_s.is_finite());
 }

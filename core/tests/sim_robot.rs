@@ -28,11 +28,16 @@ fn demo_world_runs_end_to_end_with_lidar() {
     )
     .unwrap();
     let mut scans = 0;
+    let mut pitch_spread: f64 = 0.0;
     for k in 0..30 {
         let inputs = sim.sense();
         if let Some(scan) = &inputs.scan {
             scan.validate().unwrap();
             assert_eq!(scan.ranges_m.len(), 16 * 1800);
+            assert_eq!(scan.sensor_height_m, 1.0);
+            let hi = scan.col_pitch_rad.iter().cloned().fold(f64::MIN, f64::max);
+            let lo = scan.col_pitch_rad.iter().cloned().fold(f64::MAX, f64::min);
+            pitch_spread = pitch_spread.max(hi - lo);
             scans += 1;
         }
         let v = if k < 10 { 0.0 } else { 0.6 };
@@ -40,6 +45,8 @@ fn demo_world_runs_end_to_end_with_lidar() {
         sim.step(0.1);
     }
     assert_eq!(scans, 30);
+    // While the robot accelerates the per-column pitch varies within a sweep.
+    assert!(pitch_spread > 1e-4, "pitch spread {pitch_spread}");
     let truth = sim.truth();
     assert!(truth.robot.x_m > 45.0, "robot moved: {:?}", truth.robot);
     assert!(!truth.robot_collision);
@@ -227,6 +234,11 @@ fn odometry_over_reads_by_its_scale_error_and_yaw_bias() {
     // True distance over the last 500 ticks: the robot is in steady state at 1 m/s.
     let truth_m = 500.0 * 0.1 * 1.0;
     let ratio = odo_m / truth_m;
+    println!(
+        "odometry ratio {ratio:.4}, wheel yaw bias {:.5}, imu yaw bias {:.5}",
+        odo_w / n,
+        imu_w / n
+    );
     assert!((ratio - 1.02).abs() < 0.003, "ratio {ratio}");
     assert!(
         (odo_w / n - 0.003).abs() < 0.001,
@@ -274,6 +286,10 @@ fn nmea_parses_and_maps_back_within_three_sigma() {
         }
     }
     assert!((245..=255).contains(&total), "5 Hz over 50 s: {total}");
+    println!(
+        "{within}/{total} fixes within 3σ, mean error {:.3} m",
+        (sum / total as f64).norm()
+    );
     assert!(within as f64 / total as f64 >= 0.95, "{within}/{total}");
     assert!((sum / total as f64).norm() < 0.1);
 }

@@ -191,4 +191,21 @@ faults = [{ at_s = 4.0, duration_s = 1.0, kind = "lidar-dropout" },
         assert!(toml::from_str::<SimScenario>("sed = 1").is_err());
         assert_eq!(SimScenario::default().crowd, CrowdLevel::Nominal);
     }
+
+    #[test]
+    fn schema_names_every_section() {
+        let schema = serde_json::to_string(&schemars::schema_for!(SimScenario)).unwrap();
+        for key in [
+            "side_by_side",
+            "blockers",
+            "crossers",
+            "touchers",
+            "user_stops",
+            "user_lets_go",
+            "faults",
+            "wheel-slip",
+        ] {
+            assert!(schema.contains(key), "{key} missing from the schema");
+        }
+    }
 }
