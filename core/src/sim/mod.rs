@@ -6,6 +6,11 @@
 //! Data flow: `WorldConfig` (parsed `world.toml`) or an occupancy grid →
 //! [`World`] (static solids in a uniform grid, doors stepped in time) →
 //! [`Rs16Sim::scan`] → [`SimScan`].
+//!
+//! [`SimWorld`] (SPEC §5, §4.4) runs the robot (`robot.rs`), its sensors
+//! (`sensors.rs`, `geodetic.rs`), the tether MCU (`tether_sim.rs`), the guided
+//! user and the crowd (`people/`) and the faults of a [`SimScenario`]
+//! (`scenario.rs`) against the stack's `Inputs`/`Outputs` boundary.
 
 mod doors;
 mod error;
