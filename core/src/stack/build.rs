@@ -147,6 +147,8 @@ impl Stack {
             user_missing_s: 0.0,
             costmap,
             costmap_points: Vec::new(),
+            free_local: Vec::new(),
+            free_points: Vec::new(),
             map: maps.navigability.clone(),
             lidar_x_m: robot.lidar.x_m,
             total_length_m: whole.length_m(),

@@ -46,6 +46,8 @@ pub struct Stack {
     user_missing_s: f64,
     costmap: Costmap,
     costmap_points: Vec<Vec2>,
+    free_local: Vec<Vec2>,
+    free_points: Vec<Vec2>,
     map: Arc<OccupancyGrid>,
     lidar_x_m: f64,
     whole: MissionPlan,
@@ -86,6 +88,11 @@ impl Stack {
 
     pub fn supervisor(&self) -> &Supervisor {
         &self.supervisor
+    }
+
+    /// The local costmap of the last tick (for screens and diagnosis).
+    pub fn costmap(&self) -> &Costmap {
+        &self.costmap
     }
 
     pub fn is_complete(&self) -> bool {

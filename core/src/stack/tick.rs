@@ -8,7 +8,7 @@
 
 use super::Stack;
 use super::io::{Inputs, Outputs, Telemetry, TetherSetpoint, TrackView};
-use crate::control::{DistanceInput, TetherMode};
+use crate::control::{DistanceInput, TetherFault, TetherMode};
 use crate::geom::{Pose2, Vec2};
 use crate::localization::{LocalizationInput, nmea};
 use crate::planning::dwa::DwaOutput;
@@ -97,8 +97,13 @@ impl Stack {
             self.costmap_points.push(w);
         }
         let sensor = pose.transform_point(Vec2::new(self.lidar_x_m, 0.0));
+        self.free_points.clear();
+        if have_scan && let Some(scan) = &inputs.scan {
+            ground_points(scan, &self.perceived.ground_mask, 4, &mut self.free_local);
+            self.free_points.extend(self.free_local.iter().map(|p| pose.transform_point(*p)));
+        }
         self.costmap
-            .update(pose, &self.map, &self.costmap_points, sensor);
+            .update_clearing(pose, &self.map, &self.costmap_points, &self.free_points, sensor);
 
         // Station along the current leg.
         let leg = &self.legs[self.leg];
@@ -191,7 +196,12 @@ impl Stack {
                 acknowledged: inputs.buttons.acknowledge,
                 manual_stop: inputs.buttons.manual_stop,
                 destination_reached: arrived,
-                tether_fault: inputs.tether.fault.is_some(),
+                // A slack cable is not a sensor fault: the user let go or came
+                // close; the user track and the distance (T5) handle that.
+                tether_fault: matches!(
+                    inputs.tether.fault,
+                    Some(TetherFault::StuckLoadCell | TetherFault::NanReading | TetherFault::EncoderFault)
+                ),
             },
             dt_s,
         );
@@ -331,6 +341,27 @@ impl Stack {
         }
         self.slice
             .extend(self.slice_bin_best.iter().flatten().map(|(_, q)| *q));
+    }
+}
+
+/// Ground returns of every `stride`-th column, projected on the level plane
+/// in the robot frame: the rays to them crossed free space.
+fn ground_points(scan: &crate::perception::RangeImage, ground: &[bool], stride: usize, out: &mut Vec<Vec2>) {
+    out.clear();
+    if ground.len() != scan.ranges_m.len() {
+        return;
+    }
+    for r in 0..scan.rows {
+        let ce = scan.row_elevation_rad[r].cos();
+        for c in (0..scan.cols).step_by(stride.max(1)) {
+            let k = r * scan.cols + c;
+            let range = f64::from(scan.ranges_m[k]);
+            if !ground[k] || !(range.is_finite() && range > 0.0) {
+                continue;
+            }
+            let (sa, ca) = scan.col_azimuth_rad[c].sin_cos();
+            out.push(Vec2::new(range * ce * ca, range * ce * sa));
+        }
     }
 }
 

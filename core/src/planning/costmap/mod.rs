@@ -100,6 +100,20 @@ impl Costmap {
         obstacle_points: &[Vec2],
         sensor_origin: Vec2,
     ) {
+        self.update_clearing(robot, map, obstacle_points, &[], sensor_origin);
+    }
+
+    /// As [`Costmap::update`], also clearing along the rays to `free_points`
+    /// (returns from the ground: the ray crossed free space to reach them, so
+    /// a door that has opened stops blocking once the LiDAR sees through it).
+    pub fn update_clearing(
+        &mut self,
+        robot: Pose2,
+        map: &OccupancyGrid,
+        obstacle_points: &[Vec2],
+        free_points: &[Vec2],
+        sensor_origin: Vec2,
+    ) {
         if !(robot.x_m.is_finite() && robot.y_m.is_finite()) {
             self.costs.fill(NO_INFORMATION);
             return;
@@ -108,6 +122,7 @@ impl Costmap {
         self.read_static(map);
         if sensor_origin.x.is_finite() && sensor_origin.y.is_finite() {
             if self.params.clear_along_rays {
+                self.clear_rays(free_points, sensor_origin);
                 self.clear_rays(obstacle_points, sensor_origin);
             }
             self.mark(obstacle_points, sensor_origin);
