@@ -242,7 +242,9 @@ impl DryRun {
         {
             self.reached.push(name.clone());
         }
-        if out.state.is_moving() {
+        // Stuck: standing still, whatever the state says (a moving state at
+        // zero speed is a deadlock too).
+        if out.state.is_moving() && truth.robot_speed_mps.abs() > 0.05 {
             self.stuck_s = 0.0;
         } else {
             self.stuck_s += dt;
@@ -275,9 +277,17 @@ impl DryRun {
                 .transitions()
                 .last()
                 .map_or_else(|| "never started".to_string(), |t| t.reason.clone());
+            let why = if out.state.is_moving() {
+                format!(
+                    "standing still although the state allows motion (v_ref {:.2} m/s, distance controller {:.2} m/s)",
+                    out.v_ref_mps, out.telemetry.v_dist_mps
+                )
+            } else {
+                why
+            };
             self.finished = Some((
                 Outcome::Stopped,
-                format!("stopped in {} for {:.0} s: {why}", out.state, self.stuck_s),
+                format!("standing in {} for {:.0} s: {why}", out.state, self.stuck_s),
             ));
         }
     }

@@ -101,9 +101,6 @@ pub struct SimWorld {
     robot_clearance_m: f64,
 }
 
-/// Room pedestrians leave around the robot beyond its footprint, m.
-const ROBOT_PERSONAL_SPACE_M: f64 = 0.3;
-
 impl SimWorld {
     /// A simulation in `world` (no crowd, everywhere outdoors: see
     /// [`SimWorld::from_config`] for the world file's crowd and buildings).
@@ -280,17 +277,15 @@ impl SimWorld {
         self.scenario.fault_active(t_s, pred)
     }
 
-    /// The robot as pedestrians see it: its circumscribed disc plus the
-    /// personal space people leave a moving machine (model ours: 0.3 m).
     fn robot_body(&self) -> Body {
-        let (hl, hw) = self.robot.half_extents_m();
+        let (_, hw) = self.robot.half_extents_m();
         Body {
             position: self.robot.pose().position(),
             velocity: {
                 let y = self.robot.pose().yaw_rad;
                 Vec2::new(y.cos(), y.sin()) * self.robot.speed_mps()
             },
-            radius_m: hl.hypot(hw) + ROBOT_PERSONAL_SPACE_M,
+            radius_m: hw,
         }
     }
 

@@ -100,10 +100,16 @@ impl Stack {
         self.free_points.clear();
         if have_scan && let Some(scan) = &inputs.scan {
             ground_points(scan, &self.perceived.ground_mask, 4, &mut self.free_local);
-            self.free_points.extend(self.free_local.iter().map(|p| pose.transform_point(*p)));
+            self.free_points
+                .extend(self.free_local.iter().map(|p| pose.transform_point(*p)));
         }
-        self.costmap
-            .update_clearing(pose, &self.map, &self.costmap_points, &self.free_points, sensor);
+        self.costmap.update_clearing(
+            pose,
+            &self.map,
+            &self.costmap_points,
+            &self.free_points,
+            sensor,
+        );
 
         // Station along the current leg.
         let leg = &self.legs[self.leg];
@@ -200,7 +206,11 @@ impl Stack {
                 // close; the user track and the distance (T5) handle that.
                 tether_fault: matches!(
                     inputs.tether.fault,
-                    Some(TetherFault::StuckLoadCell | TetherFault::NanReading | TetherFault::EncoderFault)
+                    Some(
+                        TetherFault::StuckLoadCell
+                            | TetherFault::NanReading
+                            | TetherFault::EncoderFault
+                    )
                 ),
             },
             dt_s,
@@ -346,7 +356,12 @@ impl Stack {
 
 /// Ground returns of every `stride`-th column, projected on the level plane
 /// in the robot frame: the rays to them crossed free space.
-fn ground_points(scan: &crate::perception::RangeImage, ground: &[bool], stride: usize, out: &mut Vec<Vec2>) {
+fn ground_points(
+    scan: &crate::perception::RangeImage,
+    ground: &[bool],
+    stride: usize,
+    out: &mut Vec<Vec2>,
+) {
     out.clear();
     if ground.len() != scan.ranges_m.len() {
         return;

@@ -54,11 +54,11 @@ impl TickSink for TracePrinter {
                 " | truth robot=({:7.2},{:7.2},{:5.2}) v={:5.2} user=({:7.2},{:7.2}) F={:5.2} clearance={:5.2}",
                 t.robot.x_m, t.robot.y_m, t.robot.yaw_rad, t.robot_speed_mps, t.user.position.x, t.user.position.y, t.handle_force_n, t.robot_clearance_m
             ));
-            if let Some(p) = t
-                .pedestrians
-                .iter()
-                .min_by(|a, b| (a.position - t.robot.position()).norm().total_cmp(&(b.position - t.robot.position()).norm()))
-            {
+            if let Some(p) = t.pedestrians.iter().min_by(|a, b| {
+                (a.position - t.robot.position())
+                    .norm()
+                    .total_cmp(&(b.position - t.robot.position()).norm())
+            }) {
                 line.push_str(&format!(
                     " nearest person #{} at ({:.2},{:.2}) v=({:.2},{:.2})",
                     p.id, p.position.x, p.position.y, p.velocity.x, p.velocity.y

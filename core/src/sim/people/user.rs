@@ -1,13 +1,14 @@
 //! The guided user (SPEC §5): held by the tether, with per-user variability
-//! drawn from the seed. Blind (model ours): walks at their own preferred pace
-//! while the handle pulls (speed v_pref·clamp(F/F_ref, 0, 1.3), felt a
-//! reaction delay ago), towards the handle; they never close in on the robot
-//! faster than it draws away: the speed is at most the robot's delayed speed
-//! plus 0.8/s × (distance − 1.3 m), which stands for the arm feeling the
-//! handle come back. So the robot's distance controller, not the user, sets
-//! the gap, and a stopped robot (reel held, cable going slack) stops the user
-//! about 1.3 m behind it. Simplified: proprioception as a speed and a
-//! distance; no gait dynamics beyond the social-force relaxation.
+//! drawn from the seed. Blind (model ours): follows the tether's pull and
+//! direction. The tether holds F ≈ F_ref whatever the speeds, so the force's
+//! size alone cannot tell the robot's speed (a user walking at a fixed pace
+//! beside a robot at another speed would run the winch to an end of travel);
+//! what the arm feels is the handle drawn forward. So the user walks towards
+//! the handle at the speed the robot draws it (the robot's speed, felt a
+//! reaction delay ago; simplified: the arm's proprioception as a speed) times
+//! clamp(F/F_ref, 0, 1.3), at most 1.3·v_pref: a dropping force (robot
+//! stopped, slack) stops the user, a firmer one speeds them up. The walking
+//! speed follows through the social-force relaxation (a first-order lag).
 //! Low-vision: sees the robot,
 //! keeps a preferred distance a little shorter than d0 and matches or
 //! slightly overtakes the robot's speed, not using the force; seeing the robot
@@ -66,10 +67,6 @@ const LOW_VISION_STOPPED_MPS: f64 = 0.05;
 const LOW_VISION_STOP_DISTANCE_M: f64 = 0.9;
 /// The blind user's speed over the preferred speed at most (SPEC brief: 1.3).
 const FORCE_SPEED_CAP: f64 = 1.3;
-/// A blind user does not close in on the robot nearer than this, m: nearer,
-/// the elastic cable (0.5 m rest length, attached 0.3 m behind the robot's
-/// centre) goes slack and the handle gives no guidance.
-const BLIND_MIN_DISTANCE_M: f64 = 1.3;
 
 /// The guided user.
 #[derive(Debug, Clone)]
@@ -176,14 +173,9 @@ impl GuidedUser {
             0.0
         } else {
             match self.traits.vision {
-                Vision::Blind => {
-                    let d = (robot.position() - self.position).norm();
-                    let pulled = self.traits.preferred_speed_mps
-                        * (f_delayed / self.force_ref_n).clamp(0.0, FORCE_SPEED_CAP);
-                    let closing_limit =
-                        v_robot_delayed.max(0.0) + DISTANCE_GAIN_PER_S * (d - BLIND_MIN_DISTANCE_M);
-                    pulled.min(closing_limit).max(0.0)
-                }
+                Vision::Blind => (v_robot_delayed.max(0.0)
+                    * (f_delayed / self.force_ref_n).clamp(0.0, FORCE_SPEED_CAP))
+                .min(FORCE_SPEED_CAP * self.traits.preferred_speed_mps),
                 Vision::LowVision => {
                     let d = (robot.position() - self.position).norm();
                     // Seeing the robot stand, they walk right up to it.
