@@ -14,12 +14,12 @@ use common::*;
 use ratatui::crossterm::event::KeyCode;
 use std::cell::Cell;
 use std::path::Path;
-use std::sync::Arc;
+use std::rc::Rc;
 
 /// A scripted run that counts the handle-button presses it receives.
 struct CountingRun {
     inner: ScriptedRun,
-    acknowledged: Arc<Cell<usize>>,
+    acknowledged: Rc<Cell<usize>>,
 }
 
 impl RunSource for CountingRun {
@@ -39,7 +39,7 @@ impl RunSource for CountingRun {
 
 struct CountingLauncher {
     frames: Vec<RunFrame>,
-    acknowledged: Arc<Cell<usize>>,
+    acknowledged: Rc<Cell<usize>>,
 }
 
 impl Launcher for CountingLauncher {
@@ -113,7 +113,7 @@ fn history_keeps_the_last_30_seconds() {
 #[test]
 fn keys_reach_the_run_source() {
     let dir = project_copy();
-    let acknowledged = Arc::new(Cell::new(0));
+    let acknowledged = Rc::new(Cell::new(0));
     let mut app = App::new(
         &dir.path().join("maps/niguarda"),
         &dir.path().join("missions"),

@@ -125,8 +125,7 @@ impl Stack {
         })
         .map_err(|e| bad("dwa", &e))?;
         let costmap = Costmap::new(params.costmap.clone()).map_err(|e| bad("costmap", &e))?;
-        let supervisor =
-            Supervisor::new(params.supervisor.clone()).map_err(|e| bad("supervisor", &e))?;
+        let supervisor = Supervisor::new(params.supervisor).map_err(|e| bad("supervisor", &e))?;
         let distance = DistanceController::new(
             params.gains,
             params.controller,
@@ -140,10 +139,10 @@ impl Stack {
             slice: Vec::new(),
             slice_bin_best: Vec::new(),
             datum,
-            localizer: Localizer::new(params.localization.clone(), start_pose),
+            localizer: Localizer::new(params.localization, start_pose),
             field: maps.field.clone(),
-            tracker: Tracker::new(params.tracker.clone()),
-            user_selector: UserSelector::new(params.user.clone()),
+            tracker: Tracker::new(params.tracker),
+            user_selector: UserSelector::new(params.user),
             user_missing_s: 0.0,
             costmap,
             costmap_points: Vec::new(),

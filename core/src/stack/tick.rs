@@ -47,7 +47,7 @@ impl Stack {
             .iter()
             .filter_map(|s| nmea::parse(s).ok())
             .filter_map(|s| self.datum.as_ref().and_then(|d| d.fix_from_sentence(&s)))
-            .last();
+            .next_back();
         let loc = self.localizer.step(
             &LocalizationInput {
                 dt_s,
@@ -371,7 +371,7 @@ fn ground_points(
         for c in (0..scan.cols).step_by(stride.max(1)) {
             let k = r * scan.cols + c;
             let range = f64::from(scan.ranges_m[k]);
-            if !ground[k] || !(range.is_finite() && range > 0.0) {
+            if !ground[k] || !range.is_finite() || range <= 0.0 {
                 continue;
             }
             let (sa, ca) = scan.col_azimuth_rad[c].sin_cos();
