@@ -66,6 +66,11 @@ struct Flow {
 }
 
 /// Everybody but the guided user.
+/// Room pedestrians leave around the robot beyond its body, m (model ours).
+const ROBOT_PERSONAL_SPACE_M: f64 = 0.4;
+/// Wanderers are not placed within this distance of the robot's or the user's start, m.
+const START_CLEARANCE_M: f64 = 1.5;
+
 #[derive(Debug, Clone)]
 pub struct Crowd {
     pub people: Vec<Pedestrian>,
@@ -114,6 +119,8 @@ impl Crowd {
         rng: &mut ChaCha8Rng,
     ) -> Self {
         let factor = scenario.crowd.factor();
+        // The robot starts d0 ahead of the user; nobody is placed on either.
+        let robot_start = user + Vec2::new(user_heading_rad.cos(), user_heading_rad.sin()) * 1.5;
         let mut crowd = Crowd {
             people: Vec::new(),
             flows: Vec::new(),
@@ -139,10 +146,11 @@ impl Crowd {
             let count = (f64::from(w.count) * factor).round() as usize;
             for _ in 0..count {
                 // Rejection sampling of a free spot; give up after 50 tries.
-                let Some(p) = (0..50)
-                    .map(|_| point_in_box(rng, area))
-                    .find(|p| !world.is_blocked_2d(*p, PERSON_RADIUS_M + 0.05))
-                else {
+                let Some(p) = (0..50).map(|_| point_in_box(rng, area)).find(|p| {
+                    !world.is_blocked_2d(*p, PERSON_RADIUS_M + 0.05)
+                        && (*p - user).norm() > START_CLEARANCE_M
+                        && (*p - robot_start).norm() > START_CLEARANCE_M
+                }) else {
                     continue;
                 };
                 let goal = wander_goal(world, p, area, rng);
@@ -312,8 +320,12 @@ impl Crowd {
                     .collect();
                 others.push(user);
                 // A toucher means to reach the robot: no repulsion from it.
+                // Others leave a moving machine some room beyond its footprint.
                 if !matches!(p.kind, PedestrianKind::Toucher { .. }) {
-                    others.push(robot_body);
+                    others.push(Body {
+                        radius_m: robot_body.radius_m + ROBOT_PERSONAL_SPACE_M,
+                        ..robot_body
+                    });
                 }
                 let me = Body {
                     position: p.position,

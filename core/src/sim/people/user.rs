@@ -1,14 +1,12 @@
 //! The guided user (SPEC §5): held by the tether, with per-user variability
-//! drawn from the seed. Blind (model ours): follows the tether's pull and
-//! direction. The tether holds F ≈ F_ref whatever the speeds, so the force's
-//! size alone cannot tell the robot's speed (a user walking at a fixed pace
-//! beside a robot at another speed would run the winch to an end of travel);
-//! what the arm feels is the handle drawn forward. So the user walks towards
-//! the handle at the speed the robot draws it (the robot's speed, felt a
-//! reaction delay ago; simplified: the arm's proprioception as a speed) times
-//! clamp(F/F_ref, 0, 1.3), at most 1.3·v_pref: a dropping force (robot
-//! stopped, slack) stops the user, a firmer one speeds them up. The walking
-//! speed follows through the social-force relaxation (a first-order lag).
+//! drawn from the seed. Blind (model ours): walks towards the handle at their
+//! own preferred pace while it pulls (v_pref·clamp(F/F_ref, 0, 1.3), felt a
+//! reaction delay ago), but never closes in on the robot faster than it draws
+//! away: at most the robot's delayed speed + 0.8/s × (distance − 1.3 m),
+//! standing for the arm feeling the handle come back. When the robot waits
+//! (handle held, not drawn) the user walks up to d0 and stands. So the robot's
+//! distance controller, not the user, sets the gap, and neither waits for the
+//! other. Simplified: proprioception as a speed and a distance.
 //! Low-vision: sees the robot,
 //! keeps a preferred distance a little shorter than d0 and matches or
 //! slightly overtakes the robot's speed, not using the force; seeing the robot
@@ -67,6 +65,16 @@ const LOW_VISION_STOPPED_MPS: f64 = 0.05;
 const LOW_VISION_STOP_DISTANCE_M: f64 = 0.9;
 /// The blind user's speed over the preferred speed at most (SPEC brief: 1.3).
 const FORCE_SPEED_CAP: f64 = 1.3;
+/// A blind user does not close in on the robot nearer than this while it
+/// moves, m: nearer, the elastic cable (0.5 m rest length, attached 0.3 m
+/// behind the robot's centre) goes slack and the handle gives no guidance.
+const BLIND_MIN_DISTANCE_M: f64 = 1.3;
+/// Within this distance a blind user stops whatever they feel, m (the
+/// robot's half length plus the user's radius plus a step).
+const BLIND_CONTACT_DISTANCE_M: f64 = 1.0;
+const BLIND_CONTACT_GAIN_PER_S: f64 = 1.5;
+/// Below this robot speed the blind user feels the handle held, not drawn, m/s.
+const BLIND_ROBOT_STOPPED_MPS: f64 = 0.05;
 
 /// The guided user.
 #[derive(Debug, Clone)]
@@ -100,7 +108,11 @@ impl GuidedUser {
             history: VecDeque::new(),
             hesitating_until_s: f64::NEG_INFINITY,
             robot_has_moved: false,
-            social: SocialParams::default(),
+            // A guided user reacts to the handle within a step: a short relaxation.
+            social: SocialParams {
+                tau_s: 0.3,
+                ..SocialParams::default()
+            },
         }
     }
 
@@ -173,9 +185,22 @@ impl GuidedUser {
             0.0
         } else {
             match self.traits.vision {
-                Vision::Blind => (v_robot_delayed.max(0.0)
-                    * (f_delayed / self.force_ref_n).clamp(0.0, FORCE_SPEED_CAP))
-                .min(FORCE_SPEED_CAP * self.traits.preferred_speed_mps),
+                Vision::Blind => {
+                    // Own pace while pulled; never closing in on the robot
+                    // faster than it draws away (nearer than 1.3 m the cable
+                    // goes slack); walking up to d0 when the robot waits.
+                    let d = (robot.position() - self.position).norm();
+                    let pulled = self.traits.preferred_speed_mps
+                        * (f_delayed / self.force_ref_n).clamp(0.0, FORCE_SPEED_CAP);
+                    let limit = if v_robot_delayed.abs() < BLIND_ROBOT_STOPPED_MPS {
+                        DISTANCE_GAIN_PER_S * (d - self.d0_m)
+                    } else {
+                        v_robot_delayed + DISTANCE_GAIN_PER_S * (d - BLIND_MIN_DISTANCE_M)
+                    };
+                    // Near the robot the handle pushes back: no walking into it.
+                    let contact = BLIND_CONTACT_GAIN_PER_S * (d - BLIND_CONTACT_DISTANCE_M);
+                    pulled.min(limit).min(contact).max(0.0)
+                }
                 Vision::LowVision => {
                     let d = (robot.position() - self.position).norm();
                     // Seeing the robot stand, they walk right up to it.
