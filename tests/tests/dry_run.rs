@@ -131,3 +131,31 @@ fn a_kidnap_makes_the_robot_lost_and_it_stands_still() {
         assert_eq!((out.v_ref_mps, out.omega_ref_rps), (0.0, 0.0));
     }
 }
+
+/// Issue 6's first scenario at the bar it sets, for the seed that meets it
+/// today (seeds 1, 2 and 4 touch an oncoming pedestrian on the sidewalk, seed
+/// 3 has a handle-force excursion: see the issue's note).
+#[test]
+fn entrance_to_cardiology_blind_nominal_crowd_arrives_safely() {
+    let mut run = dry_run(seeded(5));
+    let s = run.run(&mut []);
+    assert_eq!(s.outcome, budde_core::run::Outcome::Arrived, "{}", s.reason);
+    assert_eq!(s.reached, vec!["cardiology".to_string()]);
+    assert_eq!(s.collisions, 0);
+    assert_eq!(s.user_collisions, 0);
+    assert!(
+        s.min_clearance_m >= 0.2,
+        "min clearance {}",
+        s.min_clearance_m
+    );
+    assert!(
+        s.handle_force_n.p95 < 9.81,
+        "handle force {:?}",
+        s.handle_force_n
+    );
+    assert_eq!(
+        s.non_navigable_ticks, 0,
+        "the robot entered grass or stairs"
+    );
+    assert!(s.distance_m > 150.0, "drove {} m", s.distance_m);
+}

@@ -17,6 +17,9 @@ use crate::supervisor::{
 };
 use crate::tracking::Detection;
 
+/// The tether switches to STOP (reel held) below this robot speed, m/s.
+const TETHER_HOLD_BELOW_MPS: f64 = 0.05;
+
 impl Stack {
     /// One tick. Pure: the same stack and inputs give the same outputs.
     pub fn tick(&mut self, inputs: &Inputs, dt_s: f64) -> Outputs {
@@ -255,8 +258,14 @@ impl Stack {
             })
         .max(1.0);
         let tether = TetherSetpoint {
-            mode: if mission_complete {
+            // The reel holds its length only once the robot has stopped: while
+            // it still rolls out of a stop, holding would stretch the cable.
+            mode: if (mission_complete || sup.tether_mode == TetherMode::Stop)
+                && inputs.odometry.v_mps.abs() < TETHER_HOLD_BELOW_MPS
+            {
                 TetherMode::Stop
+            } else if mission_complete || sup.tether_mode == TetherMode::Stop {
+                TetherMode::Normal
             } else {
                 sup.tether_mode
             },
