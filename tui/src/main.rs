@@ -107,6 +107,21 @@ enum Command {
         #[arg(long)]
         max_time: Option<f64>,
     },
+    /// Record a route by driving along a teleop script (timed velocity commands).
+    Record {
+        /// The teleop script (TOML, schemas/teleop.schema.json).
+        #[arg(long, required_unless_present = "undo")]
+        script: Option<PathBuf>,
+        /// The route graph to record into.
+        #[arg(long, default_value = "maps/niguarda/routes.geojson")]
+        routes: PathBuf,
+        /// Replace existing edges between the same nodes (after seeing the diff).
+        #[arg(long)]
+        replace: bool,
+        /// Undo the last recording instead.
+        #[arg(long)]
+        undo: bool,
+    },
     /// The technician's terminal UI: sites, validation, map, recording and dry runs.
     Tui {
         #[arg(long, default_value = "maps/niguarda")]
@@ -197,6 +212,16 @@ fn main() -> ExitCode {
             json,
             max_time_s: max_time,
         }),
+        Command::Record {
+            script,
+            routes,
+            replace,
+            undo,
+        } => match (undo, script) {
+            (true, _) => cmd::record::undo(&routes),
+            (false, Some(script)) => cmd::record::run(&script, &routes, replace),
+            (false, None) => ExitCode::from(2),
+        },
         Command::Tui { site, missions } => cmd::tui::run(&site, &missions),
         Command::Perceive {
             range_image,

@@ -5,6 +5,7 @@ pub mod design;
 pub mod logs;
 pub mod perceive;
 pub mod plan;
+pub mod record;
 pub mod run;
 pub mod tui;
 pub mod validate;
