@@ -4,7 +4,7 @@
 //! `file:line:col code message`, the offending line and the help.
 
 use budde_core::config::paths::normalise;
-use budde_core::config::validate::validate_paths;
+use budde_core::config::validate::{toml_files, validate_paths};
 use budde_core::config::{Diagnostic, Severity};
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -166,27 +166,6 @@ fn absolute(p: &Path) -> PathBuf {
     } else {
         std::env::current_dir().map_or_else(|_| p.to_path_buf(), |c| normalise(&c.join(p)))
     }
-}
-
-/// Every `*.toml` below `dir`, sorted (so the list never depends on the file system's order).
-fn toml_files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&d) else {
-            continue;
-        };
-        for e in entries.flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x == "toml") {
-                out.push(p);
-            }
-        }
-    }
-    out.sort();
-    out
 }
 
 /// The lines that show one diagnostic, with the offending line read from its file.

@@ -61,7 +61,8 @@ pub fn validate_paths(paths: &[PathBuf]) -> Report {
     v.finish()
 }
 
-fn toml_files(dir: &Path) -> Vec<PathBuf> {
+/// Every `*.toml` below `dir`, sorted (so results never depend on the file system's order).
+pub fn toml_files(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
