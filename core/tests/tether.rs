@@ -167,6 +167,40 @@ fn slack_cable_raises_slack() {
 }
 
 #[test]
+fn slack_clears_and_the_reel_pays_out_again_when_the_user_steps_back() {
+    // The user came up to the robot (slack for 3 s), then the robot drew
+    // away: the handle is 1.5 m off. A latched Slack would hold the reel and
+    // the force would climb to k·stretch; cleared, the PI brings it back to
+    // F_ref (±1 N after 3 s, the loop settles in well under a second).
+    let params = TetherParams::default();
+    let mut io = FaultyIo {
+        plant: TetherPlant::new(params, 0.0, 5),
+        path_m: 0.4,
+        corrupt: |r, _| r,
+        n: 0,
+    };
+    let mut c = TetherController::new(params, TetherGains::default());
+    let mut slack_seen = false;
+    for _ in 0..30 {
+        let s = c.step(TetherMode::Normal, F_REF_N, 0.1, &mut io);
+        slack_seen |= s.fault == Some(TetherFault::Slack);
+    }
+    assert!(slack_seen, "3 s without force reports Slack");
+    for step in 0..30 {
+        // The robot draws away at 0.5 m/s up to 1.5 m.
+        io.path_m = (0.4 + 0.05 * f64::from(step + 1)).min(1.5);
+        c.step(TetherMode::Normal, F_REF_N, 0.1, &mut io);
+    }
+    let s = c.step(TetherMode::Normal, F_REF_N, 0.1, &mut io);
+    assert_eq!(s.fault, None, "slack cleared once the cable pulls");
+    assert!(
+        (s.force_n - F_REF_N).abs() < 1.0,
+        "force back at the reference, got {} N",
+        s.force_n
+    );
+}
+
+#[test]
 fn stuck_load_cell_is_detected() {
     let stuck = |r: TetherReading, n: u32| {
         if n > 20 {

@@ -14,7 +14,10 @@ pub enum TetherMode {
     Stop,
 }
 
-/// Faults the supervisor must hear about. The first one is latched until `reset`.
+/// Faults the supervisor must hear about. The first sensor fault is latched
+/// until `reset`; `Slack` is a condition, reported while it lasts: latching it
+/// would hold the reel after the user came close or let go, and the robot
+/// would then drag them on a cable that no longer pays out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum TetherFault {
     /// Load-cell reading bit-identical for `stuck_samples` inner ticks while in range.
@@ -23,7 +26,8 @@ pub enum TetherFault {
     NanReading,
     /// Encoder cable length non-finite, outside the travel, or jumping faster than the reel can move.
     EncoderFault,
-    /// Force ≈ 0 for `slack_time_s` while NORMAL: the user let go or the cable is slack.
+    /// Force ≈ 0 for `slack_time_s` while NORMAL: the user let go or the
+    /// cable is slack. Not latched: it clears when the force returns.
     Slack,
 }
 
@@ -87,6 +91,8 @@ pub struct TetherController {
     last_force_n: Option<f64>,
     same_force_count: u32,
     slack_time_s: f64,
+    /// The cable has been slack for `slack_time_s` (not latched).
+    slack: bool,
     last_length_m: Option<f64>,
     last_omega_radps: f64,
 }
@@ -101,6 +107,7 @@ impl TetherController {
             last_force_n: None,
             same_force_count: 0,
             slack_time_s: 0.0,
+            slack: false,
             last_length_m: None,
             last_omega_radps: 0.0,
         }
@@ -111,8 +118,9 @@ impl TetherController {
         *self = Self::new(self.params, self.gains);
     }
 
+    /// The latched sensor fault, else `Slack` while the cable is slack.
     pub fn fault(&self) -> Option<TetherFault> {
-        self.fault
+        self.fault.or(self.slack.then_some(TetherFault::Slack))
     }
 
     /// Inner ticks per outer period (0.1 s / 0.01 s = 10); at least one.
@@ -149,7 +157,7 @@ impl TetherController {
             force_n: last.force_n,
             cable_length_m: last.cable_length_m,
             at_full_travel: last.cable_length_m >= self.params.cable_max_m - 1e-3,
-            fault: self.fault,
+            fault: self.fault.or(self.slack.then_some(TetherFault::Slack)),
         }
     }
 
@@ -235,9 +243,7 @@ impl TetherController {
         } else {
             self.slack_time_s = 0.0;
         }
-        if self.slack_time_s >= self.gains.slack_time_s - 1e-9 {
-            self.fault = Some(TetherFault::Slack);
-        }
+        self.slack = self.slack_time_s >= self.gains.slack_time_s - 1e-9;
     }
 }
 

@@ -116,10 +116,24 @@ impl PerceptionParams {
 
     /// Whether a footprint (full side lengths) and height look like a person.
     pub fn is_human_sized(&self, long_side_m: f64, short_side_m: f64, height_m: f64) -> bool {
+        self.is_human_sized_seen(long_side_m, short_side_m, height_m, f64::INFINITY)
+    }
+
+    /// [`Self::is_human_sized`] for a cluster of which at most `visible_m` of
+    /// height can be in the lasers' view (close up): the least height asked
+    /// for is then the smaller of the two.
+    pub fn is_human_sized_seen(
+        &self,
+        long_side_m: f64,
+        short_side_m: f64,
+        height_m: f64,
+        visible_m: f64,
+    ) -> bool {
         let side_ok = |s: f64| (self.human_min_side_m..=self.human_max_side_m).contains(&s);
+        let min_height_m = self.human_min_height_m.min(visible_m.max(0.0));
         side_ok(long_side_m)
             && side_ok(short_side_m)
-            && (self.human_min_height_m..=self.human_max_height_m).contains(&height_m)
+            && (min_height_m..=self.human_max_height_m).contains(&height_m)
     }
 }
 
@@ -165,6 +179,16 @@ mod tests {
         let err =
             toml::from_str::<PerceptionParams>("segment_theta = 0.2").expect_err("unknown key");
         assert!(err.to_string().contains("segment_theta"), "{err}");
+    }
+
+    #[test]
+    fn close_clusters_need_only_the_height_in_view() {
+        let p = PerceptionParams::default();
+        // 0.45 m tall, the lasers see 0.43 × 0.8… at most 0.4 there: a person.
+        assert!(!p.is_human_sized(0.4, 0.25, 0.45));
+        assert!(p.is_human_sized_seen(0.4, 0.25, 0.45, 0.4));
+        // Far away the full 0.5 m is asked for.
+        assert!(!p.is_human_sized_seen(0.4, 0.25, 0.45, 5.0));
     }
 
     #[test]

@@ -44,6 +44,10 @@ pub(crate) enum Stage {
     Boxes,
 }
 
+/// Share of the vertical extent in view a close cluster must fill to pass
+/// the human height filter.
+const CLOSE_HEIGHT_SHARE: f64 = 0.8;
+
 /// The perception stage with its reused buffers.
 #[derive(Debug, Clone, Default)]
 pub struct Perception {
@@ -151,11 +155,21 @@ impl Perception {
                     &mut self.labels,
                 );
             }
-            Stage::Boxes => self.build_clusters(out),
+            Stage::Boxes => {
+                // tan(highest) − tan(lowest) elevation: the vertical extent the
+                // lasers span per metre of range.
+                let (lo, hi) = image
+                    .row_elevation_rad
+                    .iter()
+                    .fold((f64::MAX, f64::MIN), |(lo, hi), &e| (lo.min(e), hi.max(e)));
+                let span = if lo < hi { hi.tan() - lo.tan() } else { 0.0 };
+                self.build_clusters(out, span)
+            }
         }
     }
 
-    fn build_clusters(&mut self, out: &mut PerceptionOutput) {
+    /// `fov_span_per_m`: vertical extent the lasers cover per metre of range.
+    fn build_clusters(&mut self, out: &mut PerceptionOutput, fov_span_per_m: f64) {
         let n = self.segment_count as usize;
         // Counting sort of pixels by label keeps row-major order inside a label.
         self.label_start.clear();
@@ -180,9 +194,11 @@ impl Perception {
             }
             self.footprint.clear();
             let (mut z_min, mut z_max, mut sum) = (f64::MAX, f64::MIN, Vec2::zeros());
+            let mut nearest_m = f64::MAX;
             for &i in pixels {
                 let [x, y, z] = self.points[i];
                 let xy = Vec2::new(f64::from(x), f64::from(y));
+                nearest_m = nearest_m.min(xy.norm());
                 sum += xy;
                 self.footprint.push(xy);
                 z_min = z_min.min(f64::from(z));
@@ -194,10 +210,15 @@ impl Perception {
                 continue;
             };
             let height_m = z_max - z_min;
-            let is_human = self.params.is_human_sized(
+            // Close up, the lasers' ±15° cannot see a whole person: at the
+            // user's 0.8 m they span 0.43 m of body. Ask only for most of
+            // what the lasers can see there.
+            let visible_m = CLOSE_HEIGHT_SHARE * fov_span_per_m * nearest_m;
+            let is_human = self.params.is_human_sized_seen(
                 2.0 * obb.half_extents_m.x,
                 2.0 * obb.half_extents_m.y,
                 height_m,
+                visible_m,
             );
             out.clusters.push(Cluster {
                 centroid: sum / pixels.len() as f64,

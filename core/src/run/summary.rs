@@ -97,8 +97,14 @@ pub struct RunSummary {
     pub collisions: u32,
     /// Collision onsets of the guided user.
     pub user_collisions: u32,
-    /// Smallest clearance between the robot's footprint and any solid or person, m.
+    /// Smallest clearance between the robot's footprint and any solid or
+    /// passer-by (the guided user is scored by `user_collisions`) while the
+    /// robot moves (true speed above 0.05 m/s), m: what the robot's driving
+    /// answers for.
     pub min_clearance_m: f64,
+    /// The same over every tick, standing still included (passers-by may
+    /// brush past a stopped robot), m.
+    pub min_clearance_any_m: f64,
     /// Ticks the robot's centre stood on a non-navigable cell of the navigability map.
     pub non_navigable_ticks: u32,
     /// Handle force while the FSM was moving (NORMAL tether mode), N.
@@ -116,6 +122,14 @@ pub struct RunSummary {
     pub cues: Vec<CueLine>,
 }
 
+/// The robot counts as moving for `min_clearance_m` above this true speed, m/s.
+const ROBOT_MOVING_MPS: f64 = 0.05;
+
+/// A run that never moved has no clearance figure: 0 (not +∞, which JSON cannot hold).
+fn finite_or_zero(x: f64) -> f64 {
+    if x.is_finite() { x } else { 0.0 }
+}
+
 /// Builds a [`RunSummary`] from the tick stream.
 #[derive(Debug, Default)]
 pub struct SummaryBuilder {
@@ -129,6 +143,7 @@ pub struct SummaryBuilder {
     in_collision: bool,
     user_in_collision: bool,
     min_clearance_m: f64,
+    min_clearance_any_m: f64,
     non_navigable_ticks: u32,
     force_moving: Vec<f64>,
     force_all: Vec<f64>,
@@ -148,6 +163,7 @@ impl SummaryBuilder {
         Self {
             d0_m,
             min_clearance_m: f64::INFINITY,
+            min_clearance_any_m: f64::INFINITY,
             navigability,
             ..Self::default()
         }
@@ -175,11 +191,8 @@ impl SummaryBuilder {
             distance_m: self.distance_m,
             collisions: self.collisions,
             user_collisions: self.user_collisions,
-            min_clearance_m: if self.min_clearance_m.is_finite() {
-                self.min_clearance_m
-            } else {
-                0.0
-            },
+            min_clearance_m: finite_or_zero(self.min_clearance_m),
+            min_clearance_any_m: finite_or_zero(self.min_clearance_any_m),
             non_navigable_ticks: self.non_navigable_ticks,
             handle_force_n: Stats::of(&self.force_moving),
             handle_force_all_n: Stats::of(&self.force_all),
@@ -246,7 +259,10 @@ impl TickSink for SummaryBuilder {
             self.user_collisions += 1;
         }
         self.user_in_collision = truth.user_collision;
-        self.min_clearance_m = self.min_clearance_m.min(truth.robot_clearance_m);
+        self.min_clearance_any_m = self.min_clearance_any_m.min(truth.robot_clearance_m);
+        if truth.robot_speed_mps.abs() > ROBOT_MOVING_MPS {
+            self.min_clearance_m = self.min_clearance_m.min(truth.robot_clearance_m);
+        }
         if let Some(map) = &self.navigability
             && map.world_to_cell(robot).and_then(|(x, y)| map.get(x, y)) != Some(0)
         {

@@ -31,8 +31,8 @@ pub struct GroundTruth {
     pub handle_force_n: f64,
     /// Whether the user holds the handle.
     pub user_holds_handle: bool,
-    /// Distance from the robot's footprint to the nearest solid or person, m
-    /// (negative when overlapping).
+    /// Distance from the robot's footprint to the nearest solid or passer-by
+    /// (the guided user excluded), m (negative when overlapping).
     pub robot_clearance_m: f64,
     pub robot_collision: bool,
     pub user_collision: bool,

@@ -138,6 +138,7 @@ impl Stack {
             obstacle_local: Vec::new(),
             slice: Vec::new(),
             slice_bin_best: Vec::new(),
+            moving: Vec::new(),
             datum,
             localizer: Localizer::new(params.localization, start_pose),
             field: maps.field.clone(),

@@ -38,6 +38,7 @@ pub struct Stack {
     obstacle_local: Vec<Vec2>,
     slice: Vec<Vec2>,
     slice_bin_best: Vec<Option<(f64, Vec2)>>,
+    moving: Vec<crate::planning::dwa::MovingObstacle>,
     datum: Option<Datum>,
     localizer: Localizer,
     field: Arc<LikelihoodField>,

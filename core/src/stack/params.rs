@@ -58,6 +58,9 @@ impl StackParams {
             footprint_length_m: robot.footprint.length_m,
             footprint_width_m: robot.footprint.width_m,
             control_period_s: robot.model.ts_s,
+            // Distance rolled per m/s of speed after a stop command: α − T of
+            // the deceleration model (see DwaParams::stop_time_s).
+            stop_time_s: (robot.model.dec.alpha_s - robot.model.dec.zero_s).max(0.0),
             ..DwaParams::default()
         };
         let supervisor = SupervisorParams {

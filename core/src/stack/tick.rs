@@ -11,7 +11,7 @@ use super::io::{Inputs, Outputs, Telemetry, TetherSetpoint, TrackView};
 use crate::control::{DistanceInput, TetherFault, TetherMode};
 use crate::geom::{Pose2, Vec2};
 use crate::localization::{LocalizationInput, nmea};
-use crate::planning::dwa::DwaOutput;
+use crate::planning::dwa::{DwaOutput, MovingObstacle};
 use crate::supervisor::{
     DwaCommand, SupervisorInput, SupervisorState, UserObservation, select_velocity,
 };
@@ -19,6 +19,11 @@ use crate::tracking::Detection;
 
 /// The tether switches to STOP (reel held) below this robot speed, m/s.
 const TETHER_HOLD_BELOW_MPS: f64 = 0.05;
+/// Tracks at least this fast are predicted forward in the DWA, m/s.
+const MOVING_PERSON_MIN_MPS: f64 = 0.3;
+/// Clearance kept around a walking person's predicted centre, metres: a
+/// shoulder half-width (0.25) plus 0.15 of room.
+const MOVING_PERSON_RADIUS_M: f64 = 0.4;
 
 impl Stack {
     /// One tick. Pure: the same stack and inputs give the same outputs.
@@ -128,13 +133,29 @@ impl Stack {
         } else {
             &mut self.dwa_low
         };
-        let dwa_out = dwa.plan(
+        // People walking (not the user): checked where they will be.
+        let user_track_id = user.as_ref().map(|u| u.track_id);
+        self.moving.clear();
+        self.moving.extend(
+            tracks
+                .iter()
+                .filter(|t| t.confirmed && Some(t.id) != user_track_id)
+                .filter(|t| t.velocity.norm() >= MOVING_PERSON_MIN_MPS)
+                .map(|t| MovingObstacle {
+                    position: t.position,
+                    velocity: t.velocity,
+                    radius_m: MOVING_PERSON_RADIUS_M,
+                }),
+        );
+        let dwa_out = dwa.plan_among(
             pose,
             self.v_cmd_mps,
             self.omega_cmd_rps,
+            inputs.odometry.v_mps,
             &self.costmap,
             leg,
             self.station_m,
+            &self.moving,
         );
         let (dwa_cmd, dwa_viable, at_goal, local_plan) = match dwa_out {
             DwaOutput::Cmd {
@@ -319,8 +340,10 @@ impl Stack {
     }
 
     /// Splits this tick's non-ground points into the costmap's obstacle points
-    /// and the scan-matching slice (one nearest point per azimuth bin), both
-    /// without the points of human-sized clusters (people are not in the map).
+    /// and the scan-matching slice (one nearest point per azimuth bin). People
+    /// are obstacles to the costmap but not part of the map the slice is
+    /// matched against, so the points of human-sized clusters go only to the
+    /// costmap (the user's are taken out there, by the user track).
     fn split_points(&mut self) {
         self.obstacle_local.clear();
         self.slice.clear();
@@ -341,11 +364,11 @@ impl Stack {
                 continue;
             }
             let q = Vec2::new(x, y);
-            if humans.iter().any(|b| inside_box(b, q, margin)) {
-                continue;
-            }
             if (self.params.obstacle_min_z_m..=self.params.obstacle_max_z_m).contains(&z) {
                 self.obstacle_local.push(q);
+            }
+            if humans.iter().any(|b| inside_box(b, q, margin)) {
+                continue;
             }
             if (self.params.slice_min_z_m..=self.params.slice_max_z_m).contains(&z) {
                 let az = y.atan2(x);

@@ -228,8 +228,12 @@ pub fn print_summary(s: &RunSummary) {
         s.distance_m
     );
     println!(
-        "  collisions: robot {}, user {}; minimum clearance {:.2} m; ticks on non-navigable cells {}",
-        s.collisions, s.user_collisions, s.min_clearance_m, s.non_navigable_ticks
+        "  collisions: robot {}, user {}; minimum clearance {:.2} m moving ({:.2} m standing included); ticks on non-navigable cells {}",
+        s.collisions,
+        s.user_collisions,
+        s.min_clearance_m,
+        s.min_clearance_any_m,
+        s.non_navigable_ticks
     );
     println!(
         "  handle force while guiding: mean {:.2} N, p95 {:.2} N, max {:.2} N (all states: mean {:.2} N)",

@@ -14,13 +14,22 @@
 //! - in the last metres the speed is capped by the braking profile
 //!   `v ≤ √(2 · goal_decel_mps2 · (remaining − goal_tolerance_m))`, and once
 //!   within `goal_tolerance_m` of the final station and below `stopped_speed_mps`
-//!   the planner answers [`DwaOutput::GoalReached`].
+//!   the planner answers [`DwaOutput::GoalReached`];
+//! - the footprint is checked not only over the horizon but at least as far
+//!   as the robot rolls before it stops from its *measured* speed
+//!   (`stop_time_s`): a self-balancing robot brakes late (its deceleration
+//!   response has a non-minimum-phase zero), and the window's speed is the
+//!   command, not what the wheels do;
+//! - people the tracker sees moving are checked where they will be at each
+//!   step ([`MovingObstacle`]), since the costmap only holds where they are.
 
 mod footprint;
+mod moving;
 mod params;
 mod window;
 
 pub use footprint::Footprint;
+pub use moving::MovingObstacle;
 pub use params::{DwaError, DwaParams};
 pub use window::DynamicWindow;
 
@@ -83,7 +92,8 @@ impl Dwa {
     /// One planning cycle from `pose` moving at (`v_mps`, `omega_rps`), on
     /// `costmap` (already updated for this period), following `plan`; the
     /// robot's station is searched near `station_hint_m`. Non-finite input
-    /// answers NoViableTrajectory (the safe stop).
+    /// answers NoViableTrajectory (the safe stop). The robot is taken to be
+    /// at the commanded speed and nobody moves: see [`Dwa::plan_among`].
     pub fn plan(
         &mut self,
         pose: Pose2,
@@ -93,12 +103,39 @@ impl Dwa {
         plan: &MissionPlan,
         station_hint_m: f64,
     ) -> DwaOutput {
+        self.plan_among(
+            pose,
+            v_mps,
+            omega_rps,
+            v_mps,
+            costmap,
+            plan,
+            station_hint_m,
+            &[],
+        )
+    }
+
+    /// [`Dwa::plan`] with the window centred on the commanded (`v_mps`,
+    /// `omega_rps`), the stopping distance from the measured speed
+    /// `v_measured_mps`, and the people in `moving` checked where they will be.
+    pub fn plan_among(
+        &mut self,
+        pose: Pose2,
+        v_mps: f64,
+        omega_rps: f64,
+        v_measured_mps: f64,
+        costmap: &Costmap,
+        plan: &MissionPlan,
+        station_hint_m: f64,
+        moving: &[MovingObstacle],
+    ) -> DwaOutput {
         let finite = [
             pose.x_m,
             pose.y_m,
             pose.yaw_rad,
             v_mps,
             omega_rps,
+            v_measured_mps,
             station_hint_m,
         ];
         if !finite.iter().all(|x| x.is_finite()) {
@@ -119,6 +156,12 @@ impl Dwa {
             .dynamic_window(v_mps, omega_rps)
             .with_v_cap((2.0 * p.goal_decel_mps2 * to_stop_m).sqrt());
         let min_travel_m = p.min_travel_m.min(to_stop_m);
+        let check = Check {
+            stop_distance_m: v_measured_mps.abs() * p.stop_time_s,
+            moving,
+            half_length_m: 0.5 * p.footprint_length_m,
+            half_width_m: 0.5 * p.footprint_width_m,
+        };
         self.ensure_footprint(costmap);
         let Some((_, footprint)) = &self.footprint else {
             return DwaOutput::NoViableTrajectory; // built just above
@@ -146,6 +189,7 @@ impl Dwa {
                     w,
                     now.station_m,
                     reach_m,
+                    &check,
                     None,
                 ) else {
                     continue;
@@ -173,6 +217,7 @@ impl Dwa {
                     b.omega_rps,
                     now.station_m,
                     reach_m,
+                    &check,
                     Some(&mut trajectory),
                 );
                 DwaOutput::Cmd {
@@ -197,8 +242,24 @@ impl Dwa {
     }
 }
 
-/// Simulates (v, ω) from `pose`; `None` if the footprint hits a cell ≥ 253,
-/// else the score. With `out`, records the poses every step (start included).
+/// What a trajectory is checked against besides the costmap.
+#[derive(Debug, Clone, Copy)]
+struct Check<'a> {
+    /// The footprint is checked at least this far along the trajectory, metres.
+    stop_distance_m: f64,
+    moving: &'a [MovingObstacle],
+    half_length_m: f64,
+    half_width_m: f64,
+}
+
+/// Checking beyond the horizon for the stopping distance stops after this
+/// many horizons (a creeping candidate would otherwise run for minutes).
+const MAX_CHECK_HORIZONS: usize = 4;
+
+/// Simulates (v, ω) from `pose`; `None` if the footprint hits a cell ≥ 253
+/// (within the horizon or the stopping distance) or a moving person (within
+/// the horizon), else the score. With `out`, records the poses every step of
+/// the horizon (start included).
 fn evaluate(
     p: &DwaParams,
     footprint: &Footprint,
@@ -209,9 +270,20 @@ fn evaluate(
     w: f64,
     station_now_m: f64,
     reach_m: f64,
+    check: &Check<'_>,
     mut out: Option<&mut Vec<Pose2>>,
 ) -> Option<f64> {
     let steps = p.steps();
+    // Steps to cover the stopping distance too (collision check only).
+    let step_travel_m = v.abs() * p.step_s;
+    let check_steps = if step_travel_m * steps as f64 >= check.stop_distance_m {
+        steps
+    } else if step_travel_m > 0.0 {
+        ((check.stop_distance_m / step_travel_m).ceil() as usize).min(steps * MAX_CHECK_HORIZONS)
+    } else {
+        steps
+    };
+    let (mut end_x, mut end_y) = (pose.x_m, pose.y_m);
     let res = costmap.resolution_m();
     // Sub-steps so that neither the centre nor a corner moves more than a cell.
     let corner_speed = v.abs() + w.abs() * footprint.circumscribed_radius_m;
@@ -222,13 +294,13 @@ fn evaluate(
     let straight = w.abs() < STRAIGHT_OMEGA_RPS;
     let radius = if straight { 0.0 } else { v / w };
     let (mut s, mut c) = (s0, c0);
-    let (mut x, mut y) = (pose.x_m, pose.y_m);
+    let (mut x, mut y);
     let mut clear_until_m = 0.0;
     let mut cost_sum = 0.0;
     if let Some(o) = out.as_deref_mut() {
         o.push(pose);
     }
-    for k in 1..=steps * sub {
+    for k in 1..=check_steps * sub {
         // Rotate the heading by ω·dt exactly (no per-step sin/cos).
         (c, s) = (c * cd - s * sd, s * cd + c * sd);
         let t = k as f64 * dt;
@@ -248,14 +320,28 @@ fn evaluate(
                 return None;
             }
         }
-        if k % sub == 0 {
+        if k % sub == 0 && k <= steps * sub {
+            if check
+                .moving
+                .iter()
+                .any(|m| m.touches(t, x, y, c, s, check.half_length_m, check.half_width_m))
+            {
+                return None;
+            }
             cost_sum += f64::from(costmap.cost_at(crate::geom::Vec2::new(x, y)));
             if let Some(o) = out.as_deref_mut() {
                 o.push(Pose2::new(x, y, pose.yaw_rad + w * t));
             }
+            if k == steps * sub {
+                (end_x, end_y) = (x, y);
+            }
         }
     }
-    let end = plan.project_in_window(crate::geom::Vec2::new(x, y), Some(station_now_m), reach_m)?;
+    let end = plan.project_in_window(
+        crate::geom::Vec2::new(end_x, end_y),
+        Some(station_now_m),
+        reach_m,
+    )?;
     let clearance = cost_sum / (steps as f64 * f64::from(MAX_NON_OBSTACLE));
     Some(
         p.w_path * end.lateral_m * end.lateral_m - p.w_goal * (end.station_m - station_now_m)

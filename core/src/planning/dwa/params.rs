@@ -41,6 +41,12 @@ pub struct DwaParams {
     pub stopped_speed_mps: f64,
     /// Deceleration of the braking profile into the goal, m/s². Example: 0.4
     pub goal_decel_mps2: f64,
+    /// Distance the robot needs to stop from speed v, over v, seconds: the
+    /// footprint is checked at least `v_measured · stop_time_s` along every
+    /// trajectory. For a plant (1 + T s)/(1 + α s + β s²) at steady speed
+    /// given a zero reference, the distance rolled is v·(α − T) (the integral
+    /// of its step error). Example: 1.04
+    pub stop_time_s: f64,
 }
 
 impl Default for DwaParams {
@@ -65,6 +71,9 @@ impl Default for DwaParams {
             goal_tolerance_m: 0.1,
             stopped_speed_mps: 0.05,
             goal_decel_mps2: 0.4,
+            // yape's identified deceleration model (paper §2.3): α − T =
+            // 0.6187 + 0.4255 s.
+            stop_time_s: 1.0442,
         }
     }
 }
@@ -106,6 +115,7 @@ impl DwaParams {
             ("min_travel_m", self.min_travel_m),
             ("goal_tolerance_m", self.goal_tolerance_m),
             ("stopped_speed_mps", self.stopped_speed_mps),
+            ("stop_time_s", self.stop_time_s),
         ];
         for (name, value) in weights {
             if !(value.is_finite() && value >= 0.0) {

@@ -93,11 +93,15 @@ impl SimWorld {
 
     pub(super) fn update_contacts(&mut self) {
         let pose = self.robot.pose();
+        // Clearance to solids and passers-by: the guided user walks up to a
+        // stopped robot by design and is scored by `user_collision`.
         let mut clearance = self.robot.world_clearance_m(&self.world);
         let mut person_contact = false;
-        for p in self.people_shapes() {
+        for (i, p) in self.people_shapes().into_iter().enumerate() {
             let c = self.robot.distance_to_footprint(pose, p.position) - p.radius_m;
-            clearance = clearance.min(c);
+            if i > 0 {
+                clearance = clearance.min(c);
+            }
             person_contact |= c < 0.0;
         }
         self.robot_clearance_m = clearance;
