@@ -201,6 +201,7 @@ impl Crowd {
         t_s: f64,
         dt_s: f64,
         robot: Pose2,
+        user: Vec2,
         world: &World,
         rng: &mut ChaCha8Rng,
     ) {
@@ -211,7 +212,11 @@ impl Crowd {
                 let p = point_in_box(rng, f.from);
                 let goal = point_in_box(rng, f.to);
                 let speed = uniform(rng, f.speed[0], f.speed[1]);
+                // Nobody appears out of thin air beside the robot or its user
+                // (a source the robot walks past stays quiet meanwhile).
                 let free = !world.is_blocked_2d(p, PERSON_RADIUS_M)
+                    && (p - robot.position()).norm() > START_CLEARANCE_M
+                    && (p - user).norm() > START_CLEARANCE_M
                     && self
                         .people
                         .iter()
@@ -294,7 +299,7 @@ impl Crowd {
         world: &World,
         rng: &mut ChaCha8Rng,
     ) {
-        self.spawn_due(t_s, dt_s, robot, world, rng);
+        self.spawn_due(t_s, dt_s, robot, user.position, world, rng);
         let n = (dt_s / 0.05).ceil().max(1.0) as usize;
         let h = dt_s / n as f64;
         for k in 0..n {
