@@ -17,7 +17,7 @@ use crate::geom::{Vec2, wrap_angle};
 
 use super::primitives::Ray;
 use super::raycast::{HitKind, PersonShape, PreparedPerson};
-use super::world::World;
+use super::world::{DoorPanel, World};
 
 /// Where the LiDAR sits on the robot.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -140,9 +140,9 @@ pub struct Rs16Sim {
     noise: Option<Normal<f64>>,
 }
 
-type Mat3 = [[f64; 3]; 3];
+pub(super) type Mat3 = [[f64; 3]; 3];
 
-fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
+pub(super) fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
     let mut m = [[0.0; 3]; 3];
     for (i, row) in m.iter_mut().enumerate() {
         for (j, x) in row.iter_mut().enumerate() {
@@ -153,7 +153,7 @@ fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
 }
 
 #[inline]
-fn mat_vec(m: &Mat3, v: [f64; 3]) -> [f64; 3] {
+pub(super) fn mat_vec(m: &Mat3, v: [f64; 3]) -> [f64; 3] {
     [
         m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
         m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
@@ -162,7 +162,7 @@ fn mat_vec(m: &Mat3, v: [f64; 3]) -> [f64; 3] {
 }
 
 /// `Rz(yaw) · Ry(pitch) · Rx(roll)`; pitch positive nose down, roll right side down.
-fn rotation(yaw_rad: f64, pitch_rad: f64, roll_rad: f64) -> Mat3 {
+pub(super) fn rotation(yaw_rad: f64, pitch_rad: f64, roll_rad: f64) -> Mat3 {
     let (sy, cy) = yaw_rad.sin_cos();
     let (sp, cp) = pitch_rad.sin_cos();
     let (sr, cr) = roll_rad.sin_cos();
@@ -230,6 +230,10 @@ impl Rs16Sim {
         // Cast column by column (one pose each), store row-major.
         let mut column_ranges = vec![None; rows];
         let mut column_people: Vec<PreparedPerson> = Vec::with_capacity(prepared.len());
+        // Door panels culled per column as the people are, by bounding circle.
+        let panels = &world.door_panels;
+        let panel_circles: Vec<(Vec2, f64)> = panels.iter().map(bounding_circle).collect();
+        let mut column_doors: Vec<DoorPanel> = Vec::with_capacity(panels.len());
         for c in 0..cols {
             let pose = pose_at_column(c);
             col_pitch_rad.push(pose.pitch_rad);
@@ -269,21 +273,41 @@ impl Rs16Sim {
             let first = self.row_sin_cos.first().copied().unwrap_or((0.0, 1.0));
             let last = self.row_sin_cos.last().copied().unwrap_or((0.0, 1.0));
             let o2 = Vec2::new(o[0], o[1]);
+            column_doors.clear();
             match Wedge::new(o2, plan(first), plan(last)) {
-                Some(wedge) => column_people.extend(
-                    prepared
-                        .iter()
-                        .filter(|p| wedge.may_touch(p.center, p.radius_m)),
-                ),
-                None => column_people.extend_from_slice(&prepared),
+                Some(wedge) => {
+                    column_people.extend(
+                        prepared
+                            .iter()
+                            .filter(|p| wedge.may_touch(p.center, p.radius_m)),
+                    );
+                    column_doors.extend(
+                        panels
+                            .iter()
+                            .zip(&panel_circles)
+                            .filter(|(_, (c, r))| wedge.may_touch(*c, *r))
+                            .map(|(p, _)| *p),
+                    );
+                }
+                None => {
+                    column_people.extend_from_slice(&prepared);
+                    column_doors.extend_from_slice(panels);
+                }
             }
+            let top_z_m = world.top_z_m(&column_doors, &column_people);
             for (r, &(se, ce)) in self.row_sin_cos.iter().enumerate() {
                 let d = [
                     horiz[0] * ce + up[0] * se,
                     horiz[1] * ce + up[1] * se,
                     horiz[2] * ce + up[2] * se,
                 ];
-                column_ranges[r] = world.cast(&Ray { o, d }, max_range, &column_people);
+                column_ranges[r] = world.cast_among(
+                    &Ray { o, d },
+                    max_range,
+                    &column_people,
+                    &column_doors,
+                    top_z_m,
+                );
             }
             for (r, hit) in column_ranges.iter_mut().enumerate() {
                 if let Some(h) = hit.take() {
@@ -323,6 +347,18 @@ impl Rs16Sim {
             quantized as f32
         }
     }
+}
+
+/// Centre and radius of a circle around a door panel's plan rectangle.
+fn bounding_circle(panel: &DoorPanel) -> (Vec2, f64) {
+    let center = panel.corners.iter().sum::<Vec2>() / panel.corners.len() as f64;
+    let radius_m = panel
+        .corners
+        .iter()
+        .map(|c| (c - center).norm())
+        .fold(0.0, f64::max);
+    // Slack for rounding: culling must never drop a true hit.
+    (center, radius_m * (1.0 + 1e-9) + 1e-9)
 }
 
 /// The plan wedge swept by one column's rays: apex, unit bisector, tangent of

@@ -34,6 +34,8 @@ pub use world_config::{
 };
 
 #[cfg(test)]
+mod lidar_tests;
+#[cfg(test)]
 mod raycast_tests;
 pub use truth::{GroundTruth, PersonTruth};
 

@@ -10,7 +10,7 @@ use super::primitives::{
     Aabb2, OrientedBox, Ray, box_first_hit, cylinder_first_hit, point_polygon_distance,
     prism_first_hit,
 };
-use super::world::World;
+use super::world::{DoorPanel, World};
 
 /// What a ray hit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -202,6 +202,9 @@ pub(crate) struct UniformGrid {
     pub cell_m: f64,
     pub nx: usize,
     pub ny: usize,
+    /// Highest top of any solid (−∞ without solids): a ray above it for good
+    /// can hit no solid.
+    pub max_top_z_m: f64,
     cell_start: Vec<u32>,
     items: Vec<u32>,
 }
@@ -225,6 +228,7 @@ impl UniformGrid {
                 cell_m: 1.0,
                 nx: 0,
                 ny: 0,
+                max_top_z_m: f64::NEG_INFINITY,
                 cell_start: vec![0],
                 items: Vec::new(),
             };
@@ -275,6 +279,11 @@ impl UniformGrid {
             cell_m,
             nx,
             ny,
+            max_top_z_m: solids
+                .solids
+                .iter()
+                .map(|s| s.top_z_m)
+                .fold(f64::NEG_INFINITY, f64::max),
             cell_start,
             items,
         }
@@ -430,6 +439,20 @@ impl World {
         self.cast(&ray, max_range_m, &prepared)
     }
 
+    /// Highest top among the static solids, `doors` and `people`: what a ray
+    /// must stay below to hit anything but the ground.
+    pub(crate) fn top_z_m(&self, doors: &[DoorPanel], people: &[PreparedPerson]) -> f64 {
+        let doors_top = doors
+            .iter()
+            .map(|d| d.top_z_m)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let people_top = people
+            .iter()
+            .map(|p| p.top_z_m)
+            .fold(f64::NEG_INFINITY, f64::max);
+        self.grid.max_top_z_m.max(doors_top).max(people_top)
+    }
+
     pub(crate) fn prepare_people(&self, people: &[PersonShape]) -> Vec<PreparedPerson> {
         people
             .iter()
@@ -449,12 +472,27 @@ impl World {
             .collect()
     }
 
-    /// The hot path: `ray.d` is unit length, people are prepared.
+    /// `ray.d` is unit length, people are prepared; every door panel is a candidate.
     pub(crate) fn cast(
         &self,
         ray: &Ray,
         max_range_m: f64,
         people: &[PreparedPerson],
+    ) -> Option<Hit> {
+        let top_z_m = self.top_z_m(&self.door_panels, people);
+        self.cast_among(ray, max_range_m, people, &self.door_panels, top_z_m)
+    }
+
+    /// The hot path: as [`World::cast`] against the given subset of the door
+    /// panels (the caller culled those the ray cannot meet), `top_z_m` from
+    /// [`World::top_z_m`] over the same panels and people.
+    pub(crate) fn cast_among(
+        &self,
+        ray: &Ray,
+        max_range_m: f64,
+        people: &[PreparedPerson],
+        doors: &[DoorPanel],
+        top_z_m: f64,
     ) -> Option<Hit> {
         if max_range_m.is_nan() || max_range_m <= 0.0 {
             return None;
@@ -465,6 +503,18 @@ impl World {
             best_t = t;
             best_kind = Some(kind);
         }
+        // Every hit of a solid, door or person has z ≤ its top ≤ top_z_m, so a
+        // rising ray has none past the height where it clears them all: half
+        // the lasers look up, and stop there instead of at the maximum range.
+        let reach = reach_below(ray, top_z_m, best_t);
+        if reach <= 0.0 {
+            return best_kind.map(|kind| Hit {
+                range_m: best_t,
+                kind,
+            });
+        }
+        let ground_t = best_t;
+        best_t = reach;
         let solids = &self.solids;
         // Mailbox of recently tested solids: a wall spanning several cells
         // along the ray is tested once.
@@ -488,7 +538,7 @@ impl World {
                 }
                 best
             });
-        for panel in &self.door_panels {
+        for panel in doors {
             let bbox = Aabb2::of_points(&panel.corners);
             if let Some(t) = prism_first_hit(&panel.corners, &bbox, panel.top_z_m, ray, best_t) {
                 best_t = t;
@@ -501,9 +551,24 @@ impl World {
                 best_kind = Some(HitKind::Person(p.index));
             }
         }
-        best_kind.map(|kind| Hit {
-            range_m: best_t,
-            kind,
-        })
+        // Nothing above the ground was hit: the ground's range stands.
+        let range_m = if best_t >= reach { ground_t } else { best_t };
+        best_kind.map(|kind| Hit { range_m, kind })
+    }
+}
+
+/// How far along `ray` a hit of something no higher than `top_z_m` can lie
+/// (at most `t_max`); 0 when the ray is above `top_z_m` and not descending.
+/// Slack so that a hit exactly at the top is kept.
+#[inline]
+fn reach_below(ray: &Ray, top_z_m: f64, t_max: f64) -> f64 {
+    let (oz, dz) = (ray.o[2], ray.d[2]);
+    if oz > top_z_m {
+        if dz < 0.0 { t_max } else { 0.0 }
+    } else if dz > 0.0 {
+        let t = (top_z_m - oz) / dz;
+        (t * (1.0 + 1e-9) + 1e-9).min(t_max)
+    } else {
+        t_max
     }
 }

@@ -1,0 +1,143 @@
+//! The RS16 simulation against a second method (SPEC §5): every ray of a scan
+//! cast by brute force over the ground, every solid, every door panel and
+//! every person, with no grid, culling or height cut. The fast caster shares
+//! the primitive tests, so ranges and what was hit must agree exactly.
+
+#![allow(clippy::unwrap_used)] // tests: a panic is the failure report
+
+use std::path::PathBuf;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::geom::Vec2;
+
+use super::lidar::{mat_mul, mat_vec, rotation};
+use super::primitives::{Aabb2, Ray, cylinder_first_hit, prism_first_hit};
+use super::raycast::{Hit, HitKind, PersonShape};
+use super::world::World;
+use super::{Rs16Params, Rs16Sim, SensorPose, WorldConfig};
+
+fn brute_force(w: &World, ray: &Ray, max_range_m: f64, people: &[PersonShape]) -> Option<Hit> {
+    let mut best_t = max_range_m;
+    let mut best_kind = None;
+    if let Some((t, kind)) = w.ground.first_hit(ray, best_t) {
+        (best_t, best_kind) = (t, Some(kind));
+    }
+    for s in &w.solids.solids {
+        if let Some(t) = w.solids.first_hit(s, ray, best_t) {
+            (best_t, best_kind) = (t, Some(s.kind));
+        }
+    }
+    for panel in &w.door_panels {
+        let bbox = Aabb2::of_points(&panel.corners);
+        if let Some(t) = prism_first_hit(&panel.corners, &bbox, panel.top_z_m, ray, best_t) {
+            (best_t, best_kind) = (t, Some(HitKind::Door));
+        }
+    }
+    for p in w.prepare_people(people) {
+        if let Some(t) = cylinder_first_hit(p.center, p.radius_m, p.top_z_m, ray, best_t) {
+            (best_t, best_kind) = (t, Some(HitKind::Person(p.index)));
+        }
+    }
+    best_kind.map(|kind| Hit {
+        range_m: best_t,
+        kind,
+    })
+}
+
+fn demo_world() -> World {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../maps/niguarda/world.toml");
+    World::from_config(&WorldConfig::load(&path).unwrap()).unwrap()
+}
+
+#[test]
+fn scan_matches_brute_force_per_ray_on_random_scenes() {
+    let world = demo_world();
+    assert!(!world.door_panels.is_empty(), "the scene has closed doors");
+    // Noise-free, unquantized, so the reported range is the cast range.
+    let params = Rs16Params {
+        range_noise_sigma_m: 0.0,
+        quantization_m: 0.0,
+        min_range_m: 0.0,
+        max_range_m: 30.0,
+        columns: 360,
+        ..Rs16Params::default()
+    };
+    let sim = Rs16Sim::new(params.clone());
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let (mut hits, mut doors, mut persons) = (0, 0, 0);
+    // Poses anywhere on the site (inside buildings, by the doors, outdoors).
+    let anchors = [(45.0, 37.75), (28.0, 63.0), (100.0, 40.0), (106.0, 55.0)];
+    for scene in 0..16 {
+        let (ax, ay) = anchors[scene % anchors.len()];
+        let centre = Vec2::new(
+            ax + rng.random_range(-3.0..3.0),
+            ay + rng.random_range(-3.0..3.0),
+        );
+        let people: Vec<PersonShape> = (0..25)
+            .map(|_| PersonShape {
+                position: centre
+                    + Vec2::new(rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0)),
+                radius_m: rng.random_range(0.15..0.3),
+                height_m: rng.random_range(1.0..3.5),
+            })
+            .collect();
+        let (yaw, pitch, roll) = (
+            rng.random_range(-3.2..3.2),
+            rng.random_range(-0.15..0.15),
+            rng.random_range(-0.05..0.05),
+        );
+        let pose = |c: usize| SensorPose {
+            x_m: centre.x + 1e-3 * c as f64,
+            y_m: centre.y,
+            yaw_rad: yaw,
+            pitch_rad: pitch + 1e-4 * c as f64,
+            roll_rad: roll,
+            ground_z_m: world.ground_height_at(centre),
+        };
+        let scan = sim.scan(&world, &people, pose, &mut rng);
+        let m = &params.mount;
+        let mount_rot = rotation(m.yaw_rad, m.pitch_rad, 0.0);
+        for c in 0..scan.cols {
+            let p = pose(c);
+            let body = rotation(p.yaw_rad, p.pitch_rad, p.roll_rad);
+            let r = mat_mul(&body, &mount_rot);
+            let off = mat_vec(&body, [m.x_m, m.y_m, m.z_m]);
+            let o = [p.x_m + off[0], p.y_m + off[1], p.ground_z_m + off[2]];
+            let (sa, ca) = scan.col_azimuth_rad[c].sin_cos();
+            let horiz = mat_vec(&r, [ca, sa, 0.0]);
+            let up = [r[0][2], r[1][2], r[2][2]];
+            for (row, el) in scan.row_elevation_rad.iter().enumerate() {
+                let (se, ce) = el.sin_cos();
+                let d = [
+                    horiz[0] * ce + up[0] * se,
+                    horiz[1] * ce + up[1] * se,
+                    horiz[2] * ce + up[2] * se,
+                ];
+                let reference = brute_force(&world, &Ray { o, d }, params.max_range_m, &people);
+                let k = row * scan.cols + c;
+                assert_eq!(
+                    scan.truth[k],
+                    reference.map(|h| h.kind),
+                    "scene {scene}, pixel ({row}, {c})"
+                );
+                let expected = reference.map_or(0.0, |h| h.range_m as f32);
+                assert_eq!(
+                    scan.ranges_m[k], expected,
+                    "scene {scene}, pixel ({row}, {c})"
+                );
+                hits += usize::from(reference.is_some());
+                doors += usize::from(reference.is_some_and(|h| h.kind == HitKind::Door));
+                persons +=
+                    usize::from(reference.is_some_and(|h| matches!(h.kind, HitKind::Person(_))));
+            }
+        }
+    }
+    // The scenes exercise every kind the culling and the height cut touch.
+    assert!(hits > 40_000, "hits: {hits}");
+    assert!(
+        doors > 0 && persons > 1000,
+        "doors {doors}, people {persons}"
+    );
+}
