@@ -16,6 +16,8 @@ pub struct Edt {
     out: Vec<f64>,
     hull_idx: Vec<usize>,
     hull_z: Vec<f64>,
+    /// Distance in cells to the nearest source along the column.
+    gap: Vec<u32>,
 }
 
 impl Edt {
@@ -27,19 +29,38 @@ impl Edt {
         self.out.resize(n, 0.0);
         self.hull_idx.resize(n, 0);
         self.hull_z.resize(n + 1, 0.0);
-        // Columns: 0 on a source, "infinite" elsewhere, 1-D transform each.
-        for x in 0..w {
-            for y in 0..h {
-                self.column[y] = if is_source[y * w + x] {
-                    0.0
+        // Columns: on a binary image the 1-D transform is the squared distance
+        // to the nearest source in the column (FAR without one), two sweeps
+        // over whole rows at a time (Meijster et al. 2000, phase 1); row-major
+        // and branch-light, unlike the parabola envelope per column.
+        let gap = &mut self.gap;
+        gap.clear();
+        gap.resize(w * h, u32::MAX);
+        for y in 0..h {
+            for x in 0..w {
+                let k = y * w + x;
+                gap[k] = if is_source[k] {
+                    0
+                } else if y > 0 {
+                    gap[k - w].saturating_add(1)
                 } else {
-                    FAR_CELLS2
+                    u32::MAX
                 };
             }
-            self.line(h);
-            for y in 0..h {
-                dist2[y * w + x] = self.out[y];
+        }
+        for y in (0..h.saturating_sub(1)).rev() {
+            for x in 0..w {
+                let k = y * w + x;
+                gap[k] = gap[k].min(gap[k + w].saturating_add(1));
             }
+        }
+        for (d, &g) in dist2.iter_mut().zip(gap.iter()) {
+            // Gaps are < 2²⁴ cells (MAX_CELLS_PER_SIDE), so g² is exact in f64.
+            *d = if g == u32::MAX {
+                FAR_CELLS2
+            } else {
+                f64::from(g) * f64::from(g)
+            };
         }
         // Rows, on the column result.
         for y in 0..h {

@@ -23,6 +23,8 @@ mod params;
 mod raytrace;
 
 #[cfg(test)]
+mod reference_tests;
+#[cfg(test)]
 mod tests;
 
 pub use params::{CostmapError, CostmapParams, MAX_CELLS_PER_SIDE};
@@ -64,6 +66,11 @@ pub struct Costmap {
     edt: edt::Edt,
     /// Inflated cost by squared centre distance in cells (beyond the end: FREE).
     cost_by_dist2: Vec<u8>,
+    /// Per cell, the pass of [`Costmap::clear_rays`] that last traced a ray
+    /// ending there: rays from one sensor cell to one end cell trace the same
+    /// line, so each is traced once (a wall's column of returns shares a cell).
+    ray_end_pass: Vec<u32>,
+    pass: u32,
 }
 
 impl Costmap {
@@ -84,6 +91,8 @@ impl Costmap {
             dist2_cells: vec![edt::FAR_CELLS2; cells],
             edt: edt::Edt::default(),
             cost_by_dist2,
+            ray_end_pass: vec![0; cells],
+            pass: 0,
             params,
         })
     }
@@ -122,6 +131,7 @@ impl Costmap {
         self.read_static(map);
         if sensor_origin.x.is_finite() && sensor_origin.y.is_finite() {
             if self.params.clear_along_rays {
+                self.next_pass();
                 self.clear_rays(free_points, sensor_origin);
                 self.clear_rays(obstacle_points, sensor_origin);
             }
@@ -156,10 +166,11 @@ impl Costmap {
     /// The cell holding map-frame point `p`, `None` outside the window or for NaN.
     pub fn world_to_cell(&self, p: Vec2) -> Option<(usize, usize)> {
         let o = self.origin();
-        let fx = ((p.x - o.x) / self.params.resolution_m).floor();
-        let fy = ((p.y - o.y) / self.params.resolution_m).floor();
+        let fx = (p.x - o.x) / self.params.resolution_m;
+        let fy = (p.y - o.y) / self.params.resolution_m;
         let n = self.n as f64;
-        // NaN fails the comparisons; the casts are then in range.
+        // For v ≥ 0, ⌊v⌋ < n ⟺ v < n and truncation is the floor (no libm
+        // call). NaN fails the comparisons; the casts are then in range.
         (fx >= 0.0 && fy >= 0.0 && fx < n && fy < n).then_some((fx as usize, fy as usize))
     }
 
@@ -200,7 +211,17 @@ impl Costmap {
 
     /// Lattice cell of a map-frame coordinate (floor division by the resolution).
     fn lattice(&self, v: f64) -> i64 {
-        (v / self.params.resolution_m).floor() as i64
+        floor_i64(v / self.params.resolution_m)
+    }
+
+    /// Starts a ray-clearing pass: end cells traced in earlier passes count again.
+    fn next_pass(&mut self) {
+        self.pass = self.pass.wrapping_add(1);
+        if self.pass == 0 {
+            // Wrapped after 2³² updates: forget every stamp once.
+            self.ray_end_pass.fill(0);
+            self.pass = 1;
+        }
     }
 
     /// Moves the window so the robot sits in its centre cell, shifting the obstacle layer.
@@ -256,8 +277,9 @@ impl Costmap {
             let row = base + step_j * j as f64;
             for i in 0..self.n {
                 let local = row + step_i * i as f64;
-                let fx = (local.x / map_r).floor();
-                let fy = (local.y / map_r).floor();
+                // As in world_to_cell: the checks on v stand for those on ⌊v⌋.
+                let fx = local.x / map_r;
+                let fy = local.y / map_r;
                 let value = if fx >= 0.0 && fy >= 0.0 && fx < w && fy < h {
                     map.get(fx as u32, fy as u32)
                 } else {
@@ -277,10 +299,7 @@ impl Costmap {
     fn cell_coords(&self, p: Vec2) -> (i64, i64) {
         let o = self.origin();
         let r = self.params.resolution_m;
-        (
-            ((p.x - o.x) / r).floor() as i64,
-            ((p.y - o.y) / r).floor() as i64,
-        )
+        (floor_i64((p.x - o.x) / r), floor_i64((p.y - o.y) / r))
     }
 
     fn clear_rays(&mut self, points: &[Vec2], sensor: Vec2) {
@@ -300,6 +319,14 @@ impl Costmap {
                 p
             };
             let end = self.cell_coords(end_point);
+            if (0..n).contains(&end.0) && (0..n).contains(&end.1) {
+                // In the window by the check above, so the index is in range.
+                let k = (end.1 * n + end.0) as usize;
+                if self.ray_end_pass[k] == self.pass {
+                    continue; // the same line was traced this pass
+                }
+                self.ray_end_pass[k] = self.pass;
+            }
             let layer = &mut self.obstacle_layer;
             raytrace::for_each_cell_before_end(start, end, n, n, |k| layer[k] = FREE_SPACE);
         }
@@ -337,6 +364,18 @@ impl Costmap {
                 self.costs[k] = self.cost_by_dist2.get(d2).copied().unwrap_or(FREE_SPACE);
             }
         }
+    }
+}
+
+/// `⌊v⌋` as an integer, saturating like `as`; inlined (the baseline x86-64
+/// target has no SSE4.1 rounding, so `f64::floor` is a libm call).
+#[inline]
+fn floor_i64(v: f64) -> i64 {
+    let t = v as i64;
+    if (t as f64) > v {
+        t.saturating_sub(1)
+    } else {
+        t
     }
 }
 
