@@ -1,0 +1,54 @@
+//! The whole dry run entrance → cardiology, seed 5 (which arrives), nominal
+//! crowd, LiDAR simulated: SPEC §5 "faster than real time", issue 6 target
+//! ≥ 50× real time (stretch 100×). Criterion times whole runs; the speed-up
+//! (simulated seconds per CPU second of this thread) is printed per run.
+
+#![allow(clippy::unwrap_used)] // benchmark setup fails loudly
+
+#[path = "common/demo_site.rs"]
+mod demo_site;
+
+use std::time::{Duration, Instant};
+
+use budde_core::run::Outcome;
+use budde_core::sim::CrowdLevel;
+use criterion::{Criterion, criterion_group, criterion_main};
+
+fn bench(c: &mut Criterion) {
+    if demo_site::dry_run(5, CrowdLevel::Nominal).is_none() {
+        eprintln!("demo site not found: skipping dry_run");
+        return;
+    }
+    let mut group = c.benchmark_group("dry_run");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(60));
+    group.bench_function("entrance_to_cardiology_seed5_lidar_cpu_time", |b| {
+        b.iter_custom(|iters| {
+            let mut cpu = Duration::ZERO;
+            for _ in 0..iters {
+                let mut run = demo_site::dry_run(5, CrowdLevel::Nominal).unwrap();
+                let wall = Instant::now();
+                let cpu0 = demo_site::thread_cpu_time();
+                let summary = run.run(&mut []);
+                let spent = match (cpu0, demo_site::thread_cpu_time()) {
+                    (Some(a), Some(b)) => b.saturating_sub(a),
+                    _ => wall.elapsed(),
+                };
+                assert_eq!(summary.outcome, Outcome::Arrived, "seed 5 arrives");
+                eprintln!(
+                    "dry run: {:.1} s simulated in {:.2} s CPU ({:.2} s wall): {:.1}× real time",
+                    summary.sim_time_s,
+                    spent.as_secs_f64(),
+                    wall.elapsed().as_secs_f64(),
+                    summary.sim_time_s / spent.as_secs_f64()
+                );
+                cpu += spent;
+            }
+            cpu
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
