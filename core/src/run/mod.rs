@@ -1,9 +1,19 @@
 //! Dry runs (issue 6): the runner that steps the simulator and the stack and
-//! hands every tick to its sinks, and the run summary (SPEC §6).
+//! hands every tick to its sinks, and the run summary (SPEC §6); the
+//! localization dry run (issue 5), driving the robot along a plan while the
+//! stack's localization front estimates its pose.
 
 pub mod summary;
 
 pub use summary::{ErrorStats, Outcome, RunSummary, Stats, SummaryBuilder, SummaryHead};
+pub mod localize;
+pub mod localize_report;
+pub mod pursuit;
 pub mod runner;
 
+pub use localize::{DOOR_RADIUS_M, LocalizationRun, LocalizeConfig};
+pub use localize_report::{
+    LocalizationBar, LocalizationReport, LocalizationTick, PositionErrorStats,
+};
+pub use pursuit::{PurePursuit, PursuitCommand, PursuitParams};
 pub use runner::{AckPolicy, DryRun, RunConfig, RunError};

@@ -2,14 +2,14 @@
 //! stage with its parameters.
 
 use super::Stack;
+use super::front::LocalizationFront;
 use super::params::StackParams;
 use crate::config::mission::CueWhenLookup;
 use crate::config::{Mission, Profile, Robot};
 use crate::control::{ControlError, DistanceController};
 use crate::geom::Pose2;
-use crate::localization::{FieldParams, GridView, LikelihoodField, Localizer};
+use crate::localization::{FieldParams, GridView, LikelihoodField};
 use crate::map::OccupancyGrid;
-use crate::perception::{Perception, PerceptionOutput};
 use crate::planning::costmap::Costmap;
 use crate::planning::dwa::{Dwa, DwaParams};
 use crate::planning::plan::{MissionPlan, PlanError};
@@ -65,6 +65,19 @@ impl SiteMaps {
     }
 }
 
+/// The whole mission's plan (start POI through every stop) and the start
+/// pose on it (the start POI, heading along the route), as the stack drives it.
+pub fn mission_plan(
+    mission: &Mission,
+    graph: &RouteGraph,
+) -> Result<(MissionPlan, Pose2), PlanError> {
+    let stops: Vec<&str> = mission.stops.iter().map(|s| s.poi.as_str()).collect();
+    let whole = MissionPlan::build(graph, &mission.start, &stops)?;
+    let p = whole.point_at(0.0);
+    let start_pose = Pose2::new(p.x, p.y, whole.heading_at(0.0));
+    Ok((whole, start_pose))
+}
+
 impl Stack {
     /// A stack for `mission` on `graph`, driving `robot` for the person of `profile`.
     pub fn new(
@@ -77,17 +90,13 @@ impl Stack {
     ) -> Result<Stack, StackError> {
         let params = StackParams::new(robot, profile);
         let stops: Vec<&str> = mission.stops.iter().map(|s| s.poi.as_str()).collect();
-        let whole = MissionPlan::build(graph, &mission.start, &stops)?;
+        let (whole, start_pose) = mission_plan(mission, graph)?;
         let mut legs = Vec::with_capacity(stops.len());
         let mut from = mission.start.as_str();
         for to in &stops {
             legs.push(MissionPlan::build(graph, from, &[to])?);
             from = to;
         }
-        let start_pose = {
-            let p = whole.point_at(0.0);
-            Pose2::new(p.x, p.y, whole.heading_at(0.0))
-        };
         let mut station = 0.0;
         let stop_cues: Vec<StopCue> = mission
             .stops
@@ -133,14 +142,7 @@ impl Stack {
             params.cruise_speed_mps,
         )?;
         Ok(Stack {
-            perception: Perception::new(params.perception.clone()),
-            perceived: PerceptionOutput::default(),
-            obstacle_local: Vec::new(),
-            slice: Vec::new(),
-            slice_bin_best: Vec::new(),
-            datum,
-            localizer: Localizer::new(params.localization, start_pose),
-            field: maps.field.clone(),
+            front: LocalizationFront::new(&params, maps.field.clone(), datum, start_pose),
             tracker: Tracker::new(params.tracker),
             user_selector: UserSelector::new(params.user),
             user_missing_s: 0.0,

@@ -5,12 +5,14 @@
 //! gives bit-identical outputs.
 
 mod build;
+pub mod front;
 pub mod io;
 pub mod params;
 pub mod record;
 mod tick;
 
-pub use build::{SiteMaps, StackError};
+pub use build::{SiteMaps, StackError, mission_plan};
+pub use front::{FrontOutput, LocalizationFront};
 pub use io::{
     Buttons, Imu, Inputs, Odometry, Outputs, Telemetry, TetherReport, TetherSetpoint, TrackView,
 };
@@ -19,9 +21,7 @@ pub use record::{TickRecord, TickSink};
 
 use crate::control::DistanceController;
 use crate::geom::{Pose2, Vec2};
-use crate::localization::{Datum, LikelihoodField, Localizer};
 use crate::map::OccupancyGrid;
-use crate::perception::{Perception, PerceptionOutput};
 use crate::planning::costmap::Costmap;
 use crate::planning::dwa::Dwa;
 use crate::planning::plan::MissionPlan;
@@ -33,14 +33,7 @@ use std::sync::Arc;
 #[derive(Debug)]
 pub struct Stack {
     params: StackParams,
-    perception: Perception,
-    perceived: PerceptionOutput,
-    obstacle_local: Vec<Vec2>,
-    slice: Vec<Vec2>,
-    slice_bin_best: Vec<Option<(f64, Vec2)>>,
-    datum: Option<Datum>,
-    localizer: Localizer,
-    field: Arc<LikelihoodField>,
+    front: LocalizationFront,
     tracker: Tracker,
     user_selector: UserSelector,
     user_missing_s: f64,

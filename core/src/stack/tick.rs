@@ -9,8 +9,7 @@
 use super::Stack;
 use super::io::{Inputs, Outputs, Telemetry, TetherSetpoint, TrackView};
 use crate::control::{DistanceInput, TetherFault, TetherMode};
-use crate::geom::{Pose2, Vec2};
-use crate::localization::{LocalizationInput, nmea};
+use crate::geom::Vec2;
 use crate::planning::dwa::DwaOutput;
 use crate::supervisor::{
     DwaCommand, SupervisorInput, SupervisorState, UserObservation, select_velocity,
@@ -30,42 +29,15 @@ impl Stack {
         };
         let t_s = inputs.t_s;
 
-        // Perception first: its non-ground slice feeds the scan matcher.
-        let have_scan = match &inputs.scan {
-            Some(scan) => {
-                self.perception.process_into(scan, &mut self.perceived);
-                self.perceived.input_error.is_none()
-            }
-            None => false,
-        };
-        if !have_scan {
-            self.perceived.obstacle_points.clear();
-            self.perceived.clusters.clear();
-        }
-        self.split_points();
-
-        // Localization.
-        let gnss = inputs
-            .nmea
-            .iter()
-            .filter_map(|s| nmea::parse(s).ok())
-            .filter_map(|s| self.datum.as_ref().and_then(|d| d.fix_from_sentence(&s)))
-            .next_back();
-        let loc = self.localizer.step(
-            &LocalizationInput {
-                dt_s,
-                odom_v_mps: inputs.odometry.v_mps,
-                odom_yaw_rate_rps: inputs.odometry.yaw_rate_rps,
-                imu_yaw_rate_rps: inputs.imu.yaw_rate_rps,
-                scan_points: &self.slice,
-                gnss,
-            },
-            &self.field,
-        );
+        // Perception, the matcher's slice and localization.
+        let front = self.front.step(inputs, dt_s);
+        let have_scan = front.have_scan;
+        let loc = front.localization;
         let pose = loc.pose;
 
         // Tracking and user selection, in the map frame.
         let detections: Vec<Detection> = self
+            .front
             .perceived
             .clusters
             .iter()
@@ -92,7 +64,7 @@ impl Stack {
         // Costmap from the map window and the obstacle points (the user's excluded).
         self.costmap_points.clear();
         let user_pos = user.as_ref().map(|u| u.position);
-        for p in &self.obstacle_local {
+        for p in &self.front.obstacle_local {
             let w = pose.transform_point(*p);
             if user_pos.is_some_and(|u| (w - u).norm() < 0.5) {
                 continue;
@@ -102,7 +74,7 @@ impl Stack {
         let sensor = pose.transform_point(Vec2::new(self.lidar_x_m, 0.0));
         self.free_points.clear();
         if have_scan && let Some(scan) = &inputs.scan {
-            ground_points(scan, &self.perceived.ground_mask, 4, &mut self.free_local);
+            ground_points(scan, &self.front.perceived.ground_mask, 4, &mut self.free_local);
             self.free_points
                 .extend(self.free_local.iter().map(|p| pose.transform_point(*p)));
         }
@@ -317,50 +289,6 @@ impl Stack {
             telemetry,
         }
     }
-
-    /// Splits this tick's non-ground points into the costmap's obstacle points
-    /// and the scan-matching slice (one nearest point per azimuth bin), both
-    /// without the points of human-sized clusters (people are not in the map).
-    fn split_points(&mut self) {
-        self.obstacle_local.clear();
-        self.slice.clear();
-        let bins = self.params.slice_bins.max(1);
-        self.slice_bin_best.clear();
-        self.slice_bin_best.resize(bins, None);
-        let margin = self.params.human_margin_m;
-        let humans: Vec<_> = self
-            .perceived
-            .clusters
-            .iter()
-            .filter(|c| c.is_human)
-            .map(|c| c.obb)
-            .collect();
-        for p in &self.perceived.obstacle_points {
-            let (x, y, z) = (f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
-            if !(x.is_finite() && y.is_finite() && z.is_finite()) {
-                continue;
-            }
-            let q = Vec2::new(x, y);
-            if humans.iter().any(|b| inside_box(b, q, margin)) {
-                continue;
-            }
-            if (self.params.obstacle_min_z_m..=self.params.obstacle_max_z_m).contains(&z) {
-                self.obstacle_local.push(q);
-            }
-            if (self.params.slice_min_z_m..=self.params.slice_max_z_m).contains(&z) {
-                let az = y.atan2(x);
-                let bin = (((az + std::f64::consts::PI) / std::f64::consts::TAU) * bins as f64)
-                    as usize
-                    % bins;
-                let r = q.norm();
-                if self.slice_bin_best[bin].is_none_or(|(best, _)| r < best) {
-                    self.slice_bin_best[bin] = Some((r, q));
-                }
-            }
-        }
-        self.slice
-            .extend(self.slice_bin_best.iter().flatten().map(|(_, q)| *q));
-    }
 }
 
 /// Ground returns of every `stride`-th column, projected on the level plane
@@ -387,9 +315,4 @@ fn ground_points(
             out.push(Vec2::new(range * ce * ca, range * ce * sa));
         }
     }
-}
-
-fn inside_box(b: &crate::perception::OrientedBox, p: Vec2, margin: f64) -> bool {
-    let local = Pose2::new(b.center.x, b.center.y, b.yaw_rad).inverse_transform_point(p);
-    local.x.abs() <= b.half_extents_m.x + margin && local.y.abs() <= b.half_extents_m.y + margin
 }
