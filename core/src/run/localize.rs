@@ -27,6 +27,11 @@ use super::RunError;
 /// Doors count as "near" within this distance of their centre, m (issue 5: ±2 m).
 pub const DOOR_RADIUS_M: f64 = 2.0;
 
+/// The technician stops while a pedestrian is this far ahead of the robot's
+/// centre, m, and within this half-width of its heading line, m.
+const YIELD_AHEAD_M: f64 = 2.0;
+const YIELD_HALF_WIDTH_M: f64 = 0.8;
+
 /// How a localization dry run is set up.
 #[derive(Debug, Clone)]
 pub struct LocalizeConfig {
@@ -148,10 +153,16 @@ impl LocalizationRun {
         let inputs = self.world.sense();
         let front = self.front.step(&inputs, dt);
         // The technician's hands: steered from where the robot really is.
-        let truth_now = self.world.truth().robot;
+        let truth = self.world.truth();
+        let truth_now = truth.robot;
         let cmd = self.driver.command(&self.plan, truth_now);
+        // ...and eyes: the technician waits while someone is in the way.
+        let is_blocked = truth.pedestrians.iter().any(|p| {
+            let local = truth_now.inverse_transform_point(p.position);
+            (0.0..=YIELD_AHEAD_M).contains(&local.x) && local.y.abs() <= YIELD_HALF_WIDTH_M
+        });
         self.world.command(
-            cmd.v_mps,
+            if is_blocked { 0.0 } else { cmd.v_mps },
             cmd.omega_rps,
             TetherSetpoint {
                 mode: TetherMode::Normal,
@@ -176,6 +187,11 @@ impl LocalizationRun {
                 is_near_door: near_any(truth_now.position(), &self.doors, DOOR_RADIUS_M),
                 quality,
                 is_lost: quality < self.lost_below,
+                match_score: front.localization.match_score,
+                is_match_accepted: front
+                    .localization
+                    .match_outcome
+                    .is_some_and(|o| o.is_accepted()),
             },
         );
         self.ticks.push(tick);
@@ -187,11 +203,13 @@ impl LocalizationRun {
                 true,
                 format!("drove {:.1} m of the plan", self.driver.station_m()),
             ));
-        } else if truth.robot_collision {
+        } else if self.world.robot().collided() {
+            // Only the world ends the drive: a pedestrian brushing the waiting
+            // robot does not change what the localizer is measured on.
             self.finished = Some((
                 false,
                 format!(
-                    "the robot collided at ({:.2}, {:.2}) m",
+                    "the robot hit the world at ({:.2}, {:.2}) m",
                     truth.robot.x_m, truth.robot.y_m
                 ),
             ));

@@ -25,6 +25,10 @@ pub struct LocalizationTick {
     pub jump_m: f64,
     /// The robot is within the door radius of a door's centre.
     pub is_near_door: bool,
+    /// Score of this tick's scan match, if one was made (diagnosis).
+    pub match_score: Option<f64>,
+    /// The match was fused (not below the score floor, not gated).
+    pub is_match_accepted: bool,
 }
 
 impl LocalizationTick {
@@ -52,6 +56,8 @@ impl LocalizationTick {
             is_lost: context.is_lost,
             jump_m,
             is_near_door: context.is_near_door,
+            match_score: context.match_score,
+            is_match_accepted: context.is_match_accepted,
         }
     }
 }
@@ -63,6 +69,8 @@ pub struct TickContext {
     pub is_near_door: bool,
     pub quality: f64,
     pub is_lost: bool,
+    pub match_score: Option<f64>,
+    pub is_match_accepted: bool,
 }
 
 /// Position error statistics over a set of ticks.
@@ -268,7 +276,7 @@ mod tests {
             is_indoor: indoor,
             is_near_door: indoor,
             quality: if indoor { 0.9 } else { 0.7 },
-            is_lost: false,
+            ..Default::default()
         };
         let a = LocalizationTick::score(
             0.1,

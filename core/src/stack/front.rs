@@ -82,7 +82,8 @@ impl LocalizationFront {
             self.perceived.obstacle_points.clear();
             self.perceived.clusters.clear();
         }
-        self.split_points();
+        let motion = SweepMotion::from_inputs(inputs, dt_s);
+        self.split_points(motion);
 
         // Localization.
         let gnss = inputs
@@ -121,7 +122,7 @@ impl LocalizationFront {
     /// Splits this tick's non-ground points into the costmap's obstacle points
     /// and the scan-matching slice (one nearest point per azimuth bin), both
     /// without the points of human-sized clusters (people are not in the map).
-    fn split_points(&mut self) {
+    fn split_points(&mut self, motion: SweepMotion) {
         self.obstacle_local.clear();
         self.slice.clear();
         let bins = self.slice_bins.max(1);
@@ -148,7 +149,8 @@ impl LocalizationFront {
                 self.obstacle_local.push(q);
             }
             if (self.slice_min_z_m..=self.slice_max_z_m).contains(&z) {
-                let az = y.atan2(x);
+                let q = motion.deskew(q);
+                let az = q.y.atan2(q.x);
                 let bin = (((az + std::f64::consts::PI) / std::f64::consts::TAU) * bins as f64)
                     as usize
                     % bins;
@@ -163,7 +165,126 @@ impl LocalizationFront {
     }
 }
 
+/// The robot's motion over the LiDAR's revolution, to bring every point of the
+/// scan matcher's slice into the robot frame at the end of the sweep (the time
+/// the localizer estimates). The RS16 turns once per tick (10 Hz) and clockwise
+/// from straight ahead, so the column at azimuth `a` fired a fraction
+/// `frac(−a / 2π)` into the sweep; the motion is taken as constant over the
+/// tick, at the odometry's speed and the IMU's yaw rate. Without it a turn at
+/// 1 rad/s smears a wall 10 m away by up to 1 m (0.1 rad × 10 m) and the match
+/// disagrees with the prediction enough to be gated (issue 5: the turns in the
+/// wide halls of Blocco Sud went LOST).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SweepMotion {
+    pub speed_mps: f64,
+    pub yaw_rate_rps: f64,
+    pub sweep_s: f64,
+}
+
+impl SweepMotion {
+    /// From this tick's odometry and IMU (implausible readings: no correction).
+    pub fn from_inputs(inputs: &Inputs, sweep_s: f64) -> Self {
+        let speed_mps = Some(inputs.odometry.v_mps)
+            .filter(|v| v.is_finite() && v.abs() <= 5.0)
+            .unwrap_or(0.0);
+        let yaw_rate_rps = [inputs.imu.yaw_rate_rps, inputs.odometry.yaw_rate_rps]
+            .into_iter()
+            .find(|w| w.is_finite() && w.abs() <= std::f64::consts::TAU)
+            .unwrap_or(0.0);
+        Self {
+            speed_mps,
+            yaw_rate_rps,
+            sweep_s: if sweep_s.is_finite() && sweep_s > 0.0 {
+                sweep_s
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// `q`, seen in the robot frame of its column's instant, in the robot
+    /// frame at the end of the sweep.
+    pub fn deskew(&self, q: Vec2) -> Vec2 {
+        if self.sweep_s == 0.0 {
+            return q;
+        }
+        let fraction = (-q.y.atan2(q.x) / std::f64::consts::TAU).rem_euclid(1.0);
+        let before_end_s = self.sweep_s * (1.0 - fraction);
+        // The end pose in the column's frame: a circular arc.
+        let turn = self.yaw_rate_rps * before_end_s;
+        let run = self.speed_mps * before_end_s;
+        let (dx, dy) = if turn.abs() > 1e-9 {
+            (run * turn.sin() / turn, run * (1.0 - turn.cos()) / turn)
+        } else {
+            (run, 0.0)
+        };
+        Pose2::new(dx, dy, turn).inverse_transform_point(q)
+    }
+}
+
 fn inside_box(b: &OrientedBox, p: Vec2, margin: f64) -> bool {
     let local = Pose2::new(b.center.x, b.center.y, b.yaw_rad).inverse_transform_point(p);
     local.x.abs() <= b.half_extents_m.x + margin && local.y.abs() <= b.half_extents_m.y + margin
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn deskew_undoes_the_motion_between_a_column_and_the_sweep_end() {
+        // A point straight left (azimuth +π/2) fires 3/4 into the sweep, 0.025 s
+        // before its end. Driving straight at 1 m/s the robot then moves 0.025 m
+        // forward: the point ends 0.025 m behind where it was seen (closed form).
+        let m = SweepMotion {
+            speed_mps: 1.0,
+            yaw_rate_rps: 0.0,
+            sweep_s: 0.1,
+        };
+        let q = m.deskew(Vec2::new(0.0, 5.0));
+        assert!((q - Vec2::new(-0.025, 5.0)).norm() < 1e-12, "{q:?}");
+        // Straight right (azimuth −π/2) fires 1/4 in: 0.075 s before the end.
+        let q = m.deskew(Vec2::new(0.0, -5.0));
+        assert!((q - Vec2::new(-0.075, -5.0)).norm() < 1e-12, "{q:?}");
+        // Turning on the spot at 1 rad/s: a point ahead-left (azimuth +π/4,
+        // fired 7/8 in, 0.0125 s before the end) rotates by −0.0125 rad.
+        let m = SweepMotion {
+            speed_mps: 0.0,
+            yaw_rate_rps: 1.0,
+            sweep_s: 0.1,
+        };
+        let a = std::f64::consts::FRAC_PI_4;
+        let q = m.deskew(Vec2::new(10.0 * a.cos(), 10.0 * a.sin()));
+        let b = a - 0.0125;
+        assert!((q - Vec2::new(10.0 * b.cos(), 10.0 * b.sin())).norm() < 1e-12, "{q:?}");
+    }
+
+    #[test]
+    fn deskew_matches_an_exact_arc_for_a_static_world_point() {
+        // Second method: the robot drives an arc (v, ω) and sees a fixed world
+        // point w from its pose at the column's instant; deskewed, the point
+        // must equal w in the end pose's frame, to 1e-9 m.
+        let (v, w_rate, sweep) = (1.2, 0.8, 0.1);
+        let m = SweepMotion {
+            speed_mps: v,
+            yaw_rate_rps: w_rate,
+            sweep_s: sweep,
+        };
+        let pose_at = |t: f64| {
+            let th = w_rate * t;
+            Pose2::new(v / w_rate * th.sin(), v / w_rate * (1.0 - th.cos()), th)
+        };
+        let end = pose_at(sweep);
+        for k in 0..36 {
+            let az = f64::from(k) * 10.0_f64.to_radians() - 3.0;
+            // A point at azimuth `az` from the column pose; its column fired at:
+            let fraction = (-az / std::f64::consts::TAU).rem_euclid(1.0);
+            let column_pose = pose_at(sweep * fraction);
+            let seen = Vec2::new(7.0 * az.cos(), 7.0 * az.sin());
+            let world = column_pose.transform_point(seen);
+            let expected = end.inverse_transform_point(world);
+            let got = m.deskew(seen);
+            assert!((got - expected).norm() < 1e-9, "az {az}: {got:?} vs {expected:?}");
+        }
+    }
 }
