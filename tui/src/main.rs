@@ -167,6 +167,22 @@ enum SimCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Drive a mission's path as a technician would and score the localization against the truth.
+    Localize {
+        /// The mission file, e.g. missions/sites/niguarda/entrance-to-cardiology.toml.
+        #[arg(long)]
+        mission: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Pedestrians: none, nominal or dense.
+        #[arg(long, default_value = "nominal", value_parser = cmd::localize::parse_crowd)]
+        crowd: budde_core::sim::CrowdLevel,
+        /// Drive only this far along the path, m.
+        #[arg(long)]
+        max_distance: Option<f64>,
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -239,6 +255,16 @@ fn main() -> ExitCode {
                     json,
                 },
         } => cmd::perceive::sim_scan(&site, &robot, &at, people.as_deref(), seed, json),
+        Command::Sim {
+            command:
+                SimCommand::Localize {
+                    mission,
+                    seed,
+                    crowd,
+                    max_distance,
+                    json,
+                },
+        } => cmd::localize::run(&mission, seed, crowd, max_distance, json),
         Command::Run {
             mission,
             profile,

@@ -2,6 +2,7 @@
 
 pub mod batch;
 pub mod design;
+pub mod localize;
 pub mod logs;
 pub mod perceive;
 pub mod plan;
