@@ -71,10 +71,22 @@ fn whole_route_entrance_to_cardiology_meets_the_bar() {
     assert!(r.distance_m > 150.0, "drove {:.1} m", r.distance_m);
     assert!(r.indoor.ticks > 100 && r.outdoor.ticks > 100);
     assert!(r.indoor.rms_m <= 0.10, "indoor RMS {:.3} m", r.indoor.rms_m);
-    assert!(r.outdoor.rms_m <= 0.30, "outdoor RMS {:.3} m", r.outdoor.rms_m);
-    assert!(r.heading_rms_deg <= 2.0, "heading RMS {:.2}°", r.heading_rms_deg);
+    assert!(
+        r.outdoor.rms_m <= 0.30,
+        "outdoor RMS {:.3} m",
+        r.outdoor.rms_m
+    );
+    assert!(
+        r.heading_rms_deg <= 2.0,
+        "heading RMS {:.2}°",
+        r.heading_rms_deg
+    );
     assert_eq!(r.ticks_lost, 0, "min quality {:.3}", r.min_quality);
     assert!(r.ticks_near_doors > 0, "the route crosses doors");
-    assert!(r.door_jump_max_m <= 0.2, "door jump {:.3} m", r.door_jump_max_m);
+    assert!(
+        r.door_jump_max_m <= 0.2,
+        "door jump {:.3} m",
+        r.door_jump_max_m
+    );
     assert!(r.meets_bar, "{:?}", r.failures);
 }

@@ -94,8 +94,7 @@ impl LocalizationRun {
         datum: Option<Datum>,
         config: LocalizeConfig,
     ) -> Result<Self, RunError> {
-        let (plan, start) =
-            mission_plan(mission, graph).map_err(|e| RunError::Stack(e.into()))?;
+        let (plan, start) = mission_plan(mission, graph).map_err(|e| RunError::Stack(e.into()))?;
         let params = StackParams::new(robot, profile);
         let front = LocalizationFront::new(&params, maps.field.clone(), datum, start);
         let mut scenario = config.scenario.clone();
@@ -203,7 +202,7 @@ impl LocalizationRun {
                 true,
                 format!("drove {:.1} m of the plan", self.driver.station_m()),
             ));
-        } else if self.world.robot().collided() {
+        } else if self.world.robot().world_clearance_m(self.world.world()) < 0.0 {
             // Only the world ends the drive: a pedestrian brushing the waiting
             // robot does not change what the localizer is measured on.
             self.finished = Some((

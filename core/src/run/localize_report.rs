@@ -90,7 +90,11 @@ impl PositionErrorStats {
             n += 1;
         }
         Self {
-            rms_m: if n > 0 { (sum_sq / n as f64).sqrt() } else { 0.0 },
+            rms_m: if n > 0 {
+                (sum_sq / n as f64).sqrt()
+            } else {
+                0.0
+            },
             max_m: max,
             ticks: n,
         }
@@ -169,10 +173,17 @@ pub struct ReportHead {
 impl LocalizationReport {
     /// The report of `ticks` against `bar`.
     pub fn of(head: ReportHead, ticks: &[LocalizationTick], bar: LocalizationBar) -> Self {
-        let indoor =
-            PositionErrorStats::of(ticks.iter().filter(|t| t.is_indoor).map(|t| t.position_error_m));
+        let indoor = PositionErrorStats::of(
+            ticks
+                .iter()
+                .filter(|t| t.is_indoor)
+                .map(|t| t.position_error_m),
+        );
         let outdoor = PositionErrorStats::of(
-            ticks.iter().filter(|t| !t.is_indoor).map(|t| t.position_error_m),
+            ticks
+                .iter()
+                .filter(|t| !t.is_indoor)
+                .map(|t| t.position_error_m),
         );
         let heading = PositionErrorStats::of(ticks.iter().map(|t| t.heading_error_rad.abs()));
         let distance_m = ticks
@@ -183,7 +194,10 @@ impl LocalizationReport {
         let near: Vec<&LocalizationTick> = ticks.iter().filter(|t| t.is_near_door).collect();
         let door_jump_max_m = near.iter().map(|t| t.jump_m).fold(0.0, f64::max);
         let jump_max_m = ticks.iter().map(|t| t.jump_m).fold(0.0, f64::max);
-        let min_quality = ticks.iter().map(|t| t.quality).fold(f64::INFINITY, f64::min);
+        let min_quality = ticks
+            .iter()
+            .map(|t| t.quality)
+            .fold(f64::INFINITY, f64::min);
         let heading_rms_deg = heading.rms_m.to_degrees();
         let mut failures = Vec::new();
         if indoor.ticks > 0 && indoor.rms_m > bar.indoor_rms_max_m {
@@ -235,7 +249,11 @@ impl LocalizationReport {
             heading_max_deg: heading.max_m.to_degrees(),
             ticks_lost,
             lost_threshold: head.lost_threshold,
-            min_quality: if min_quality.is_finite() { min_quality } else { 0.0 },
+            min_quality: if min_quality.is_finite() {
+                min_quality
+            } else {
+                0.0
+            },
             ticks_near_doors: near.len(),
             door_jump_max_m,
             jump_max_m,
@@ -306,7 +324,9 @@ mod tests {
         assert_eq!((r.outdoor.ticks, r.indoor.ticks), (2, 1));
         assert!((r.indoor.rms_m - 0.05).abs() < 1e-12);
         assert!((r.distance_m - 2.0).abs() < 1e-12);
-        let heading_rms = ((0.01_f64.powi(2) + 0.02_f64.powi(2)) / 3.0).sqrt().to_degrees();
+        let heading_rms = ((0.01_f64.powi(2) + 0.02_f64.powi(2)) / 3.0)
+            .sqrt()
+            .to_degrees();
         assert!((r.heading_rms_deg - heading_rms).abs() < 1e-9);
         // c: estimate moved (1.05, −0.4), truth (1, 0): |(0.05, −0.4)|.
         assert!((r.door_jump_max_m - 0.05_f64.hypot(0.4)).abs() < 1e-12);

@@ -256,7 +256,10 @@ mod tests {
         let a = std::f64::consts::FRAC_PI_4;
         let q = m.deskew(Vec2::new(10.0 * a.cos(), 10.0 * a.sin()));
         let b = a - 0.0125;
-        assert!((q - Vec2::new(10.0 * b.cos(), 10.0 * b.sin())).norm() < 1e-12, "{q:?}");
+        assert!(
+            (q - Vec2::new(10.0 * b.cos(), 10.0 * b.sin())).norm() < 1e-12,
+            "{q:?}"
+        );
     }
 
     #[test]
@@ -284,7 +287,10 @@ mod tests {
             let world = column_pose.transform_point(seen);
             let expected = end.inverse_transform_point(world);
             let got = m.deskew(seen);
-            assert!((got - expected).norm() < 1e-9, "az {az}: {got:?} vs {expected:?}");
+            assert!(
+                (got - expected).norm() < 1e-9,
+                "az {az}: {got:?} vs {expected:?}"
+            );
         }
     }
 }

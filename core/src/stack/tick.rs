@@ -74,7 +74,12 @@ impl Stack {
         let sensor = pose.transform_point(Vec2::new(self.lidar_x_m, 0.0));
         self.free_points.clear();
         if have_scan && let Some(scan) = &inputs.scan {
-            ground_points(scan, &self.front.perceived.ground_mask, 4, &mut self.free_local);
+            ground_points(
+                scan,
+                &self.front.perceived.ground_mask,
+                4,
+                &mut self.free_local,
+            );
             self.free_points
                 .extend(self.free_local.iter().map(|p| pose.transform_point(*p)));
         }
