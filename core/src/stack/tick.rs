@@ -18,6 +18,10 @@ use crate::tracking::Detection;
 
 /// The tether switches to STOP (reel held) below this robot speed, m/s.
 const TETHER_HOLD_BELOW_MPS: f64 = 0.05;
+/// The zone behind the robot where the user holds the handle: its length
+/// from the rear edge and its half width, metres.
+const HANDLE_ZONE_LENGTH_M: f64 = 1.5;
+const HANDLE_ZONE_HALF_WIDTH_M: f64 = 0.45;
 /// Tracks at least this fast are predicted forward in the DWA, m/s.
 const MOVING_PERSON_MIN_MPS: f64 = 0.3;
 /// Clearance kept around a walking person's predicted centre, metres: a
@@ -69,7 +73,18 @@ impl Stack {
         // Costmap from the map window and the obstacle points (the user's excluded).
         self.costmap_points.clear();
         let user_pos = user.as_ref().map(|u| u.position);
+        // Behind the robot, within the tether's reach, is where the user
+        // holds the handle: those points are the user's even on a tick the
+        // tracker lost them (a user who walked up to a stopped robot would
+        // otherwise wall it in from behind).
+        let rear_x_m = -0.5 * self.params.dwa.footprint_length_m;
+        let handle_zone = |p: &Vec2| {
+            p.x <= rear_x_m && p.x >= rear_x_m - HANDLE_ZONE_LENGTH_M && p.y.abs() <= HANDLE_ZONE_HALF_WIDTH_M
+        };
         for p in &self.front.obstacle_local {
+            if handle_zone(p) {
+                continue;
+            }
             let w = pose.transform_point(*p);
             if user_pos.is_some_and(|u| (w - u).norm() < 0.5) {
                 continue;
