@@ -161,7 +161,11 @@ impl DryRun {
         let dt = self.config.ts_s;
         self.maybe_acknowledge();
         let inputs: Inputs = self.world.sense();
+        // Scoring only: the world as the scan saw it (the record's truth is after the step).
+        let truth_at_scan = self.world.truth();
         let outputs = self.stack.tick(&inputs, dt);
+        self.summary
+            .record_tracking(&outputs.telemetry, &truth_at_scan);
         self.world.actuate(&outputs);
         self.world.step(dt);
         let truth = self.world.truth();

@@ -1,9 +1,12 @@
 //! The run summary (SPEC §6): outcome and reason, times, distance, collisions,
 //! clearance, handle force and robot–user distance statistics, time in each
-//! FSM state, the transitions, user-selection accuracy and the cues. Ground
-//! truth is used here, for scoring only.
+//! FSM state, the transitions, user-selection accuracy, the tracking scores
+//! (CLEAR MOT, user-ID switches; SPEC §4.6) and the cues. Ground truth is used
+//! here, for scoring only.
 
-use crate::stack::{TickRecord, TickSink};
+use super::track_score::{RunTrackingScorer, TrackingFigures};
+use crate::sim::GroundTruth;
+use crate::stack::{TickRecord, TickSink, Telemetry};
 use crate::supervisor::{SupervisorState, TransitionRecord};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -113,6 +116,9 @@ pub struct RunSummary {
     pub transitions: Vec<TransitionRecord>,
     /// Share of ticks (user within the ROI) where the selected track is the true user.
     pub user_selection_accuracy: f64,
+    /// Tracking scores against the truth at each scan: `mota`, `motp_m`,
+    /// `user_id_switches`, … (see [`TrackingFigures`]).
+    pub tracking: TrackingFigures,
     pub cues: Vec<CueLine>,
 }
 
@@ -139,6 +145,7 @@ pub struct SummaryBuilder {
     selection_ticks: u32,
     selection_correct: u32,
     cues: Vec<CueLine>,
+    tracking: RunTrackingScorer,
     last_state: Option<SupervisorState>,
     pub navigability: Option<std::sync::Arc<crate::map::OccupancyGrid>>,
 }
@@ -196,8 +203,15 @@ impl SummaryBuilder {
             } else {
                 f64::from(self.selection_correct) / f64::from(self.selection_ticks)
             },
+            tracking: self.tracking.figures(),
             cues: self.cues.clone(),
         }
+    }
+
+    /// Scores the tracks of one tick against the truth at that tick's scan
+    /// (the world before it is stepped: the tick record's truth is after).
+    pub fn record_tracking(&mut self, telemetry: &Telemetry, truth_at_scan: &GroundTruth) {
+        self.tracking.add_tick(&telemetry.tracks, truth_at_scan);
     }
 }
 
@@ -292,5 +306,36 @@ mod tests {
         assert!((e.rmse - (12.5f64).sqrt()).abs() < 1e-12);
         assert_eq!(e.max, 4.0);
         assert!(Stats::of(&[f64::NAN]).count == 0);
+    }
+
+    /// The tracking section reaches the JSON under stable names, next to the
+    /// existing ones: one tick, the user matched 0.1 m off by the selected
+    /// track → MOTA 1, MOTP 0.1 m (tolerance 1e-9), no switches.
+    #[test]
+    fn tracking_figures_reach_the_json() {
+        use crate::run::track_score::tests::{person, truth, view};
+        let mut b = SummaryBuilder::new(1.5, None);
+        let telemetry = Telemetry {
+            tracks: vec![view(1, -1.4, 0.0, true, true)],
+            ..Telemetry::default()
+        };
+        b.record_tracking(&telemetry, &truth(person(0, -1.5, 0.0), Vec::new()));
+        let s = b.finish(SummaryHead {
+            mission: "m".into(),
+            profile: "p".into(),
+            seed: 1,
+            outcome: Outcome::Stopped,
+            reason: String::new(),
+            reached: Vec::new(),
+            wall_time_s: 0.0,
+        });
+        let json = serde_json::to_value(&s).expect("serializable");
+        let t = &json["tracking"];
+        assert!((t["mota"].as_f64().expect("mota") - 1.0).abs() < 1e-9, "{t}");
+        assert!((t["motp_m"].as_f64().expect("motp") - 0.1).abs() < 1e-9, "{t}");
+        assert_eq!(t["user_id_switches"].as_u64(), Some(0));
+        for key in ["user_selection_accuracy", "handle_force_n", "fsm_time_s", "cues"] {
+            assert!(json.get(key).is_some(), "{key} must keep its name");
+        }
     }
 }
