@@ -35,8 +35,13 @@ pub struct PerceptionParams {
     pub segment_theta_rad: f32,
     /// Segments with fewer points are dropped as noise. Example: `10`.
     pub min_cluster_points: usize,
-    /// Human filter: both footprint sides at least this. Example: `0.2`.
+    /// Human filter: the long footprint side at least this. Example: `0.3`.
     pub human_min_side_m: f64,
+    /// Human filter: the short footprint side at least this. A person is seen
+    /// as the arc of their near side, thinner still when partly hidden by
+    /// someone in front: in a crowd of 20 the default 0.2 m of both sides
+    /// rejected most visible people's arcs (0.06–0.19 m deep). Example: `0.1`.
+    pub human_min_short_side_m: f64,
     /// Human filter: both footprint sides at most this. Example: `1.0`.
     pub human_max_side_m: f64,
     /// Human filter: height (max z − min z) at least this. Example: `0.5`.
@@ -53,7 +58,10 @@ impl Default for PerceptionParams {
             ground_max_delta_alpha_rad: 5f32.to_radians(),
             segment_theta_rad: 10f32.to_radians(),
             min_cluster_points: 10,
-            human_min_side_m: 0.2,
+            // 0.3, not SPEC's 0.2: with the thin short side allowed, a 0.2 m
+            // bollard (0.2 × 0.1 m seen) must still fail on its long side.
+            human_min_side_m: 0.3,
+            human_min_short_side_m: 0.1,
             human_max_side_m: 1.0,
             human_min_height_m: 0.5,
             human_max_height_m: 2.0,
@@ -79,6 +87,7 @@ impl PerceptionParams {
             ),
             ("segment_theta_rad", f64::from(self.segment_theta_rad)),
             ("human_min_side_m", self.human_min_side_m),
+            ("human_min_short_side_m", self.human_min_short_side_m),
             ("human_max_side_m", self.human_max_side_m),
             ("human_min_height_m", self.human_min_height_m),
             ("human_max_height_m", self.human_max_height_m),
@@ -115,10 +124,15 @@ impl PerceptionParams {
     }
 
     /// Whether a footprint (full side lengths) and height look like a person.
-    pub fn is_human_sized(&self, long_side_m: f64, short_side_m: f64, height_m: f64) -> bool {
-        let side_ok = |s: f64| (self.human_min_side_m..=self.human_max_side_m).contains(&s);
-        side_ok(long_side_m)
-            && side_ok(short_side_m)
+    /// The two sides may come in either order.
+    pub fn is_human_sized(&self, side_a_m: f64, side_b_m: f64, height_m: f64) -> bool {
+        let (long, short) = if side_a_m >= side_b_m {
+            (side_a_m, side_b_m)
+        } else {
+            (side_b_m, side_a_m)
+        };
+        (self.human_min_side_m..=self.human_max_side_m).contains(&long)
+            && (self.human_min_short_side_m..=self.human_max_side_m).contains(&short)
             && (self.human_min_height_m..=self.human_max_height_m).contains(&height_m)
     }
 }
@@ -173,7 +187,12 @@ mod tests {
         assert!(p.is_human_sized(0.5, 0.25, 1.5));
         assert!(p.is_human_sized(1.0, 0.2, 2.0));
         assert!(!p.is_human_sized(1.01, 0.3, 1.5));
-        assert!(!p.is_human_sized(0.5, 0.19, 1.5));
+        // A thin arc (a partly hidden person) passes; a 4 cm sliver does not.
+        assert!(p.is_human_sized(0.5, 0.1, 1.5));
+        assert!(p.is_human_sized(0.1, 0.5, 1.5));
+        assert!(!p.is_human_sized(0.5, 0.099, 1.5));
+        // A bollard's visible arc (0.2 × 0.1 m) is not a person.
+        assert!(!p.is_human_sized(0.2, 0.1, 0.9));
         assert!(!p.is_human_sized(0.5, 0.3, 0.49));
     }
 }

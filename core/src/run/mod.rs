@@ -7,5 +7,5 @@ pub mod track_score;
 pub use summary::{ErrorStats, Outcome, RunSummary, Stats, SummaryBuilder, SummaryHead};
 pub mod runner;
 
-pub use track_score::{RunTrackingScorer, TrackingFigures};
 pub use runner::{AckPolicy, DryRun, RunConfig, RunError};
+pub use track_score::{RunTrackingScorer, TrackingFigures};

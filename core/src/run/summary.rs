@@ -6,7 +6,7 @@
 
 use super::track_score::{RunTrackingScorer, TrackingFigures};
 use crate::sim::GroundTruth;
-use crate::stack::{TickRecord, TickSink, Telemetry};
+use crate::stack::{Telemetry, TickRecord, TickSink};
 use crate::supervisor::{SupervisorState, TransitionRecord};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -331,10 +331,21 @@ mod tests {
         });
         let json = serde_json::to_value(&s).expect("serializable");
         let t = &json["tracking"];
-        assert!((t["mota"].as_f64().expect("mota") - 1.0).abs() < 1e-9, "{t}");
-        assert!((t["motp_m"].as_f64().expect("motp") - 0.1).abs() < 1e-9, "{t}");
+        assert!(
+            (t["mota"].as_f64().expect("mota") - 1.0).abs() < 1e-9,
+            "{t}"
+        );
+        assert!(
+            (t["motp_m"].as_f64().expect("motp") - 0.1).abs() < 1e-9,
+            "{t}"
+        );
         assert_eq!(t["user_id_switches"].as_u64(), Some(0));
-        for key in ["user_selection_accuracy", "handle_force_n", "fsm_time_s", "cues"] {
+        for key in [
+            "user_selection_accuracy",
+            "handle_force_n",
+            "fsm_time_s",
+            "cues",
+        ] {
             assert!(json.get(key).is_some(), "{key} must keep its name");
         }
     }

@@ -176,10 +176,7 @@ pub(crate) mod tests {
     #[test]
     fn figures_match_a_hand_count() {
         let far = person(9, 12.0, 0.0);
-        let tr = truth(
-            person(0, -1.5, 0.0),
-            vec![person(4, 3.0, 0.0), far],
-        );
+        let tr = truth(person(0, -1.5, 0.0), vec![person(4, 3.0, 0.0), far]);
         let mut s = RunTrackingScorer::default();
         s.add_tick(
             &[

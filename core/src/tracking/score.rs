@@ -143,8 +143,35 @@ impl TrackingScorer {
         hypotheses: &[Hypothesis],
         selected: Option<(u64, Vec2)>,
     ) {
+        self.add_frame_ignoring(robot, truth, user_truth_id, hypotheses, selected, &[]);
+    }
+
+    /// As [`TrackingScorer::add_frame`], with `ignored` people (e.g. hidden
+    /// from the sensor by others) left out of CLEAR MOT as "don't care"
+    /// objects: they are not counted as truths, and a hypothesis within the
+    /// gate of one is neither a match nor a false positive. User selection
+    /// is still scored over everybody in `truth`.
+    pub fn add_frame_ignoring(
+        &mut self,
+        robot: &Pose2,
+        truth: &[TruthPerson],
+        user_truth_id: Option<u64>,
+        hypotheses: &[Hypothesis],
+        selected: Option<(u64, Vec2)>,
+        ignored: &[u64],
+    ) {
         self.score_user(truth, user_truth_id, selected);
-        self.score_clear_mot(robot, truth, hypotheses);
+        let counted: Vec<TruthPerson> = truth
+            .iter()
+            .filter(|p| !ignored.contains(&p.truth_id))
+            .copied()
+            .collect();
+        let dont_care: Vec<Vec2> = truth
+            .iter()
+            .filter(|p| ignored.contains(&p.truth_id))
+            .map(|p| p.position)
+            .collect();
+        self.score_clear_mot(robot, &counted, hypotheses, &dont_care);
     }
 
     fn score_user(
@@ -177,7 +204,13 @@ impl TrackingScorer {
         }
     }
 
-    fn score_clear_mot(&mut self, robot: &Pose2, truth: &[TruthPerson], hyps: &[Hypothesis]) {
+    fn score_clear_mot(
+        &mut self,
+        robot: &Pose2,
+        truth: &[TruthPerson],
+        hyps: &[Hypothesis],
+        dont_care: &[Vec2],
+    ) {
         let origin = robot.position();
         let (gate, range) = (self.params.gate_m, self.params.range_m);
         let objects: Vec<&TruthPerson> = truth
@@ -255,7 +288,62 @@ impl TrackingScorer {
         self.scores.false_positives += hyps
             .iter()
             .zip(&hyp_used)
-            .filter(|(h, used)| !**used && (h.position - origin).norm() <= range)
+            .filter(|(h, used)| {
+                !**used
+                    && (h.position - origin).norm() <= range
+                    && dont_care.iter().all(|p| (h.position - p).norm() > gate)
+            })
             .count() as u64;
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+mod tests {
+    use super::*;
+
+    fn person(id: u64, x: f64, y: f64) -> TruthPerson {
+        TruthPerson {
+            truth_id: id,
+            position: Vec2::new(x, y),
+        }
+    }
+
+    fn hyp(id: u64, x: f64, y: f64) -> Hypothesis {
+        Hypothesis {
+            track_id: id,
+            position: Vec2::new(x, y),
+        }
+    }
+
+    /// One frame, three people: A tracked, B ignored (hidden) but covered by a
+    /// coasting track, C ignored and untracked; a ghost track far from all.
+    /// Counted: GT 1 (A), 1 match, FP 1 (the ghost only), FN 0 → MOTA 0.
+    /// Without ignoring: GT 3, matches 2, FN 1, FP 1 → MOTA 1 − 2/3.
+    /// Tolerance 1e-12.
+    #[test]
+    fn ignored_people_are_dont_care() {
+        let truth = [
+            person(1, 2.0, 0.0),
+            person(2, 4.0, 0.0),
+            person(3, 6.0, 0.0),
+        ];
+        let hyps = [hyp(10, 2.1, 0.0), hyp(11, 4.2, 0.0), hyp(12, 0.0, 6.0)];
+        let mut s = TrackingScorer::new(ScoreParams::default());
+        s.add_frame_ignoring(&Pose2::default(), &truth, None, &hyps, None, &[2, 3]);
+        let sc = s.scores();
+        assert_eq!(
+            (sc.gt, sc.matches, sc.false_negatives, sc.false_positives),
+            (1, 1, 0, 1)
+        );
+        assert!(sc.mota().unwrap().abs() < 1e-12);
+        let mut all = TrackingScorer::new(ScoreParams::default());
+        all.add_frame(&Pose2::default(), &truth, None, &hyps, None);
+        let sc = all.scores();
+        assert_eq!(
+            (sc.gt, sc.matches, sc.false_negatives, sc.false_positives),
+            (3, 2, 1, 1)
+        );
+        assert!((sc.mota().unwrap() - (1.0 - 2.0 / 3.0)).abs() < 1e-12);
     }
 }

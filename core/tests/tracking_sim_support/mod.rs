@@ -22,9 +22,18 @@ use budde_core::geom::{Pose2, Vec2};
 use budde_core::localization::Datum;
 use budde_core::planning::routes::RouteGraph;
 use budde_core::run::RunTrackingScorer;
+use budde_core::run::track_score::{
+    USER_TRUTH_ID, reported_hypotheses, selected_track, truth_people,
+};
 use budde_core::sim::{CrowdConfig, SimScenario, SimWorld, WorldConfig};
 use budde_core::stack::{SiteMaps, Stack, TetherSetpoint, TrackView};
-use budde_core::tracking::TrackingScores;
+use budde_core::tracking::{ScoreParams, TrackingScorer, TrackingScores};
+
+mod diag;
+mod visibility;
+
+use diag::{Diag, diagnose};
+pub use visibility::hidden_people;
 
 pub const DT_S: f64 = 0.1;
 /// The driver's speed reduction per metre the user lags beyond d0, 1/s.
@@ -66,7 +75,7 @@ pub enum Drive {
     /// Standing, tether reel held.
     Standing,
     /// Along the start heading: ramp to the profile's speed over `ramp_s`, then
-    /// `mean ± amplitude` with period `period_s` (the paper's 1.0–1.3 m/s).
+    /// `mean ± amplitude` with period `period_s`.
     Straight {
         mean_mps: f64,
         amplitude_mps: f64,
@@ -76,10 +85,12 @@ pub enum Drive {
 }
 
 impl Drive {
+    /// The robot's profile for the paper's walk: 1.1–1.5 m/s, which with the
+    /// driver's slowing for the lagging user gives the user 1.0–1.3 m/s.
     pub fn paper_walk() -> Drive {
         Drive::Straight {
-            mean_mps: 1.15,
-            amplitude_mps: 0.15,
+            mean_mps: 1.3,
+            amplitude_mps: 0.2,
             period_s: 20.0,
             ramp_s: 3.0,
         }
@@ -120,7 +131,13 @@ pub struct TickTracks {
 
 /// What a scenario measured.
 pub struct Outcome {
+    /// CLEAR MOT over everybody within 10 m (what the run summary reports).
     pub scores: TrackingScores,
+    /// CLEAR MOT over the people the RS16 can see: those hidden behind others
+    /// or walls (see [`hidden_people`]) are "don't care" objects.
+    pub visible_scores: TrackingScores,
+    /// Person-ticks within 10 m hidden from the sensor.
+    pub hidden_person_ticks: u64,
     pub log: Vec<TickTracks>,
     /// Per tick: whether the selected track was within 0.5 m of the true user.
     pub user_selected: Vec<bool>,
@@ -186,6 +203,9 @@ pub fn run(site: &Site, sc: &Scenario) -> Outcome {
         sim.set_crowd(crowd);
     }
     let mut scorer = RunTrackingScorer::default();
+    let mut visible_scorer = TrackingScorer::new(ScoreParams::default());
+    let mut hidden_person_ticks = 0u64;
+    let mut diag = Diag::default();
     let mut log = Vec::new();
     let mut user_selected = Vec::new();
     let mut max_pose_error_m: f64 = 0.0;
@@ -201,6 +221,26 @@ pub fn run(site: &Site, sc: &Scenario) -> Outcome {
         user_positions.push(truth.user.position);
         let out = stack.tick(&inputs, DT_S);
         scorer.add_tick(&out.telemetry.tracks, &truth);
+        let hidden = hidden_people(sim.world(), &truth, site.robot.lidar.x_m);
+        hidden_person_ticks += hidden
+            .iter()
+            .filter(|id| {
+                truth_people(&truth).iter().any(|p| {
+                    p.truth_id == **id && (p.position - truth.robot.position()).norm() <= 10.0
+                })
+            })
+            .count() as u64;
+        if std::env::var_os("TRACKING_SIM_DIAG").is_some() {
+            diagnose(&inputs, &truth, &hidden, &out.telemetry.tracks, &mut diag);
+        }
+        visible_scorer.add_frame_ignoring(
+            &truth.robot,
+            &truth_people(&truth),
+            Some(USER_TRUTH_ID),
+            &reported_hypotheses(&out.telemetry.tracks),
+            selected_track(&out.telemetry.tracks),
+            &hidden,
+        );
         let sel = out.telemetry.tracks.iter().find(|t| t.is_user);
         let ok = sel.is_some_and(|t| (t.position - truth.user.position).norm() <= 0.5);
         user_selected.push(ok);
@@ -211,7 +251,11 @@ pub fn run(site: &Site, sc: &Scenario) -> Outcome {
                 inputs.t_s,
                 sel.map(|t| (t.id, local(t.position))),
                 local(truth.user.position),
-                truth.pedestrians.iter().map(|p| local(p.position)).collect::<Vec<_>>(),
+                truth
+                    .pedestrians
+                    .iter()
+                    .map(|p| local(p.position))
+                    .collect::<Vec<_>>(),
                 out.telemetry
                     .tracks
                     .iter()
@@ -219,8 +263,8 @@ pub fn run(site: &Site, sc: &Scenario) -> Outcome {
                     .collect::<Vec<_>>()
             );
         }
-        max_pose_error_m = max_pose_error_m
-            .max((out.telemetry.pose.position() - truth.robot.position()).norm());
+        max_pose_error_m =
+            max_pose_error_m.max((out.telemetry.pose.position() - truth.robot.position()).norm());
         in_range_sum += std::iter::once(&truth.user)
             .chain(&truth.pedestrians)
             .filter(|p| (p.position - truth.robot.position()).norm() <= 10.0)
@@ -235,8 +279,9 @@ pub fn run(site: &Site, sc: &Scenario) -> Outcome {
         // distance so the scenario's speeds do not depend on what is scored),
         // and a line-keeping yaw rate on the true pose.
         let behind_m = (truth.robot.position() - truth.user.position).dot(&heading);
-        let v = (sc.drive.speed_mps(inputs.t_s) - DRIVER_DISTANCE_GAIN * (behind_m - site.profile.d0_m).max(0.0))
-            .max(0.0);
+        let v = (sc.drive.speed_mps(inputs.t_s)
+            - DRIVER_DISTANCE_GAIN * (behind_m - site.profile.d0_m).max(0.0))
+        .max(0.0);
         let offset_m = (truth.robot.position() - line_origin).dot(&left);
         let yaw_err = budde_core::geom::wrap_angle(truth.robot.yaw_rad - sc.start.yaw_rad);
         let omega = if v > 0.05 {
@@ -259,15 +304,17 @@ pub fn run(site: &Site, sc: &Scenario) -> Outcome {
         );
         sim.step(DT_S);
     }
+    if std::env::var_os("TRACKING_SIM_DIAG").is_some() {
+        eprintln!("{diag:?}");
+    }
     // 1 s averages of the user's speed from 5 s on (10 ticks a second).
     let after = user_positions.get(50..).unwrap_or(&[]);
-    let window: Vec<f64> = after
-        .windows(11)
-        .map(|w| (w[10] - w[0]).norm())
-        .collect();
+    let window: Vec<f64> = after.windows(11).map(|w| (w[10] - w[0]).norm()).collect();
     let user_speed_range_mps = window
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(*v), hi.max(*v))
+        });
     let user_mean_speed_mps = if after.len() > 1 {
         after.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>()
             / (DT_S * (after.len() - 1) as f64)
@@ -278,6 +325,8 @@ pub fn run(site: &Site, sc: &Scenario) -> Outcome {
         user_mean_speed_mps,
         user_speed_range_mps,
         scores: *scorer.scores(),
+        visible_scores: *visible_scorer.scores(),
+        hidden_person_ticks,
         log,
         user_selected,
         max_pose_error_m,
@@ -289,6 +338,18 @@ pub fn run(site: &Site, sc: &Scenario) -> Outcome {
 /// One line of the measured numbers (printed with `--nocapture`).
 pub fn report(name: &str, seed: u64, o: &Outcome) {
     let s = &o.scores;
+    let v = &o.visible_scores;
+    eprintln!(
+        "{name} seed {seed}: visible people only: MOTA {:.4}, MOTP {:.3} m, GT {} FN {} FP {} IDSW {} \
+         (hidden person-ticks in 10 m: {})",
+        v.mota().unwrap_or(f64::NAN),
+        v.motp_m().unwrap_or(f64::NAN),
+        v.gt,
+        v.false_negatives,
+        v.false_positives,
+        v.id_switches,
+        o.hidden_person_ticks,
+    );
     eprintln!(
         "{name} seed {seed}: user selected {:.4} ({} / {} ticks), user-ID switches {}, \
          MOTA {:.4}, MOTP {:.3} m, GT {} FN {} FP {} IDSW {}, people in 10 m {:.1}, \
