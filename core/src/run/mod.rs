@@ -4,6 +4,7 @@
 //! stack's localization front estimates its pose.
 
 pub mod summary;
+pub mod track_score;
 
 pub use summary::{ErrorStats, Outcome, RunSummary, Stats, SummaryBuilder, SummaryHead};
 pub mod localize;
@@ -17,3 +18,4 @@ pub use localize_report::{
 };
 pub use pursuit::{PurePursuit, PursuitCommand, PursuitParams};
 pub use runner::{AckPolicy, DryRun, RunConfig, RunError};
+pub use track_score::{RunTrackingScorer, TrackingFigures};
