@@ -326,11 +326,9 @@ impl SimWorld {
                 radius_m: p.radius_m,
             })
             .collect();
-        // The robot is not a social obstacle for the user holding it (the
-        // tether keeps them apart; contacts are still detected).
-        if !self.user.holding {
-            others.push(self.robot_body());
-        }
+        // The robot is a body the user feels (through the handle's arm's
+        // length, or by touch) and does not let the crowd push them into.
+        others.push(self.robot_body());
         let felt = self.tether.handle_force_n();
         let user_before = self.user.position;
         self.user.step(
