@@ -121,6 +121,18 @@ enum Command {
         /// Undo the last recording instead.
         #[arg(long)]
         undo: bool,
+        /// The site whose world is simulated (default: the site.toml beside the routes).
+        #[arg(long)]
+        site: Option<PathBuf>,
+        /// The robot driven in the simulator.
+        #[arg(long, default_value = "missions/robots/yape.toml")]
+        robot: PathBuf,
+        /// The person on the tether in the simulator.
+        #[arg(long, default_value = "missions/profiles/blind.toml")]
+        profile: PathBuf,
+        /// Seed of the simulator's sensor noise.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
     },
     /// The technician's terminal UI: sites, validation, map, recording and dry runs.
     Tui {
@@ -217,9 +229,21 @@ fn main() -> ExitCode {
             routes,
             replace,
             undo,
+            site,
+            robot,
+            profile,
+            seed,
         } => match (undo, script) {
             (true, _) => cmd::record::undo(&routes),
-            (false, Some(script)) => cmd::record::run(&script, &routes, replace),
+            (false, Some(script)) => cmd::record::run(&cmd::record::RecordArgs {
+                site: site.unwrap_or_else(|| routes.with_file_name("site.toml")),
+                script,
+                routes,
+                replace,
+                robot,
+                profile,
+                seed,
+            }),
             (false, None) => ExitCode::from(2),
         },
         Command::Tui { site, missions } => cmd::tui::run(&site, &missions),

@@ -22,14 +22,43 @@ fn budde(dir: &Path, args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// Distance the robot file's longitudinal plant covers from rest under a
+/// constant speed reference held for `ticks` ticks of 0.1 s.
+fn plant_travel_m(v_ref_mps: f64, ticks: usize) -> f64 {
+    let mut v = budde_core::config::validate::Validator::default();
+    let robot = v
+        .robot(&root().join("missions/robots/yape.toml"))
+        .expect("robot");
+    let mut plant =
+        budde_core::model::SwitchingPlant::new(&robot.longitudinal_model()).expect("plant");
+    for _ in 0..ticks {
+        plant.step_v_ref(v_ref_mps, 0.1);
+    }
+    plant.position_m()
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("mkdir");
+    for e in std::fs::read_dir(from).expect("read_dir").flatten() {
+        let target = to.join(e.file_name());
+        if e.path().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), &target).expect("copy");
+        }
+    }
+}
+
 #[test]
 fn a_scripted_drive_becomes_a_two_way_edge_to_a_new_poi() {
     let tmp = tempfile::tempdir().expect("tempdir");
-    let site = tmp.path().join("site");
-    std::fs::create_dir_all(&site).expect("mkdir");
-    for f in ["routes.geojson", "navigability.png", "navigability.yaml"] {
-        std::fs::copy(root().join("maps/niguarda").join(f), site.join(f)).expect("copy");
-    }
+    // The whole site (world, maps) and the robot and profile the simulator drives.
+    copy_dir(
+        &root().join("maps/niguarda"),
+        &tmp.path().join("maps/niguarda"),
+    );
+    copy_dir(&root().join("missions"), &tmp.path().join("missions"));
+    let site = tmp.path().join("maps/niguarda");
     let routes = site.join("routes.geojson");
     let before = std::fs::read(&routes).expect("routes");
     let script = tmp.path().join("pharmacy.toml");
@@ -55,10 +84,16 @@ fn a_scripted_drive_becomes_a_two_way_edge_to_a_new_poi() {
     let graph =
         budde_core::planning::routes::RouteGraph::from_str(&text, "routes.geojson").expect("loads");
     let pharmacy = graph.node_by_name("pharmacy").expect("new POI");
-    // 4 s at 0.5 m/s east of the bar at (12, 84).
+    // 4 s at 0.5 m/s east of the bar at (12, 84). Reference: the robot
+    // file's longitudinal plant alone, stepped with the same references (it
+    // lags far behind a unicycle's 2 m). The recorded end adds the
+    // localizer's error and the 5 cm simplification: tolerance 0.1 m.
+    let travel_m = plant_travel_m(0.5, 40);
+    assert!(travel_m < 1.5, "the plant lags: {travel_m}");
+    let expected = budde_core::geom::Vec2::new(12.0 + travel_m, 84.0);
     assert!(
-        (pharmacy.position - budde_core::geom::Vec2::new(14.0, 84.0)).norm() < 0.05,
-        "{:?}",
+        (pharmacy.position - expected).norm() < 0.1,
+        "{:?} vs {expected:?}",
         pharmacy.position
     );
     let recorded: Vec<_> = graph
@@ -66,7 +101,17 @@ fn a_scripted_drive_becomes_a_two_way_edge_to_a_new_poi() {
         .filter(|e| e.generated_by() == Some("recorded by teleop"))
         .collect();
     assert_eq!(recorded.len(), 2, "two-way: two edges");
-    assert!(recorded.iter().all(|e| (e.length_m() - 2.0).abs() < 0.05));
+    assert!(
+        recorded
+            .iter()
+            .all(|e| (e.length_m() - travel_m).abs() < 0.1)
+    );
+    // Provenance: the localizer's quality along the edge.
+    assert!(recorded.iter().all(|e| {
+        e.localization_quality()
+            .is_some_and(|q| q.min > 0.5 && q.mean <= 1.0)
+    }));
+    assert!(stdout.contains("localization error"), "{stdout}");
     assert!(recorded.iter().any(|e| !e.cues().is_empty()));
     let (code, _, stderr) = budde(tmp.path(), &["record", "--undo", "--routes", &r]);
     assert_eq!(code, 0, "{stderr}");

@@ -79,6 +79,9 @@ pub enum RecorderError {
         column: usize,
         message: String,
     },
+
+    #[error("simulated drive: {0}")]
+    Simulation(String),
 }
 
 impl RecorderError {

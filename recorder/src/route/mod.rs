@@ -5,7 +5,8 @@
 //! cues → [`RecordingSession::finish`] (decimate, Douglas–Peucker, snap the
 //! ends, metadata) → [`RouteStore::commit_edge`] (diff and confirm when
 //! re-recording; atomic write; journal removed; undo entry) →
-//! [`RouteStore::undo`]. [`teleop`] reads `budde record --script` files.
+//! [`RouteStore::undo`]. [`teleop`] reads `budde record --script` files; [`sim_drive`] drives
+//! them (or the TUI's keys) through the simulator and the localizer.
 //!
 //! [`annotate`]: RecordingSession::annotate
 
@@ -16,9 +17,11 @@ pub mod diff;
 mod error;
 mod features;
 pub mod journal;
+mod localize_front;
 mod params;
 pub mod polyline;
 mod session;
+pub mod sim_drive;
 pub mod simplify;
 pub mod snap;
 mod store;
@@ -31,8 +34,10 @@ pub use diff::EdgeDiff;
 pub use error::RecorderError;
 pub use features::RemovedFeature;
 pub use journal::journal_path_for;
+pub use localize_front::ScanLocalizer;
 pub use params::{EndPoint, RecorderParams, StartPoint};
 pub use session::{AcceptedPose, PendingCue, PoseVerdict, RecordingSession, RejectCounts};
+pub use sim_drive::{DRIVE_DT_S, DrivenPose, SimSite, SimTeleop, record_script, script_start_pose};
 pub use store::{CommitOutcome, RouteStore, undo_path_for};
 pub use teleop::{TeleopScript, drive_unicycle};
 pub use undo::UndoEntry;

@@ -1,8 +1,8 @@
 //! Teleop scripts for `budde record --script FILE` (issue 7 item 1): where a
 //! recording starts and ends and the velocity commands that drive it, in TOML
 //! with a committed JSON Schema (`schemas/teleop.schema.json`). Also a
-//! kinematic unicycle integrator that turns a script into poses for tests
-//! (the CLI feeds the simulator instead).
+//! kinematic unicycle integrator that turns a script into poses, kept as the
+//! tests' reference (the CLI and the TUI drive the simulator, `sim_drive`).
 
 use std::path::Path;
 
@@ -26,6 +26,10 @@ pub struct TeleopScript {
     /// (`12`), `"auto"` (the nearest node within the snap radius, else a new
     /// junction) or `{ new_poi = "lobby" }`.
     pub start: ScriptStart,
+    /// Heading of the robot standing on the start node, rad (0: facing +x),
+    /// e.g. `start_yaw_rad = 1.5708`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub start_yaw_rad: f64,
     /// Where the edge ends: `"snap"` (nearest node within the snap radius),
     /// `"junction"` (snap, else a new junction) or `{ new_poi = "pharmacy" }`.
     pub end: ScriptEnd,
@@ -37,6 +41,10 @@ pub struct TeleopScript {
     pub environment: ScriptEnvironment,
     /// Velocity commands, executed in order.
     pub commands: Vec<TeleopCommand>,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// Start of the recording (see [`TeleopScript::start`]).
@@ -149,6 +157,9 @@ impl TeleopScript {
         };
         let script: Self = toml::from_str(text)
             .map_err(|e| error_at(e.span().map_or(0, |s| s.start), e.message().to_owned()))?;
+        if !script.start_yaw_rad.is_finite() {
+            return Err(error_at(0, "start_yaw_rad must be a finite angle".into()));
+        }
         if script.commands.is_empty() {
             return Err(error_at(
                 0,

@@ -2,19 +2,14 @@
 //! and `budde record --undo` (issue 7 item 1): drive along a teleop script and
 //! record the driven path into the route graph, atomically.
 //!
-//! Simplified: the poses come from an exact unicycle integration of the
-//! script's velocity commands (localization quality 1.0), not yet from the
-//! simulated robot through the localizer. The drive starts on the script's
-//! start node facing +x, as in the TUI's record mode.
+//! The script's velocity commands drive the simulated robot (`SimWorld`: the
+//! robot file's dynamics, noisy sensors, the user on the tether, no crowd) from
+//! the script's start node at `start_yaw_rad`; the recorder gets the
+//! localizer's poses and quality (`budde_recorder::route::sim_drive`).
 
-use budde_core::geom::Pose2;
-use budde_core::planning::routes::RouteGraph;
-use budde_recorder::route::{
-    CommitOutcome, RecorderParams, RecordingSession, RouteStore, StartPoint, TeleopScript,
-    drive_unicycle,
-};
+use budde_recorder::route::{CommitOutcome, RouteStore, SimSite, TeleopScript, record_script};
 use sha2::{Digest, Sha256};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 fn fail(message: impl std::fmt::Display) -> ExitCode {
@@ -39,29 +34,27 @@ pub fn undo(routes: &Path) -> ExitCode {
     }
 }
 
-pub fn run(script_path: &Path, routes: &Path, replace: bool) -> ExitCode {
-    let script = match TeleopScript::load(script_path) {
+/// What `budde record --script` was asked.
+#[derive(Debug, Clone)]
+pub struct RecordArgs {
+    pub script: PathBuf,
+    pub routes: PathBuf,
+    pub site: PathBuf,
+    pub robot: PathBuf,
+    pub profile: PathBuf,
+    pub replace: bool,
+    pub seed: u64,
+}
+
+pub fn run(args: &RecordArgs) -> ExitCode {
+    let routes = args.routes.as_path();
+    let script = match TeleopScript::load(&args.script) {
         Ok(s) => s,
         Err(e) => return fail(e),
     };
-    let graph = match RouteGraph::load(routes) {
-        Ok(g) => g,
+    let site = match SimSite::load(&args.site, &args.robot, &args.profile) {
+        Ok(s) => s,
         Err(e) => return fail(e),
-    };
-    let start = match script.start_point() {
-        StartPoint::ExistingNode(id) => graph.node_by_id(id),
-        StartPoint::ExistingPoi(name) => graph.node_by_name(&name),
-        StartPoint::NewPoi(_) | StartPoint::Auto => {
-            return fail(
-                "a scripted drive starts from an existing POI or node: set `start = \"<poi>\"`",
-            );
-        }
-    };
-    let Some(start) = start else {
-        return fail(format!(
-            "the script's start is not a node of {}",
-            routes.display()
-        ));
     };
     let map_png = routes.with_file_name("navigability.png");
     let map_sha256 = match std::fs::read(&map_png) {
@@ -73,42 +66,26 @@ pub fn run(script_path: &Path, routes: &Path, replace: bool) -> ExitCode {
             ));
         }
     };
-    let poses = drive_unicycle(
-        Pose2::new(start.position.x, start.position.y, 0.0),
-        &script,
-        0.1,
-    );
-    let mut session =
-        match RecordingSession::start(routes, RecorderParams::default(), script.start_point()) {
-            Ok(s) => s,
-            Err(e) => return fail(e),
-        };
-    if let Err(e) = session.set_environment(script.environment()) {
-        return fail(e);
-    }
-    let mut cues = script.cue_schedule().into_iter().peekable();
-    for (t_s, pose) in &poses {
-        while let Some(c) = cues.next_if(|c| c.t_s <= *t_s) {
-            if let Err(e) = session.annotate(c.kind, c.text) {
-                return fail(e);
-            }
-        }
-        if let Err(e) = session.push_pose(*t_s, *pose, 1.0) {
-            return fail(e);
-        }
-    }
     let unix_s = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
-    let route = match session.finish(
-        script.end_point(),
-        script.two_way,
-        budde_tui::app::source::rfc3339_utc(unix_s),
-        map_sha256,
-    ) {
-        Ok(r) => r,
-        Err(e) => return fail(e),
-    };
+    let recorded_at = budde_tui::app::source::rfc3339_utc(unix_s);
+    let (route, ticks) =
+        match record_script(&site, routes, &script, args.seed, recorded_at, map_sha256) {
+            Ok(r) => r,
+            Err(e) => return fail(e),
+        };
+    // How far the localizer was from the truth along the drive (scoring only).
+    let max_error_m = ticks
+        .iter()
+        .map(|d| (d.pose.position() - d.truth.position()).norm())
+        .fold(0.0, f64::max);
+    let min_quality = ticks.iter().map(|d| d.quality).fold(1.0, f64::min);
+    println!(
+        "drove {:.1} s in the simulator: localization error ≤ {max_error_m:.3} m, quality ≥ {min_quality:.2}",
+        ticks.last().map_or(0.0, |d| d.t_s)
+    );
+    let replace = args.replace;
     let mut store = match RouteStore::open(routes) {
         Ok(s) => s,
         Err(e) => return fail(e),
