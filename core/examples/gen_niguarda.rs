@@ -5,10 +5,13 @@
 //! cashiers' area and descending stairs near its exit, and the cardiology ward.
 //!
 //! It writes the navigability map (map_server PNG + YAML, 0.05 m), the
-//! simulator's `world.toml` and a drawn `routes.geojson` whose edges are marked
-//! `provenance = "drawn by generator"` until routes are recorded by teleop.
+//! simulator's `world.toml` and, with `--drawn-routes FILE`, the drawn route
+//! graph (edges marked `provenance = "drawn by generator"`). The site's own
+//! `routes.geojson` is recorded by teleop through the simulator
+//! (`maps/niguarda/teleop/`), so it is never overwritten here.
 //!
-//! Run from the project root: `cargo run -p budde-core --example gen_niguarda`.
+//! Run from the project root: `cargo run -p budde-core --example gen_niguarda
+//! [-- [OUT_DIR] [--drawn-routes FILE]]`.
 
 use budde_core::geom::{Pose2, Vec2};
 use budde_core::map::{ImageFormat, OccupancyGrid, save_map};
@@ -469,9 +472,17 @@ fn routes(map_sha256: &str) -> Result<RouteGraph, Box<dyn std::error::Error>> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out: PathBuf = std::env::args()
-        .nth(1)
-        .map_or_else(|| PathBuf::from("maps/niguarda"), PathBuf::from);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let drawn_at = args.iter().position(|a| a == "--drawn-routes");
+    let drawn_routes: Option<PathBuf> = drawn_at.and_then(|i| args.get(i + 1)).map(PathBuf::from);
+    if drawn_at.is_some() && drawn_routes.is_none() {
+        return Err("--drawn-routes needs a file".into());
+    }
+    let out: PathBuf = args
+        .iter()
+        .enumerate()
+        .find(|(i, a)| !a.starts_with("--") && drawn_at.is_none_or(|d| *i != d + 1))
+        .map_or_else(|| PathBuf::from("maps/niguarda"), |(_, a)| PathBuf::from(a));
     std::fs::create_dir_all(&out)?;
     let world = world();
     world
@@ -493,16 +504,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &out.join("world.toml"),
         &format!("{header}{}", toml::to_string(&world)?),
     )?;
-    let graph = routes(&sha)?;
-    graph.save(out.join("routes.geojson"))?;
     println!(
-        "wrote {} ({}×{} cells), world.toml, routes.geojson ({} nodes, {} edges)",
+        "wrote {} ({}×{} cells), localization.yaml, world.toml",
         out.join("navigability.yaml").display(),
         grid.width,
         grid.height,
-        graph.node_count(),
-        graph.edge_count()
     );
+    if let Some(path) = drawn_routes {
+        let graph = routes(&sha)?;
+        graph.save(&path)?;
+        println!(
+            "wrote the drawn routes {} ({} nodes, {} edges)",
+            path.display(),
+            graph.node_count(),
+            graph.edge_count()
+        );
+    }
     Ok(())
 }
 

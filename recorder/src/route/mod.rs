@@ -21,6 +21,7 @@ mod localize_front;
 mod params;
 pub mod polyline;
 mod session;
+pub mod script_gen;
 pub mod sim_drive;
 pub mod simplify;
 pub mod snap;
