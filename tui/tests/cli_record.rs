@@ -98,8 +98,13 @@ fn a_scripted_drive_becomes_a_two_way_edge_to_a_new_poi() {
     );
     let recorded: Vec<_> = graph
         .edges()
-        .filter(|e| e.generated_by() == Some("recorded by teleop"))
+        .filter(|e| e.start_id == pharmacy.id || e.end_id == pharmacy.id)
         .collect();
+    assert!(
+        recorded
+            .iter()
+            .all(|e| e.generated_by() == Some("recorded by teleop"))
+    );
     assert_eq!(recorded.len(), 2, "two-way: two edges");
     assert!(
         recorded

@@ -49,11 +49,11 @@ impl Launcher for CountingLauncher {
             acknowledged: self.acknowledged.clone(),
         }))
     }
-    fn start_teleop(&mut self, start: Pose2, t0_s: f64) -> Box<dyn TeleopSource> {
-        Box::new(UnicycleTeleop {
+    fn start_teleop(&mut self, start: Pose2, t0_s: f64) -> Result<Box<dyn TeleopSource>, String> {
+        Ok(Box::new(UnicycleTeleop {
             t_s: t0_s,
             pose: start,
-        })
+        }))
     }
     fn recorded_at(&mut self) -> String {
         RECORDED_AT.into()

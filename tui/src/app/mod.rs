@@ -12,6 +12,7 @@ pub mod profile_form;
 pub mod record;
 pub mod run;
 mod screen;
+pub mod sim_launcher;
 pub mod site;
 pub mod source;
 pub mod terminal;

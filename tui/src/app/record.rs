@@ -1,6 +1,7 @@
 //! Record mode (issue 7 item 3; SPEC §3 "Route graph", §4.8): teach a route
 //! by driving. The robot is teleoperated with the keys through a
-//! [`TeleopSource`]; every pose it reports goes into a journaled
+//! [`TeleopSource`] (in `budde tui`: the simulated robot, localized from its
+//! sensors); every localized pose it reports goes into a journaled
 //! [`RecordingSession`] (the growing edge is drawn live); `Enter` finishes
 //! and commits through [`RouteStore::commit_edge`], asking before it
 //! replaces edges; `u` undoes the last commit; a journal left by a cut-off
@@ -127,7 +128,13 @@ impl App {
                     "recovered {} poses from the journal",
                     session.accepted_poses().len()
                 );
-                self.record.teleop = Some(self.launcher.start_teleop(pose, t0_s));
+                match self.launcher.start_teleop(pose, t0_s) {
+                    Ok(t) => self.record.teleop = Some(t),
+                    Err(e) => {
+                        self.record.message = format!("cannot drive the robot: {e}");
+                        return;
+                    }
+                }
                 self.record.pose = Some(pose);
                 self.record.session = Some(session);
                 self.record.start_poi = Some("(recovered)".into());
@@ -209,6 +216,13 @@ impl App {
             return;
         };
         let pose = Pose2::new(node.position.x, node.position.y, 0.0);
+        let teleop = match self.launcher.start_teleop(pose, 0.0) {
+            Ok(t) => t,
+            Err(e) => {
+                self.record.message = format!("cannot drive the robot from {poi}: {e}");
+                return;
+            }
+        };
         let session = RecordingSession::start(
             &site.routes_path,
             RecorderParams::default(),
@@ -223,7 +237,7 @@ impl App {
                 }
                 self.record.clear_drive();
                 self.record.session = Some(s);
-                self.record.teleop = Some(self.launcher.start_teleop(pose, 0.0));
+                self.record.teleop = Some(teleop);
                 self.record.pose = Some(pose);
                 self.record.start_poi = Some(poi.clone());
                 self.record.message = format!("recording from {poi}: drive with the arrows");

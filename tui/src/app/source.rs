@@ -1,8 +1,8 @@
 //! The boundary between the TUI and what it drives (issue 7 items 2–3): a dry
 //! run in progress ([`RunSource`]) and the robot driven by keys while
-//! recording ([`TeleopSource`]). The lead's simulator runner implements them;
-//! [`ScriptedRun`] and [`UnicycleTeleop`] are the simple implementations the
-//! tests (and a TUI without a simulator) use.
+//! recording ([`TeleopSource`]). The simulator implements them
+//! (`super::sim_launcher`); [`ScriptedRun`] and [`UnicycleTeleop`] are the
+//! simple implementations the screen tests use.
 
 use budde_core::geom::{Pose2, wrap_angle};
 use budde_core::sim::GroundTruth;
@@ -42,8 +42,9 @@ pub trait TeleopSource {
 pub trait Launcher {
     fn start_run(&mut self, mission: &Path, profile: &Path) -> Result<Box<dyn RunSource>, String>;
     /// A teleop robot standing at `start`, its clock at `t0_s` (after a
-    /// recovered recording's last pose, so new poses keep time increasing).
-    fn start_teleop(&mut self, start: Pose2, t0_s: f64) -> Box<dyn TeleopSource>;
+    /// recovered recording's last pose, so new poses keep time increasing);
+    /// `Err` says why it cannot (e.g. the start is inside a wall).
+    fn start_teleop(&mut self, start: Pose2, t0_s: f64) -> Result<Box<dyn TeleopSource>, String>;
     /// The `recorded_at` stamp written on a new edge (RFC 3339, UTC).
     fn recorded_at(&mut self) -> String;
 }
@@ -164,11 +165,11 @@ impl Launcher for ReplayLauncher {
         Ok(Box::new(ScriptedRun::new(self.frames.clone())))
     }
 
-    fn start_teleop(&mut self, start: Pose2, t0_s: f64) -> Box<dyn TeleopSource> {
-        Box::new(UnicycleTeleop {
+    fn start_teleop(&mut self, start: Pose2, t0_s: f64) -> Result<Box<dyn TeleopSource>, String> {
+        Ok(Box::new(UnicycleTeleop {
             t_s: t0_s,
             pose: start,
-        })
+        }))
     }
 
     fn recorded_at(&mut self) -> String {
