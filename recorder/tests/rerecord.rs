@@ -70,7 +70,7 @@ fn re_recording_an_edge_from_its_script_matches_the_committed_edge() {
         &script,
         1,
         "2026-12-13T10:00:00Z".into(),
-        "sha".into(),
+        "0".repeat(64),
     )
     .expect("recorded");
     assert_eq!(ticks.len(), 77, "76 ticks of 0.1 s after the start");

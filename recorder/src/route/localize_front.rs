@@ -139,27 +139,29 @@ mod tests {
             .profile(&root.join("profiles/blind.toml"))
             .expect("profile");
         let params = StackParams::new(&robot, &profile);
-        let mut perceived = PerceptionOutput::default();
         // Two points straight ahead (same bin): the nearer one wins; one too
         // low; one inside a human box to the left.
-        perceived.obstacle_points = vec![
-            [3.0, 0.0, 1.0],
-            [2.0, 0.0, 1.0],
-            [0.0, -2.0, 0.1],
-            [0.0, 2.0, 1.0],
-        ];
         let obb = OrientedBox {
             center: Vec2::new(0.0, 2.0),
             half_extents_m: Vec2::new(0.2, 0.2),
             yaw_rad: 0.0,
         };
-        perceived.clusters = vec![Cluster {
-            centroid: obb.center,
-            obb,
-            height_m: 1.7,
-            point_count: 30,
-            is_human: true,
-        }];
+        let perceived = PerceptionOutput {
+            obstacle_points: vec![
+                [3.0, 0.0, 1.0],
+                [2.0, 0.0, 1.0],
+                [0.0, -2.0, 0.1],
+                [0.0, 2.0, 1.0],
+            ],
+            clusters: vec![Cluster {
+                centroid: obb.center,
+                obb,
+                height_m: 1.7,
+                point_count: 30,
+                is_human: true,
+            }],
+            ..PerceptionOutput::default()
+        };
         let mut out = Vec::new();
         slice_points(&params, &perceived, &mut out);
         assert_eq!(out, vec![Vec2::new(2.0, 0.0)]);
