@@ -76,6 +76,10 @@ pub fn indoor_polygons(config: &WorldConfig) -> Vec<Vec<Vec2>> {
         .collect()
 }
 
+/// Centre distance within which a user holding the handle feels the robot's
+/// body, m (the robot's half length, the user's radius, a forearm).
+const ARMS_LENGTH_M: f64 = 1.0;
+
 /// The simulator.
 #[derive(Debug, Clone)]
 pub struct SimWorld {
@@ -326,9 +330,13 @@ impl SimWorld {
                 radius_m: p.radius_m,
             })
             .collect();
-        // The robot is a body the user feels (through the handle's arm's
-        // length, or by touch) and does not let the crowd push them into.
-        others.push(self.robot_body());
+        // Within arm's length the robot is a body the user feels and does not
+        // let the crowd push them into; farther off the tether alone governs
+        // (a standing user holding the handle does not drift away from it).
+        let robot = self.robot_body();
+        if !self.user.holding || (robot.position - self.user.position).norm() < ARMS_LENGTH_M {
+            others.push(robot);
+        }
         let felt = self.tether.handle_force_n();
         let user_before = self.user.position;
         self.user.step(
