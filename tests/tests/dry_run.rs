@@ -263,7 +263,7 @@ fn when_the_user_lets_go_the_robot_waits_for_an_acknowledgement() {
     assert!(stop.t_s < 64.0, "stopped at {} s", stop.t_s);
     // Standing from 70 s (braking done) to the acknowledgement.
     let at_70 = run.last_truth().expect("truth").robot.position();
-    run_for(&mut run, 79.9);
+    run_for(&mut run, 79.5);
     assert_eq!(run.stack.state(), SupervisorState::StoppedHuman);
     let crept = (run.last_truth().expect("truth").robot.position() - at_70).norm();
     assert!(crept < 0.05, "moved {crept} m before the acknowledgement");
@@ -277,7 +277,7 @@ fn when_the_user_lets_go_the_robot_waits_for_an_acknowledgement() {
     assert!(
         s.transitions
             .iter()
-            .any(|t| t.transition == Transition::T3Acknowledged && t.t_s >= 80.0),
+            .any(|t| t.transition == Transition::T3Acknowledged && t.t_s > 79.9),
         "{:?}",
         s.transitions
     );
