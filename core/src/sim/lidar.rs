@@ -16,8 +16,9 @@ use rand_distr::{Distribution, Normal};
 use crate::geom::{Vec2, wrap_angle};
 
 use super::primitives::Ray;
-use super::raycast::{HitKind, PersonShape, PreparedPerson};
+use super::raycast::{Hit, HitKind, PersonShape, PreparedPerson};
 use super::world::{DoorPanel, World};
+use rayon::prelude::*;
 
 /// Where the LiDAR sits on the robot.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -209,12 +210,13 @@ impl Rs16Sim {
     /// Simulates one revolution. `pose_at_column(c)` gives the robot's pose at
     /// column `c`'s instant ([`Rs16Sim::column_time_s`]); a non-finite pose
     /// yields no returns in that column. Deterministic for a given `rng` state:
-    /// one noise draw per returning pixel, row-major.
+    /// one noise draw per returning pixel, column by column. Columns are cast
+    /// in parallel (rayon); the result does not depend on the thread count.
     pub fn scan(
         &self,
         world: &World,
         people: &[PersonShape],
-        pose_at_column: impl Fn(usize) -> SensorPose,
+        pose_at_column: impl Fn(usize) -> SensorPose + Sync,
         rng: &mut ChaCha8Rng,
     ) -> SimScan {
         let rows = self.row_sin_cos.len();
@@ -225,19 +227,19 @@ impl Rs16Sim {
         let max_range = self.params.max_range_m;
         let mut ranges_m = vec![0.0f32; rows * cols];
         let mut truth = vec![None; rows * cols];
-        let mut col_pitch_rad = Vec::with_capacity(cols);
-        let mut col_roll_rad = Vec::with_capacity(cols);
-        // Cast column by column (one pose each), store row-major.
-        let mut column_ranges = vec![None; rows];
-        let mut column_people: Vec<PreparedPerson> = Vec::with_capacity(prepared.len());
         // Door panels culled per column as the people are, by bounding circle.
         let panels = &world.door_panels;
         let panel_circles: Vec<(Vec2, f64)> = panels.iter().map(bounding_circle).collect();
-        let mut column_doors: Vec<DoorPanel> = Vec::with_capacity(panels.len());
-        for c in 0..cols {
+        // Columns are independent: cast them in parallel into a column-major
+        // buffer, then draw the noise in one fixed order (column by column,
+        // laser by laser) so the scan does not depend on the thread count.
+        let mut hits: Vec<Option<Hit>> = vec![None; rows * cols];
+        let cast_column = |c: usize,
+                           column_people: &mut Vec<PreparedPerson>,
+                           column_doors: &mut Vec<DoorPanel>,
+                           column_hits: &mut [Option<Hit>]|
+         -> (f64, f64) {
             let pose = pose_at_column(c);
-            col_pitch_rad.push(pose.pitch_rad);
-            col_roll_rad.push(pose.roll_rad);
             let finite = [
                 pose.x_m,
                 pose.y_m,
@@ -249,7 +251,7 @@ impl Rs16Sim {
             .iter()
             .all(|x| x.is_finite());
             if !finite {
-                continue;
+                return (pose.pitch_rad, pose.roll_rad);
             }
             let body = rotation(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
             let sensor_rot = mat_mul(&body, &mount_rot);
@@ -294,23 +296,45 @@ impl Rs16Sim {
                     column_doors.extend_from_slice(panels);
                 }
             }
-            let top_z_m = world.top_z_m(&column_doors, &column_people);
-            for (r, &(se, ce)) in self.row_sin_cos.iter().enumerate() {
+            let top_z_m = world.top_z_m(column_doors, column_people);
+            for (hit, &(se, ce)) in column_hits.iter_mut().zip(&self.row_sin_cos) {
                 let d = [
                     horiz[0] * ce + up[0] * se,
                     horiz[1] * ce + up[1] * se,
                     horiz[2] * ce + up[2] * se,
                 ];
-                column_ranges[r] = world.cast_among(
+                *hit = world.cast_among(
                     &Ray { o, d },
                     max_range,
-                    &column_people,
-                    &column_doors,
+                    column_people,
+                    column_doors,
                     top_z_m,
                 );
             }
-            for (r, hit) in column_ranges.iter_mut().enumerate() {
-                if let Some(h) = hit.take() {
+            (pose.pitch_rad, pose.roll_rad)
+        };
+        let angles: Vec<(f64, f64)> = if rows == 0 {
+            (0..cols)
+                .map(|c| cast_column(c, &mut Vec::new(), &mut Vec::new(), &mut []))
+                .collect()
+        } else {
+            hits.par_chunks_mut(rows)
+                .enumerate()
+                .map_init(
+                    || {
+                        (
+                            Vec::with_capacity(prepared.len()),
+                            Vec::with_capacity(panels.len()),
+                        )
+                    },
+                    |(people, doors), (c, column_hits)| cast_column(c, people, doors, column_hits),
+                )
+                .collect()
+        };
+        let (col_pitch_rad, col_roll_rad): (Vec<f64>, Vec<f64>) = angles.into_iter().unzip();
+        for c in 0..cols {
+            for r in 0..rows {
+                if let Some(h) = hits[c * rows + r].take() {
                     truth[r * cols + c] = Some(h.kind);
                     ranges_m[r * cols + c] = self.measure(h.range_m, rng);
                 }
