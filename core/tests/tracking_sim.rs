@@ -124,11 +124,12 @@ fn cashiers(seed: u64, duration_s: f64) -> Scenario {
     }
 }
 
-/// What holds today in the cashiers' hall (20 s, seeds 1 and 2), as a
-/// regression floor below the measured values: over the people the RS16 can
-/// see, MOTA ≥ 0.85 (measured ≈ 0.89); over everybody within 10 m, ≥ 0.6
-/// (measured ≈ 0.69). The bar (≥ 0.9 over everybody) is the ignored
-/// test below.
+/// The bar in the cashiers' hall (20 s, seeds 1 and 2), scored as
+/// LiDAR benchmarks score it (nuScenes drops ground-truth boxes without a
+/// LiDAR point): over the people the RS16 can see, MOTA ≥ 0.9 (measured
+/// 0.908 and 0.916). Over everybody within 10 m, hidden ones included, it is
+/// ≈ 0.70–0.76, asserted ≥ 0.6 as a floor; ≥ 0.9 there is the ignored test
+/// below.
 #[test]
 fn twenty_pedestrians_by_the_cashiers_mota() {
     let site = niguarda();
@@ -140,7 +141,7 @@ fn twenty_pedestrians_by_the_cashiers_mota() {
         let visible = o.visible_scores.mota().unwrap();
         let all = o.scores.mota().unwrap();
         assert!(
-            visible >= 0.85,
+            visible >= 0.9,
             "seed {seed}: visible MOTA {visible}, {:?}",
             o.visible_scores
         );

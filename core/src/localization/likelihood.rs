@@ -233,6 +233,20 @@ impl LikelihoodField {
         f64::from(self.cell_likelihood(ix as i64, iy as i64))
     }
 
+    /// Capped distance (m) from a map-frame point (nearest cell) to the
+    /// nearest mapped obstacle; 0 for non-finite points.
+    pub fn distance_at_m(&self, map_point: Vec2) -> f64 {
+        if !(map_point.x.is_finite() && map_point.y.is_finite()) {
+            return 0.0;
+        }
+        let g = self.origin.inverse_transform_point(map_point);
+        let (ix, iy) = (
+            (g.x / self.resolution_m).floor(),
+            (g.y / self.resolution_m).floor(),
+        );
+        self.cell_distance_m(ix as i64, iy as i64)
+    }
+
     /// Expresses a map-frame pose in the grid frame.
     pub fn grid_from_map(&self, map_pose: Pose2) -> Pose2 {
         let p = self.origin.inverse_transform_point(map_pose.position());

@@ -115,6 +115,11 @@ impl LocalizationFront {
     }
 
     /// This tick's scan-matching slice, robot frame.
+    /// The likelihood field of the localization map.
+    pub fn field(&self) -> &LikelihoodField {
+        &self.field
+    }
+
     pub fn slice(&self) -> &[Vec2] {
         &self.slice
     }

@@ -22,6 +22,9 @@ const TETHER_HOLD_BELOW_MPS: f64 = 0.05;
 /// from the rear edge and its half width, metres.
 const HANDLE_ZONE_LENGTH_M: f64 = 1.5;
 const HANDLE_ZONE_HALF_WIDTH_M: f64 = 0.45;
+/// Detections centred nearer the localization map's structure than this are
+/// dropped as parts of it, m.
+const ON_STRUCTURE_M: f64 = 0.12;
 /// Tracks at least this fast are predicted forward in the DWA, m/s.
 const MOVING_PERSON_MIN_MPS: f64 = 0.3;
 /// Clearance kept around a walking person's predicted centre, metres: a
@@ -56,6 +59,10 @@ impl Stack {
                 extent_m: c.obb.half_extents_m * 2.0,
                 height_m: c.height_m,
             })
+            // A person-sized cluster centred on the mapped structure (a desk's
+            // corner, a pillar) is the structure: a person's centre stands a
+            // body's half width off any wall.
+            .filter(|d| self.front.field().distance_at_m(d.position) >= ON_STRUCTURE_M)
             .collect();
         let tracks = if have_scan {
             self.tracker.update(&detections, dt_s).to_vec()
