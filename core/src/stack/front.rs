@@ -232,6 +232,57 @@ fn inside_box(b: &OrientedBox, p: Vec2, margin: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::localization::{FieldParams, GridView};
+    use crate::perception::Cluster;
+
+    #[test]
+    fn the_slice_keeps_the_nearest_point_per_bin_and_skips_people() {
+        // Moved from the recorder's former copy of this front end.
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+        let mut v = crate::config::validate::Validator::default();
+        let robot = v.robot(&root.join("robots/yape.toml")).expect("robot");
+        let (profile, _) = v
+            .profile(&root.join("profiles/blind.toml"))
+            .expect("profile");
+        let params = StackParams::new(&robot, &profile);
+        let occupied = [false; 4];
+        let grid = GridView {
+            width: 2,
+            height: 2,
+            resolution_m: 0.5,
+            origin: Pose2::default(),
+            occupied: &occupied,
+        };
+        let field = LikelihoodField::new(&grid, &FieldParams::default()).expect("valid grid");
+        let mut front = LocalizationFront::new(&params, Arc::new(field), None, Pose2::default());
+        // Two points straight ahead (same bin): the nearer one wins; one too
+        // low for the slice; one inside a human box to the left (an obstacle
+        // to the costmap, not part of the slice).
+        let obb = OrientedBox {
+            center: Vec2::new(0.0, 2.0),
+            half_extents_m: Vec2::new(0.2, 0.2),
+            yaw_rad: 0.0,
+        };
+        front.perceived = PerceptionOutput {
+            obstacle_points: vec![
+                [3.0, 0.0, 1.0],
+                [2.0, 0.0, 1.0],
+                [0.0, -2.0, params.slice_min_z_m as f32 - 0.05],
+                [0.0, 2.0, 1.0],
+            ],
+            clusters: vec![Cluster {
+                centroid: obb.center,
+                obb,
+                height_m: 1.7,
+                point_count: 30,
+                is_human: true,
+            }],
+            ..PerceptionOutput::default()
+        };
+        // No motion: the deskew is the identity, the points stay exact.
+        front.split_points(SweepMotion::default());
+        assert_eq!(front.slice(), &[Vec2::new(2.0, 0.0)]);
+    }
 
     #[test]
     fn deskew_undoes_the_motion_between_a_column_and_the_sweep_end() {

@@ -14,9 +14,8 @@ use budde_core::geom::Pose2;
 use budde_core::localization::Datum;
 use budde_core::planning::routes::RouteGraph;
 use budde_core::sim::{CrowdLevel, SimScenario, SimWorld, World, WorldConfig};
-use budde_core::stack::{SiteMaps, StackParams, TetherSetpoint};
+use budde_core::stack::{LocalizationFront, SiteMaps, StackParams, TetherSetpoint};
 
-use super::localize_front::ScanLocalizer;
 use super::{
     RecordedRoute, RecorderError, RecorderParams, RecordingSession, StartPoint, TeleopScript,
 };
@@ -106,7 +105,9 @@ pub struct DrivenPose {
 #[derive(Debug, Clone)]
 pub struct SimTeleop {
     sim: SimWorld,
-    localizer: ScanLocalizer,
+    /// The stack's own front end (perception → slice → GNSS → localizer),
+    /// fed only from the sensor boundary.
+    localizer: LocalizationFront,
     force_ref_n: f64,
     t0_s: f64,
     last: DrivenPose,
@@ -147,7 +148,7 @@ impl SimTeleop {
         };
         let params = StackParams::new(robot, profile);
         Ok(Self {
-            localizer: ScanLocalizer::new(params, site.maps.field.clone(), site.datum, start),
+            localizer: LocalizationFront::new(&params, site.maps.field.clone(), site.datum, start),
             sim,
             force_ref_n: profile.force_ref_n,
             t0_s,
@@ -177,7 +178,7 @@ impl SimTeleop {
         self.sim.command(finite(v_mps), finite(omega_rps), tether);
         self.sim.step(dt_s);
         let inputs = self.sim.sense();
-        let loc = self.localizer.step(&inputs, dt_s);
+        let loc = self.localizer.step(&inputs, dt_s).localization;
         let truth = self.sim.truth();
         self.last = DrivenPose {
             t_s: self.t0_s + self.sim.t_s(),
