@@ -79,6 +79,16 @@ enum Command {
         /// Run at the speed of the real robot.
         #[arg(long)]
         realtime: bool,
+        /// Serve the run live to Foxglove over WebSocket on ADDR (HOST:PORT or
+        /// a port on 127.0.0.1; default 127.0.0.1:8765); implies --realtime.
+        /// Needs the `live` feature.
+        #[arg(long, value_name = "ADDR", num_args = 0..=1,
+              default_missing_value = cmd::live::DEFAULT_LIVE_ADDR,
+              value_parser = cmd::live::parse_live_addr)]
+        live: Option<std::net::SocketAddr>,
+        /// Run as fast as the machine allows, even with --live.
+        #[arg(long, conflicts_with = "realtime")]
+        fast: bool,
         /// End the run after this much simulated time, s.
         #[arg(long)]
         max_time: Option<f64>,
@@ -298,6 +308,8 @@ fn main() -> ExitCode {
             json,
             mcap,
             realtime,
+            live,
+            fast,
             max_time,
             trace,
         } => cmd::run::run(&cmd::run::RunArgs {
@@ -308,7 +320,8 @@ fn main() -> ExitCode {
             scenario,
             json,
             mcap,
-            realtime,
+            realtime: cmd::live::paced(realtime, live.is_some(), fast),
+            live,
             max_time_s: max_time,
         }),
     }

@@ -1,6 +1,7 @@
 //! Tick sinks of the command line: spoken cues printed as they come, a per-tick
 //! trace for engineers, and the MCAP run log for Foxglove.
 
+use budde_core::planning::plan::MissionPlan;
 use budde_core::stack::{TickRecord, TickSink};
 use budde_recorder::log::{LogContext, LogError, LogStats, McapLog};
 use std::path::Path;
@@ -89,21 +90,29 @@ impl RunLog {
     }
 }
 
-/// Opens an MCAP log of a run of `prepared`, with its plan and map.
-pub fn open(path: &Path, prepared: &super::run::Prepared) -> Result<RunLog, LogError> {
+/// The mission plan of `prepared`, for `/scene/plan` (none when it does not build).
+pub fn plan_of(prepared: &super::run::Prepared) -> Option<MissionPlan> {
     let b = &prepared.bundle;
     let stops: Vec<&str> = b.mission.stops.iter().map(|s| s.poi.as_str()).collect();
-    let plan =
-        budde_core::planning::plan::MissionPlan::build(&b.site.graph, &b.mission.start, &stops)
-            .ok();
-    McapLog::create(
-        path,
-        LogContext {
-            mission: b.mission.name.clone(),
-            profile: prepared.profile.name.clone(),
-            plan: plan.as_ref(),
-            map: Some(&b.site.map),
-        },
-    )
-    .map(RunLog)
+    MissionPlan::build(&b.site.graph, &b.mission.start, &stops).ok()
+}
+
+/// What the run's channels publish once: names, the plan and the map. The
+/// MCAP log and the live view share it, so they carry the same channels.
+pub fn context<'a>(
+    prepared: &'a super::run::Prepared,
+    plan: Option<&'a MissionPlan>,
+) -> LogContext<'a> {
+    LogContext {
+        mission: prepared.bundle.mission.name.clone(),
+        profile: prepared.profile.name.clone(),
+        plan,
+        map: Some(&prepared.bundle.site.map),
+    }
+}
+
+/// Opens an MCAP log of a run of `prepared`, with its plan and map.
+pub fn open(path: &Path, prepared: &super::run::Prepared) -> Result<RunLog, LogError> {
+    let plan = plan_of(prepared);
+    McapLog::create(path, context(prepared, plan.as_ref())).map(RunLog)
 }

@@ -1,6 +1,7 @@
 //! `budde run <mission.toml> [--profile P] [--sim] [--seed N] [--scenario FILE]
-//! [--json] [--mcap FILE] [--realtime]` (issue 6 item 6): a dry run in the
-//! simulator (the default until hardware drivers exist). Exit 0 when the
+//! [--json] [--mcap FILE] [--realtime] [--live [ADDR]] [--fast]` (issue 6
+//! item 6, SPEC §6): a dry run in the simulator (the default until hardware
+//! drivers exist), optionally served live to Foxglove (see [`super::live`]). Exit 0 when the
 //! mission was completed, 3 when it ended stopped or aborted, 1 on bad input.
 
 use crate::render::render;
@@ -23,7 +24,10 @@ pub struct RunArgs {
     pub scenario: Option<PathBuf>,
     pub json: bool,
     pub mcap: Option<PathBuf>,
+    /// Paced to the wall clock (`--realtime`, or implied by `--live`).
     pub realtime: bool,
+    /// Where to serve the live view (`--live`).
+    pub live: Option<std::net::SocketAddr>,
     pub max_time_s: Option<f64>,
     pub trace: bool,
 }
@@ -131,6 +135,12 @@ pub fn dry_run(
 }
 
 pub fn run(args: &RunArgs) -> ExitCode {
+    // Said before any work: the option parses in every build.
+    #[cfg(not(feature = "live"))]
+    if args.live.is_some() {
+        eprintln!("error: --live: {}", super::live::BUILT_WITHOUT_LIVE);
+        return ExitCode::from(1);
+    }
     let prepared = match prepare(&args.mission, args.profile.as_deref()) {
         Ok(p) => p,
         Err(code) => return code,
@@ -160,6 +170,29 @@ pub fn run(args: &RunArgs) -> ExitCode {
         },
         None => None,
     };
+    #[cfg(feature = "live")]
+    let mut live = match args.live {
+        Some(bind) => match super::live::start(bind, &prepared) {
+            Ok(view) => {
+                let addr = view.local_addr();
+                // Stdout is the JSON summary's with --json.
+                let say = format!(
+                    "live view on ws://{addr}: open Foxglove, \"Open connection\", Foxglove WebSocket, ws://{addr}"
+                );
+                if args.json {
+                    eprintln!("{say}");
+                } else {
+                    println!("{say}");
+                }
+                Some(view)
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
+        },
+        None => None,
+    };
     let mut printer = crate::cmd::logs::CuePrinter {
         enabled: !args.json && !args.trace,
     };
@@ -172,6 +205,10 @@ pub fn run(args: &RunArgs) -> ExitCode {
         if let Some(l) = log.as_mut() {
             sinks.push(l.as_sink());
         }
+        #[cfg(feature = "live")]
+        if let Some(v) = live.as_mut() {
+            sinks.push(v);
+        }
         match dry_run(&prepared, config, &mut sinks, args.realtime) {
             Ok(s) => s,
             Err(e) => {
@@ -180,6 +217,10 @@ pub fn run(args: &RunArgs) -> ExitCode {
             }
         }
     };
+    #[cfg(feature = "live")]
+    if let Some(v) = live {
+        v.stop();
+    }
     if let Some(l) = log {
         match l.finish() {
             Ok(stats) if !args.json => {
