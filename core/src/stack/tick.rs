@@ -86,7 +86,9 @@ impl Stack {
         // otherwise wall it in from behind).
         let rear_x_m = -0.5 * self.params.dwa.footprint_length_m;
         let handle_zone = |p: &Vec2| {
-            p.x <= rear_x_m && p.x >= rear_x_m - HANDLE_ZONE_LENGTH_M && p.y.abs() <= HANDLE_ZONE_HALF_WIDTH_M
+            p.x <= rear_x_m
+                && p.x >= rear_x_m - HANDLE_ZONE_LENGTH_M
+                && p.y.abs() <= HANDLE_ZONE_HALF_WIDTH_M
         };
         for p in &self.front.obstacle_local {
             if handle_zone(p) {
