@@ -105,7 +105,7 @@ fn decode_png(bytes: &[u8]) -> Result<Raster, DecodeError> {
 }
 
 /// Reads the next whitespace-separated header token, skipping `#` comments.
-fn next_token<'a>(bytes: &'a [u8], pos: &mut usize) -> Option<&'a [u8]> {
+pub(super) fn next_token<'a>(bytes: &'a [u8], pos: &mut usize) -> Option<&'a [u8]> {
     loop {
         while bytes.get(*pos).is_some_and(u8::is_ascii_whitespace) {
             *pos += 1;
@@ -132,6 +132,17 @@ fn header_number(bytes: &[u8], pos: &mut usize, what: &str) -> Result<u32, Decod
         .ok()
         .and_then(|s| s.parse::<u32>().ok())
         .ok_or_else(|| DecodeError::Corrupt(format!("PNM {what} is not a number")))
+}
+
+/// GraphicsMagick's ScaleAnyToQuantum: round(v · MaxRGB / maxval), for
+/// `v ≤ maxval` and `maxval` in 1..=65535.
+pub(super) fn scale_to_quantum(v: u32, maxval: u32) -> u16 {
+    if maxval == 255 {
+        // Exact; also the common case.
+        return u16::from(v as u8) * 257;
+    }
+    let q = (f64::from(v) * f64::from(QUANTUM_MAX) / f64::from(maxval) + 0.5).floor();
+    q as u16 // in 0..=65535 because v ≤ maxval
 }
 
 fn decode_pnm(bytes: &[u8], kind: u8) -> Result<Raster, DecodeError> {
@@ -161,12 +172,7 @@ fn decode_pnm(bytes: &[u8], kind: u8) -> Result<Raster, DecodeError> {
                 "PNM sample {v} exceeds maxval {maxval}"
             )));
         }
-        if maxval == 255 {
-            // Exact; also the common case.
-            return Ok(u16::from(v as u8) * 257);
-        }
-        let q = (f64::from(v) * f64::from(QUANTUM_MAX) / f64::from(maxval) + 0.5).floor();
-        Ok(q as u16) // in 0..=65535 because v ≤ maxval
+        Ok(scale_to_quantum(v, maxval))
     };
     let samples: Vec<u16> = if matches!(kind, b'5' | b'6') {
         // Binary: exactly one whitespace byte after maxval, then the raster.

@@ -6,6 +6,7 @@
 mod error;
 mod grid;
 mod image;
+mod lut;
 mod meta;
 mod pixel;
 mod save;
@@ -44,17 +45,32 @@ pub fn load_map(yaml_path: &Path) -> Result<OccupancyGrid, MapError> {
             }
         }
     })?;
-    let raster = decode_image(&bytes).map_err(|e| match e {
+    // Byte-sample images (the usual 8-bit gray map) go straight to cells.
+    if let Some(fast) = lut::byte_sample_cells(&bytes, &meta) {
+        let (width, height, cells) = fast.map_err(|e| decode_error(e, &image_path))?;
+        return Ok(OccupancyGrid {
+            width,
+            height,
+            resolution_m: meta.resolution_m,
+            origin: meta.origin,
+            cells,
+        });
+    }
+    let raster = decode_image(&bytes).map_err(|e| decode_error(e, &image_path))?;
+    Ok(grid_from_raster(&raster, &meta))
+}
+
+fn decode_error(e: DecodeError, image_path: &Path) -> MapError {
+    match e {
         DecodeError::Unsupported(message) => MapError::UnsupportedImage {
-            path: image_path.clone(),
+            path: image_path.to_path_buf(),
             message,
         },
         DecodeError::Corrupt(message) => MapError::CorruptImage {
-            path: image_path.clone(),
+            path: image_path.to_path_buf(),
             message,
         },
-    })?;
-    Ok(grid_from_raster(&raster, &meta))
+    }
 }
 
 /// Converts a decoded image to a grid: values by [`PixelRule`], rows flipped so
