@@ -276,7 +276,8 @@ mod tests {
             &every_gray(),
         );
         cut.truncate(cut.len() - 20);
-        let fast = byte_sample_cells(&cut, &m).map_or_else(|| general(&cut, &m), |r| r);
+        // Its header reads, so the fast path decodes it and fails in the data.
+        let fast = byte_sample_cells(&cut, &m).expect("header read");
         assert_eq!(fast, general(&cut, &m));
         assert!(fast.is_err());
     }
