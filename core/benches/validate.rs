@@ -1,4 +1,6 @@
 //! Validating the whole bundled demo site (issue 2: target ≤ 100 ms, release, one core).
+//! Both 3000 × 2000 maps are decoded in full (missions carry them); the 8-bit gray
+//! fast path of `map::load_map` took this from 133 ms to 15 ms.
 
 use budde_core::config::validate::validate_paths;
 use criterion::{Criterion, criterion_group, criterion_main};
