@@ -58,9 +58,10 @@ impl Footprint {
         let nf = n as f64;
         let costs = costmap.costs();
         self.points.iter().all(|p| {
-            let fx = ((x + c * p.x - s * p.y - o.x) * inv_res).floor();
-            let fy = ((y + s * p.x + c * p.y - o.y) * inv_res).floor();
-            // NaN or off the window: NO_INFORMATION, rejected.
+            let fx = (x + c * p.x - s * p.y - o.x) * inv_res;
+            let fy = (y + s * p.x + c * p.y - o.y) * inv_res;
+            // NaN or off the window: NO_INFORMATION, rejected. On [0, n) the
+            // cast truncates as `floor` would (and needs no libm call).
             fx >= 0.0
                 && fy >= 0.0
                 && fx < nf

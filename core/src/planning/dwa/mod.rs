@@ -294,33 +294,47 @@ fn evaluate(
     let straight = w.abs() < STRAIGHT_OMEGA_RPS;
     let radius = if straight { 0.0 } else { v / w };
     let (mut s, mut c) = (s0, c0);
-    let (mut x, mut y);
+    let position = |c: f64, s: f64, t: f64| {
+        if straight {
+            (pose.x_m + v * t * c0, pose.y_m + v * t * s0)
+        } else {
+            (pose.x_m + radius * (s - s0), pose.y_m - radius * (c - c0))
+        }
+    };
     let mut clear_until_m = 0.0;
     let mut cost_sum = 0.0;
     if let Some(o) = out.as_deref_mut() {
         o.push(pose);
     }
-    for k in 1..=check_steps * sub {
-        // Rotate the heading by ω·dt exactly (no per-step sin/cos).
-        (c, s) = (c * cd - s * sd, s * cd + c * sd);
-        let t = k as f64 * dt;
-        if straight {
-            x = pose.x_m + v * t * c0;
-            y = pose.y_m + v * t * s0;
+    for k in 1..=check_steps {
+        let last = k * sub;
+        // Travel grows along the step: if it ends inside the clear radius, no
+        // sub-step needs a check and only the heading is carried (the same
+        // rotations as a checked step, so the arithmetic is identical).
+        if v.abs() * (last as f64 * dt) < clear_until_m {
+            for _ in 0..sub {
+                (c, s) = (c * cd - s * sd, s * cd + c * sd);
+            }
         } else {
-            x = pose.x_m + radius * (s - s0);
-            y = pose.y_m - radius * (c - c0);
-        }
-        let travelled_m = v.abs() * t;
-        if travelled_m >= clear_until_m {
-            let clear = footprint.clear_distance_m(costmap, x, y);
-            if clear > 0.0 {
-                clear_until_m = travelled_m + clear;
-            } else if !footprint.is_free(costmap, x, y, c, s) {
-                return None;
+            for j in (last - sub + 1)..=last {
+                // Rotate the heading by ω·dt exactly (no per-step sin/cos).
+                (c, s) = (c * cd - s * sd, s * cd + c * sd);
+                let t = j as f64 * dt;
+                let travelled_m = v.abs() * t;
+                if travelled_m >= clear_until_m {
+                    let (x, y) = position(c, s, t);
+                    let clear = footprint.clear_distance_m(costmap, x, y);
+                    if clear > 0.0 {
+                        clear_until_m = travelled_m + clear;
+                    } else if !footprint.is_free(costmap, x, y, c, s) {
+                        return None;
+                    }
+                }
             }
         }
-        if k % sub == 0 && k <= steps * sub {
+        if k <= steps {
+            let t = last as f64 * dt;
+            let (x, y) = position(c, s, t);
             if check
                 .moving
                 .iter()
@@ -332,7 +346,7 @@ fn evaluate(
             if let Some(o) = out.as_deref_mut() {
                 o.push(Pose2::new(x, y, pose.yaw_rad + w * t));
             }
-            if k == steps * sub {
+            if k == steps {
                 (end_x, end_y) = (x, y);
             }
         }
