@@ -1,7 +1,9 @@
 //! The whole dry run entrance → cardiology, seed 5 (which arrives), nominal
 //! crowd, LiDAR simulated: SPEC §5 "faster than real time", issue 6 target
 //! ≥ 50× real time (stretch 100×). Criterion times whole runs; the speed-up
-//! (simulated seconds per CPU second of this thread) is printed per run.
+//! (simulated seconds per wall second; the CPU time printed is this thread's
+//! only: the simulated LiDAR's columns also run on rayon's other threads) is
+//! printed per run.
 
 #![allow(clippy::unwrap_used)] // benchmark setup fails loudly
 
@@ -22,29 +24,30 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("dry_run");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(60));
-    group.bench_function("entrance_to_cardiology_seed5_lidar_cpu_time", |b| {
+    group.bench_function("entrance_to_cardiology_seed5_lidar_wall", |b| {
         b.iter_custom(|iters| {
-            let mut cpu = Duration::ZERO;
+            let mut total = Duration::ZERO;
             for _ in 0..iters {
                 let mut run = demo_site::dry_run(5, CrowdLevel::Nominal).unwrap();
                 let wall = Instant::now();
                 let cpu0 = demo_site::thread_cpu_time();
                 let summary = run.run(&mut []);
-                let spent = match (cpu0, demo_site::thread_cpu_time()) {
+                let spent = wall.elapsed();
+                let cpu = match (cpu0, demo_site::thread_cpu_time()) {
                     (Some(a), Some(b)) => b.saturating_sub(a),
-                    _ => wall.elapsed(),
+                    _ => spent,
                 };
                 assert_eq!(summary.outcome, Outcome::Arrived, "seed 5 arrives");
                 eprintln!(
-                    "dry run: {:.1} s simulated in {:.2} s CPU ({:.2} s wall): {:.1}× real time",
+                    "dry run: {:.1} s simulated in {:.2} s wall ({:.2} s CPU on this thread): {:.1}× real time (wall)",
                     summary.sim_time_s,
                     spent.as_secs_f64(),
-                    wall.elapsed().as_secs_f64(),
+                    cpu.as_secs_f64(),
                     summary.sim_time_s / spent.as_secs_f64()
                 );
-                cpu += spent;
+                total += spent;
             }
-            cpu
+            total
         })
     });
     group.finish();

@@ -141,6 +141,9 @@ fn thread_cpu_time() -> Option<Duration> {
     Some(Duration::from_nanos(ns))
 }
 
+/// The calling thread's CPU time only: since the columns are cast on rayon's
+/// threads this is the share left on this thread, not the scan's cost; the
+/// wall-time benches above are the figure to read.
 fn bench_scan_cpu_time(c: &mut Criterion) {
     let (config, people) = site();
     let world = match World::from_config(&config) {

@@ -353,15 +353,22 @@ fn ground_points(
     if ground.len() != scan.ranges_m.len() {
         return;
     }
+    // One sin/cos per column, not per pixel.
+    let columns: Vec<(usize, f64, f64)> = (0..scan.cols)
+        .step_by(stride.max(1))
+        .filter_map(|c| {
+            let (sa, ca) = scan.col_azimuth_rad.get(c)?.sin_cos();
+            Some((c, sa, ca))
+        })
+        .collect();
     for r in 0..scan.rows {
         let ce = scan.row_elevation_rad[r].cos();
-        for c in (0..scan.cols).step_by(stride.max(1)) {
+        for &(c, sa, ca) in &columns {
             let k = r * scan.cols + c;
             let range = f64::from(scan.ranges_m[k]);
             if !ground[k] || !range.is_finite() || range <= 0.0 {
                 continue;
             }
-            let (sa, ca) = scan.col_azimuth_rad[c].sin_cos();
             out.push(Vec2::new(range * ce * ca, range * ce * sa));
         }
     }
