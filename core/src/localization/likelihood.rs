@@ -220,31 +220,29 @@ impl LikelihoodField {
         f64::from(self.distance_m[iy as usize * self.width + ix as usize])
     }
 
-    /// Likelihood at a map-frame point (nearest cell); 0 for non-finite points.
-    pub fn likelihood_at(&self, map_point: Vec2) -> f64 {
+    /// The cell holding a map-frame point; `None` for non-finite points.
+    fn cell_of(&self, map_point: Vec2) -> Option<(i64, i64)> {
         if !(map_point.x.is_finite() && map_point.y.is_finite()) {
-            return 0.0;
+            return None;
         }
         let g = self.origin.inverse_transform_point(map_point);
-        let (ix, iy) = (
-            (g.x / self.resolution_m).floor(),
-            (g.y / self.resolution_m).floor(),
-        );
-        f64::from(self.cell_likelihood(ix as i64, iy as i64))
+        Some((
+            (g.x / self.resolution_m).floor() as i64,
+            (g.y / self.resolution_m).floor() as i64,
+        ))
+    }
+
+    /// Likelihood at a map-frame point (nearest cell); 0 for non-finite points.
+    pub fn likelihood_at(&self, map_point: Vec2) -> f64 {
+        self.cell_of(map_point)
+            .map_or(0.0, |(ix, iy)| f64::from(self.cell_likelihood(ix, iy)))
     }
 
     /// Capped distance (m) from a map-frame point (nearest cell) to the
     /// nearest mapped obstacle; 0 for non-finite points.
     pub fn distance_at_m(&self, map_point: Vec2) -> f64 {
-        if !(map_point.x.is_finite() && map_point.y.is_finite()) {
-            return 0.0;
-        }
-        let g = self.origin.inverse_transform_point(map_point);
-        let (ix, iy) = (
-            (g.x / self.resolution_m).floor(),
-            (g.y / self.resolution_m).floor(),
-        );
-        self.cell_distance_m(ix as i64, iy as i64)
+        self.cell_of(map_point)
+            .map_or(0.0, |(ix, iy)| self.cell_distance_m(ix, iy))
     }
 
     /// Expresses a map-frame pose in the grid frame.
