@@ -30,7 +30,7 @@ use crate::tracking::{Tracker, UserSelector};
 use std::sync::Arc;
 
 /// The whole onboard stack for one mission.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Stack {
     params: StackParams,
     front: LocalizationFront,

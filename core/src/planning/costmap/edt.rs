@@ -10,7 +10,7 @@
 pub const FAR_CELLS2: f64 = 1e10;
 
 /// Reusable buffers, so the transform allocates only when the grid grows.
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct Edt {
     column: Vec<f64>,
     out: Vec<f64>,

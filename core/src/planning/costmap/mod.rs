@@ -51,7 +51,7 @@ const MAP_OCCUPIED_MIN: i8 = 65;
 const DISTANCE_SLACK_M: f64 = 1e-9;
 
 /// The rolling costmap.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Costmap {
     params: CostmapParams,
     n: usize,
