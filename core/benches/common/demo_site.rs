@@ -42,6 +42,7 @@ pub fn dry_run(seed: u64, crowd: CrowdLevel) -> Option<DryRun> {
 
 /// This thread's time on a CPU, from `/proc/thread-self/schedstat` (Linux);
 /// `None` elsewhere.
+#[allow(dead_code)] // included by several benches; not all of them read CPU time
 pub fn thread_cpu_time() -> Option<Duration> {
     let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
