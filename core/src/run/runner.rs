@@ -98,17 +98,7 @@ impl DryRun {
         let mut sim = match world {
             Some(w) => SimWorld::from_config(w, robot, profile, start, &config.scenario, datum)?,
             None => {
-                let map = &maps.navigability;
-                let occupied: Vec<bool> = map.cells.iter().map(|&c| c >= 65).collect();
-                let w = World::extruded_from_grid(
-                    map.width as usize,
-                    map.height as usize,
-                    map.resolution_m,
-                    map.origin.x_m,
-                    map.origin.y_m,
-                    &occupied,
-                    2.0,
-                )?;
+                let w = World::extruded_from_map(&maps.navigability)?;
                 SimWorld::new(w, robot, profile, start, &config.scenario, datum)?
             }
         };

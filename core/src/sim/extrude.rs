@@ -69,7 +69,32 @@ pub(crate) fn merge_cells(width: usize, height: usize, occupied: &[bool]) -> Vec
     done
 }
 
+/// Occupancy at or above this (Nav2's lethal threshold on 0–100 cells) is a
+/// wall when a site has no world file.
+const EXTRUDE_OCCUPIED_AT: i8 = 65;
+/// Height of the walls extruded from a map, metres (SPEC §3).
+const EXTRUDE_WALL_HEIGHT_M: f64 = 2.0;
+
 impl World {
+    /// The world of a site without a world file: its navigability map's
+    /// occupied cells extruded into 2 m walls (SPEC §3).
+    pub fn extruded_from_map(map: &crate::map::OccupancyGrid) -> Result<World, WorldError> {
+        let occupied: Vec<bool> = map
+            .cells
+            .iter()
+            .map(|&c| c >= EXTRUDE_OCCUPIED_AT)
+            .collect();
+        World::extruded_from_grid(
+            map.width as usize,
+            map.height as usize,
+            map.resolution_m,
+            map.origin.x_m,
+            map.origin.y_m,
+            &occupied,
+            EXTRUDE_WALL_HEIGHT_M,
+        )
+    }
+
     /// Extrudes the occupied cells of a grid (row-major, row `y = 0` at the
     /// bottom, the cell `(0, 0)` with its lower-left corner at the origin) into
     /// walls `wall_height_m` tall over a flat floor at z = 0; the site's

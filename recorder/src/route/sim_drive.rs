@@ -130,18 +130,8 @@ impl SimTeleop {
                 .map_err(|e| sim_err(&e))?,
             None => {
                 // As the dry run does without a world file: the map extruded 2 m.
-                let map = &site.maps.navigability;
-                let occupied: Vec<bool> = map.cells.iter().map(|&c| c >= 65).collect();
-                let w = World::extruded_from_grid(
-                    map.width as usize,
-                    map.height as usize,
-                    map.resolution_m,
-                    map.origin.x_m,
-                    map.origin.y_m,
-                    &occupied,
-                    2.0,
-                )
-                .map_err(|e| sim_err(&e))?;
+                let w =
+                    World::extruded_from_map(&site.maps.navigability).map_err(|e| sim_err(&e))?;
                 SimWorld::new(w, robot, profile, start, &scenario, site.datum)
                     .map_err(|e| sim_err(&e))?
             }
