@@ -141,12 +141,21 @@ fn a_kidnap_makes_the_robot_lost_and_it_stands_still() {
     }
 }
 
-/// Issue 6's first scenario at the bar it sets (seed 5; seeds 1–6 all
-/// arrive without a collision, five of them at the whole bar: see the README).
+/// Issue 6's first scenario at the bar it sets. Seeds 1–6 all meet it (see
+/// the README); these two are checked here: seed 2 meets a pedestrian head-on
+/// about 93 m along the route, where the robot used to pass at 0.16 m before
+/// the DWA's approach cost for walking people.
 #[test]
 fn entrance_to_cardiology_blind_nominal_crowd_arrives_safely() {
-    let mut run = dry_run(seeded(5));
+    for seed in [2, 5] {
+        arrives_safely(seed);
+    }
+}
+
+fn arrives_safely(seed: u64) {
+    let mut run = dry_run(seeded(seed));
     let s = run.run(&mut []);
+    eprintln!("seed {seed}: min clearance {:.3} m", s.min_clearance_m);
     assert_eq!(s.outcome, budde_core::run::Outcome::Arrived, "{}", s.reason);
     assert_eq!(s.reached, vec!["cardiology".to_string()]);
     assert_eq!(s.collisions, 0);

@@ -5,7 +5,9 @@
 //! ≤ one cell of travel (of the centre and of the footprint's corners), and
 //! scores the rest with one cost field of the end point,
 //! `w_path · lateral² − w_goal · (station_end − station_now)`,
-//! plus `w_clearance ·` the mean normalised cost under the centre.
+//! plus `w_clearance ·` the mean normalised cost under the centre, plus
+//! `w_people ·` the cost of the closest predicted approach to a walking person
+//! (our addition: the costmap's inflation only surrounds where people are now).
 //!
 //! Our additions, to make "no viable trajectory" and the goal well defined:
 //! - a trajectory must travel at least `min_travel_m` over the horizon (pure
@@ -303,6 +305,8 @@ fn evaluate(
     };
     let mut clear_until_m = 0.0;
     let mut cost_sum = 0.0;
+    // The closest predicted approach to a walking person, as a cost in [0, 1].
+    let mut people_cost: f64 = 0.0;
     if let Some(o) = out.as_deref_mut() {
         o.push(pose);
     }
@@ -335,12 +339,13 @@ fn evaluate(
         if k <= steps {
             let t = last as f64 * dt;
             let (x, y) = position(c, s, t);
-            if check
-                .moving
-                .iter()
-                .any(|m| m.touches(t, x, y, c, s, check.half_length_m, check.half_width_m))
-            {
-                return None;
+            for m in check.moving {
+                let gap_m = m.gap_m(t, x, y, c, s, check.half_length_m, check.half_width_m);
+                if gap_m < 0.0 {
+                    return None;
+                }
+                people_cost =
+                    people_cost.max(MovingObstacle::approach_cost(gap_m, p.people_comfort_m));
             }
             cost_sum += f64::from(costmap.cost_at(crate::geom::Vec2::new(x, y)));
             if let Some(o) = out.as_deref_mut() {
@@ -359,6 +364,7 @@ fn evaluate(
     let clearance = cost_sum / (steps as f64 * f64::from(MAX_NON_OBSTACLE));
     Some(
         p.w_path * end.lateral_m * end.lateral_m - p.w_goal * (end.station_m - station_now_m)
-            + p.w_clearance * clearance,
+            + p.w_clearance * clearance
+            + p.w_people * people_cost,
     )
 }

@@ -7,7 +7,7 @@ pub struct DwaParams {
     pub v_samples: usize,
     /// Yaw-rate samples across the window. Example: 40
     pub omega_samples: usize,
-    /// Forward-simulation horizon, seconds. Example: 3.0
+    /// Forward-simulation horizon, seconds. Example: 1.0
     pub horizon_s: f64,
     /// Simulation step (poses recorded and scored), seconds. Example: 0.1
     pub step_s: f64,
@@ -29,6 +29,12 @@ pub struct DwaParams {
     pub w_goal: f64,
     /// Weight of the mean normalised cost under the centre. Example: 0.5
     pub w_clearance: f64,
+    /// Weight of the closest predicted approach to a walking person (see
+    /// [`MovingObstacle::approach_cost`](super::MovingObstacle::approach_cost)). Example: 1.0
+    pub w_people: f64,
+    /// Gap beyond a walking person's kept radius under which an approach
+    /// costs, metres (the cost rises from 0 here to 1 at the radius). Example: 0.6
+    pub people_comfort_m: f64,
     /// Footprint length (along x), metres. Example: 0.6
     pub footprint_length_m: f64,
     /// Footprint width, metres. Example: 0.6
@@ -65,6 +71,8 @@ impl Default for DwaParams {
             w_path: 4.0,
             w_goal: 1.0,
             w_clearance: 0.5,
+            w_people: 1.0,
+            people_comfort_m: 0.6,
             footprint_length_m: 0.6,
             footprint_width_m: 0.6,
             min_travel_m: 0.05,
@@ -98,6 +106,7 @@ impl DwaParams {
             ("footprint_length_m", self.footprint_length_m),
             ("footprint_width_m", self.footprint_width_m),
             ("goal_decel_mps2", self.goal_decel_mps2),
+            ("people_comfort_m", self.people_comfort_m),
         ];
         for (name, value) in fields {
             if !(value.is_finite() && value > 0.0) {
@@ -112,6 +121,7 @@ impl DwaParams {
             ("w_path", self.w_path),
             ("w_goal", self.w_goal),
             ("w_clearance", self.w_clearance),
+            ("w_people", self.w_people),
             ("min_travel_m", self.min_travel_m),
             ("goal_tolerance_m", self.goal_tolerance_m),
             ("stopped_speed_mps", self.stopped_speed_mps),
