@@ -1,6 +1,9 @@
 //! One RS16 scan (16 × 1800 rays) in a site-sized world: ~500 wall segments
 //! (a 10 × 10 grid of rooms with door gaps), 50 objects, 20 people, grass and
-//! step-down regions. Target (issue 4): ≤ 2 ms a scan.
+//! step-down regions. Target (issue 4): ≤ 2 ms a scan. And one scan of the
+//! demo world `maps/niguarda/world.toml` with 20 people around the robot, as
+//! the dry run casts it (30 m range), on rayon's threads and on one thread
+//! (the scan's CPU cost; issue 6: ≤ 0.5 ms wall on 2 cores).
 
 use budde_core::geom::Vec2;
 use budde_core::sim::{
@@ -10,6 +13,7 @@ use budde_core::sim::{
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 fn wall(a: [f64; 2], b: [f64; 2]) -> WallConfig {
@@ -178,5 +182,59 @@ fn bench_scan_cpu_time(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_scan, bench_scan_cpu_time);
+/// The demo world and 20 people within 8 m of a pose on the entrance path.
+fn niguarda() -> Option<(World, Vec<PersonShape>)> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../maps/niguarda/world.toml");
+    let world = World::from_config(&WorldConfig::load(&path).ok()?).ok()?;
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let people = (0..20)
+        .map(|_| PersonShape {
+            position: Vec2::new(
+                45.0 + rng.random_range(-8.0..8.0),
+                37.75 + rng.random_range(-3.0..3.0),
+            ),
+            radius_m: 0.25,
+            height_m: rng.random_range(1.5..1.9),
+        })
+        .collect();
+    Some((world, people))
+}
+
+fn bench_scan_niguarda(c: &mut Criterion) {
+    let Some((world, people)) = niguarda() else {
+        eprintln!("demo world not found: skipping rs16_scan_niguarda");
+        return;
+    };
+    let sim = Rs16Sim::new(Rs16Params {
+        max_range_m: 30.0,
+        ..Rs16Params::default()
+    });
+    // The robot driving at 1 m/s along the corridor, pitching a little.
+    let pose = |col: usize| SensorPose {
+        x_m: 45.0 + 1e-4 * col as f64,
+        y_m: 37.75,
+        yaw_rad: 0.05,
+        pitch_rad: 0.03 * (col as f64 * 0.01).sin(),
+        roll_rad: 0.0,
+        ground_z_m: 0.0,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    c.bench_function("rs16_scan_niguarda_20_people", |b| {
+        b.iter(|| sim.scan(&world, &people, pose, &mut rng))
+    });
+    let Ok(one) = rayon::ThreadPoolBuilder::new().num_threads(1).build() else {
+        eprintln!("no one-thread pool: skipping rs16_scan_niguarda_one_thread");
+        return;
+    };
+    c.bench_function("rs16_scan_niguarda_20_people_one_thread", |b| {
+        b.iter(|| one.install(|| sim.scan(&world, &people, pose, &mut rng)))
+    });
+}
+
+criterion_group!(
+    benches,
+    bench_scan,
+    bench_scan_cpu_time,
+    bench_scan_niguarda
+);
 criterion_main!(benches);

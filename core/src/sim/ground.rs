@@ -25,6 +25,29 @@ pub(crate) struct Ground {
     pub regions: Vec<GroundRegion>,
     pub min_height_m: f64,
     pub max_height_m: f64,
+    /// Every region's index, ascending: the view of the whole ground.
+    all_regions: Vec<u32>,
+    /// Every region's boundary edges, region by region.
+    edges: Vec<GroundEdge>,
+}
+
+/// One edge of a region's boundary.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GroundEdge {
+    pub region: u32,
+    pub a: Vec2,
+    pub b: Vec2,
+}
+
+/// The regions and edges a set of rays may meet (a column's, or all): a
+/// culled view gives the same hits as the whole ground as long as it keeps,
+/// in order, every region whose box and every edge the rays can touch.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GroundView<'a> {
+    /// Region indices, ascending.
+    pub regions: &'a [u32],
+    /// Edges in the order of [`Ground::edges`].
+    pub edges: &'a [GroundEdge],
 }
 
 /// Offset past a region boundary used to sample the next region, metres.
@@ -40,19 +63,48 @@ impl Ground {
             .iter()
             .map(|r| r.height_m)
             .fold(base_height_m, f64::max);
+        let edges = regions
+            .iter()
+            .enumerate()
+            .flat_map(|(i, r)| {
+                let n = r.polygon.len();
+                (0..n).map(move |k| GroundEdge {
+                    region: i as u32,
+                    a: r.polygon[k],
+                    b: r.polygon[(k + 1) % n],
+                })
+            })
+            .collect();
         Ground {
             base_height_m,
+            all_regions: (0..regions.len() as u32).collect(),
+            edges,
             regions,
             min_height_m,
             max_height_m,
         }
     }
 
+    /// The whole ground as a view.
+    pub fn all(&self) -> GroundView<'_> {
+        GroundView {
+            regions: &self.all_regions,
+            edges: &self.edges,
+        }
+    }
+
     /// Ground level and surface at a point.
     pub fn at(&self, p: Vec2) -> (f64, Surface) {
-        self.regions
+        self.at_among(p, &self.all_regions)
+    }
+
+    /// As [`Ground::at`] over the given regions (ascending indices); the same
+    /// answer whenever they include every region whose box contains `p`.
+    fn at_among(&self, p: Vec2, regions: &[u32]) -> (f64, Surface) {
+        regions
             .iter()
             .rev()
+            .filter_map(|&i| self.regions.get(i as usize))
             .find(|r| r.bbox.distance_sq(p) == 0.0 && point_in_polygon(p, &r.polygon))
             .map_or((self.base_height_m, Surface::Floor), |r| {
                 (r.height_m, r.surface)
@@ -61,6 +113,18 @@ impl Ground {
 
     /// First hit of the ray with the ground (plane or riser) before `t_max`.
     pub fn first_hit(&self, ray: &Ray, t_max: f64) -> Option<(f64, HitKind)> {
+        self.first_hit_among(ray, t_max, self.all())
+    }
+
+    /// As [`Ground::first_hit`] over a view of the ground that keeps every
+    /// region and edge the ray can touch (the same operations, minus tests of
+    /// what the ray cannot meet, so the same hit to the bit).
+    pub fn first_hit_among(
+        &self,
+        ray: &Ray,
+        t_max: f64,
+        view: GroundView<'_>,
+    ) -> Option<(f64, HitKind)> {
         let (oz, dz) = (ray.o[2], ray.d[2]);
         // Beyond t_limit the ray is below every ground level (so it has hit
         // already) or above every level for good.
@@ -86,7 +150,12 @@ impl Ground {
             max: o.sup(&end),
         };
         let mut candidates = 0u64;
-        for (i, r) in self.regions.iter().enumerate().take(64) {
+        for (i, r) in view
+            .regions
+            .iter()
+            .take_while(|&&i| i < 64)
+            .filter_map(|&i| Some((i, self.regions.get(i as usize)?)))
+        {
             let overlaps = r.bbox.min.x <= seg.max.x
                 && r.bbox.max.x >= seg.min.x
                 && r.bbox.min.y <= seg.max.y
@@ -105,9 +174,9 @@ impl Ground {
                 .map(|t| (t, HitKind::Ground));
         }
         let mut t_cur = 0.0;
-        let (mut h, mut surface) = self.at(o);
+        let (mut h, mut surface) = self.at_among(o, view.regions);
         loop {
-            let t_next = self.next_crossing(o, d, t_cur, t_limit, candidates);
+            let t_next = next_crossing(view.edges, o, d, t_cur, t_limit, candidates);
             if t_cur > 0.0 && ray.z_at(t_cur) < h {
                 // Ran into the riser of a higher region.
                 return Some((t_cur, HitKind::StepDown));
@@ -119,29 +188,34 @@ impl Ground {
                 return None;
             }
             t_cur = t_next;
-            (h, surface) = self.at(ray.xy_at(t_cur + BOUNDARY_STEP_M));
+            (h, surface) = self.at_among(ray.xy_at(t_cur + BOUNDARY_STEP_M), view.regions);
         }
     }
+}
 
-    /// Nearest region-boundary crossing in `(t_after, t_limit)`, or `t_limit`.
-    fn next_crossing(&self, o: Vec2, d: Vec2, t_after: f64, t_limit: f64, candidates: u64) -> f64 {
-        let mut best = t_limit;
-        for (i, r) in self.regions.iter().enumerate() {
-            if i < 64 && candidates & (1 << i) == 0 {
-                continue;
-            }
-            let n = r.polygon.len();
-            for i in 0..n {
-                let (a, b) = (r.polygon[i], r.polygon[(i + 1) % n]);
-                if let Some(t) = ray_segment_t(o, d, a, b, best)
-                    && t > t_after + BOUNDARY_STEP_M
-                {
-                    best = t;
-                }
-            }
+/// Nearest crossing of a candidate region's boundary in `(t_after, t_limit)`,
+/// or `t_limit`.
+fn next_crossing(
+    edges: &[GroundEdge],
+    o: Vec2,
+    d: Vec2,
+    t_after: f64,
+    t_limit: f64,
+    candidates: u64,
+) -> f64 {
+    let mut best = t_limit;
+    for e in edges {
+        let i = e.region;
+        if i < 64 && candidates & (1 << i) == 0 {
+            continue;
         }
-        best
+        if let Some(t) = ray_segment_t(o, d, e.a, e.b, best)
+            && t > t_after + BOUNDARY_STEP_M
+        {
+            best = t;
+        }
     }
+    best
 }
 
 fn surface_kind(surface: Surface) -> HitKind {

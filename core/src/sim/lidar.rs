@@ -15,8 +15,10 @@ use rand_distr::{Distribution, Normal};
 
 use crate::geom::{Vec2, wrap_angle};
 
+use super::column::ColumnCandidates;
 use super::primitives::Ray;
 use super::raycast::{Hit, HitKind, PersonShape, PreparedPerson};
+use super::wedge::{Wedge, bounding_circle};
 use super::world::{DoorPanel, World};
 use rayon::prelude::*;
 
@@ -235,8 +237,11 @@ impl Rs16Sim {
         // laser by laser) so the scan does not depend on the thread count.
         let mut hits: Vec<Option<Hit>> = vec![None; rows * cols];
         let cast_column = |c: usize,
-                           column_people: &mut Vec<PreparedPerson>,
-                           column_doors: &mut Vec<DoorPanel>,
+                           (column_people, column_doors, candidates): &mut (
+            Vec<PreparedPerson>,
+            Vec<DoorPanel>,
+            ColumnCandidates,
+        ),
                            column_hits: &mut [Option<Hit>]|
          -> (f64, f64) {
             let pose = pose_at_column(c);
@@ -276,7 +281,8 @@ impl Rs16Sim {
             let last = self.row_sin_cos.last().copied().unwrap_or((0.0, 1.0));
             let o2 = Vec2::new(o[0], o[1]);
             column_doors.clear();
-            match Wedge::new(o2, plan(first), plan(last)) {
+            let wedge = Wedge::new(o2, plan(first), plan(last));
+            match &wedge {
                 Some(wedge) => {
                     column_people.extend(
                         prepared
@@ -290,6 +296,7 @@ impl Rs16Sim {
                             .filter(|(_, (c, r))| wedge.may_touch(*c, *r))
                             .map(|(p, _)| *p),
                     );
+                    candidates.gather(world, wedge, max_range);
                 }
                 None => {
                     column_people.extend_from_slice(&prepared);
@@ -303,19 +310,29 @@ impl Rs16Sim {
                     horiz[1] * ce + up[1] * se,
                     horiz[2] * ce + up[2] * se,
                 ];
-                *hit = world.cast_among(
-                    &Ray { o, d },
-                    max_range,
-                    column_people,
-                    column_doors,
-                    top_z_m,
-                );
+                let ray = Ray { o, d };
+                *hit = if wedge.is_some() {
+                    // The column's candidates: the same hits as cast_among.
+                    world.cast_with(
+                        &ray,
+                        max_range,
+                        (column_people, column_doors, top_z_m),
+                        |t_max| {
+                            world
+                                .ground
+                                .first_hit_among(&ray, t_max, candidates.ground())
+                        },
+                        |reach| candidates.first_solid(world, &ray, reach),
+                    )
+                } else {
+                    world.cast_among(&ray, max_range, column_people, column_doors, top_z_m)
+                };
             }
             (pose.pitch_rad, pose.roll_rad)
         };
         let angles: Vec<(f64, f64)> = if rows == 0 {
             (0..cols)
-                .map(|c| cast_column(c, &mut Vec::new(), &mut Vec::new(), &mut []))
+                .map(|c| cast_column(c, &mut Default::default(), &mut []))
                 .collect()
         } else {
             hits.par_chunks_mut(rows)
@@ -325,9 +342,10 @@ impl Rs16Sim {
                         (
                             Vec::with_capacity(prepared.len()),
                             Vec::with_capacity(panels.len()),
+                            ColumnCandidates::default(),
                         )
                     },
-                    |(people, doors), (c, column_hits)| cast_column(c, people, doors, column_hits),
+                    |state, (c, column_hits)| cast_column(c, state, column_hits),
                 )
                 .collect()
         };
@@ -370,100 +388,5 @@ impl Rs16Sim {
         } else {
             quantized as f32
         }
-    }
-}
-
-/// Centre and radius of a circle around a door panel's plan rectangle.
-fn bounding_circle(panel: &DoorPanel) -> (Vec2, f64) {
-    let center = panel.corners.iter().sum::<Vec2>() / panel.corners.len() as f64;
-    let radius_m = panel
-        .corners
-        .iter()
-        .map(|c| (c - center).norm())
-        .fold(0.0, f64::max);
-    // Slack for rounding: culling must never drop a true hit.
-    (center, radius_m * (1.0 + 1e-9) + 1e-9)
-}
-
-/// The plan wedge swept by one column's rays: apex, unit bisector, tangent of
-/// the half-angle. `None` when the wedge is not narrower than 180°.
-#[derive(Debug, Clone, Copy)]
-struct Wedge {
-    apex: Vec2,
-    bisector: Vec2,
-    tan_half: f64,
-}
-
-impl Wedge {
-    fn new(apex: Vec2, da: Vec2, db: Vec2) -> Option<Wedge> {
-        let (na, nb) = (da.norm(), db.norm());
-        if !(na > 0.0 && nb > 0.0) {
-            return None;
-        }
-        let (ua, ub) = (da / na, db / nb);
-        let sum = ua + ub;
-        let len = sum.norm();
-        if len < 1e-9 {
-            return None;
-        }
-        let bisector = sum / len;
-        let cos_half = ua.dot(&bisector);
-        if cos_half <= 1e-9 {
-            return None;
-        }
-        let sin_half = (ua.x * bisector.y - ua.y * bisector.x).abs();
-        // A little slack for rounding: culling must never drop a true hit.
-        Some(Wedge {
-            apex,
-            bisector,
-            tan_half: sin_half / cos_half * (1.0 + 1e-9) + 1e-12,
-        })
-    }
-
-    /// Conservative: true whenever the circle `(c, r)` meets the wedge. A point
-    /// q of the wedge has |lateral(q)| ≤ τ·along(q); moving by at most r to
-    /// the centre gives lateral ≤ r + τ·(along + r) and along ≥ −r.
-    #[inline]
-    fn may_touch(&self, c: Vec2, r: f64) -> bool {
-        let w = c - self.apex;
-        let along = w.dot(&self.bisector);
-        let lateral = (self.bisector.x * w.y - self.bisector.y * w.x).abs();
-        along >= -r && lateral <= r + self.tan_half * (along + r) + 1e-9
-    }
-}
-
-#[cfg(test)]
-#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
-mod tests {
-    use super::*;
-
-    #[test]
-    fn wedge_culling_is_conservative_and_selective() {
-        // Second method: sample rays densely across the wedge; any circle one of
-        // them meets must pass the cull.
-        let o = Vec2::new(1.0, -2.0);
-        let (da, db) = (Vec2::new(1.0, -0.05), Vec2::new(1.0, 0.08));
-        let wedge = Wedge::new(o, da, db).unwrap();
-        let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(5);
-        let mut rejected = 0;
-        for _ in 0..5000 {
-            let c = o + Vec2::new(
-                rand::Rng::random_range(&mut rng, -3.0..20.0),
-                rand::Rng::random_range(&mut rng, -4.0..4.0),
-            );
-            let r = 0.25;
-            let touched = (0..=200).any(|k| {
-                let s = f64::from(k) / 200.0;
-                let d = da * (1.0 - s) + db * s;
-                let w = c - o;
-                let t = (w.dot(&d) / d.norm_squared()).max(0.0);
-                (w - d * t).norm() <= r
-            });
-            let kept = wedge.may_touch(c, r);
-            assert!(kept || !touched, "dropped a touched circle at {c:?}");
-            rejected += usize::from(!kept);
-        }
-        assert!(rejected > 3000, "culls most: {rejected}");
-        assert!(Wedge::new(o, da, -da).is_none(), "reflex wedge: no culling");
     }
 }

@@ -12,6 +12,7 @@
 //! user and the crowd (`people/`) and the faults of a [`SimScenario`]
 //! (`scenario.rs`) against the stack's `Inputs`/`Outputs` boundary.
 
+mod column;
 mod doors;
 mod error;
 mod extrude;
@@ -20,6 +21,7 @@ mod lidar;
 mod primitives;
 mod raycast;
 pub mod truth;
+mod wedge;
 mod world;
 mod world_config;
 

@@ -119,7 +119,7 @@ impl Solids {
     }
 
     #[inline]
-    fn verts(&self, first: u32, len: u32) -> &[Vec2] {
+    pub fn verts(&self, first: u32, len: u32) -> &[Vec2] {
         let (a, b) = (first as usize, first as usize + len as usize);
         self.vertices.get(a..b).unwrap_or(&[])
     }
@@ -494,12 +494,35 @@ impl World {
         doors: &[DoorPanel],
         top_z_m: f64,
     ) -> Option<Hit> {
+        self.cast_with(
+            ray,
+            max_range_m,
+            (people, doors, top_z_m),
+            |t_max| self.ground.first_hit(ray, t_max),
+            |reach| self.first_solid_by_grid(ray, reach),
+        )
+    }
+
+    /// The order of every cast: the ground (`ground(max_range_m)`), then,
+    /// below the height cut, the static solids (`solids(reach)`: the nearest
+    /// hit before `reach`), the door panels and the people of `dynamic`
+    /// (people, doors, the [`World::top_z_m`] over them and the solids).
+    #[inline]
+    pub(crate) fn cast_with(
+        &self,
+        ray: &Ray,
+        max_range_m: f64,
+        dynamic: (&[PreparedPerson], &[DoorPanel], f64),
+        ground: impl FnOnce(f64) -> Option<(f64, HitKind)>,
+        solids: impl FnOnce(f64) -> Option<(f64, HitKind)>,
+    ) -> Option<Hit> {
+        let (people, doors, top_z_m) = dynamic;
         if max_range_m.is_nan() || max_range_m <= 0.0 {
             return None;
         }
         let mut best_t = max_range_m;
         let mut best_kind = None;
-        if let Some((t, kind)) = self.ground.first_hit(ray, best_t) {
+        if let Some((t, kind)) = ground(best_t) {
             best_t = t;
             best_kind = Some(kind);
         }
@@ -515,29 +538,10 @@ impl World {
         }
         let ground_t = best_t;
         best_t = reach;
-        let solids = &self.solids;
-        // Mailbox of recently tested solids: a wall spanning several cells
-        // along the ray is tested once.
-        let mut recent = [u32::MAX; MAILBOX];
-        let mut next_slot = 0;
-        self.grid
-            .traverse(ray.o2(), ray.d2(), best_t, |items, mut best| {
-                for &i in items {
-                    if recent.contains(&i) {
-                        continue;
-                    }
-                    recent[next_slot] = i;
-                    next_slot = (next_slot + 1) % MAILBOX;
-                    if let Some(s) = solids.solids.get(i as usize)
-                        && let Some(t) = solids.first_hit(s, ray, best)
-                    {
-                        best = t;
-                        best_kind = Some(s.kind);
-                        best_t = t;
-                    }
-                }
-                best
-            });
+        if let Some((t, kind)) = solids(reach) {
+            best_t = t;
+            best_kind = Some(kind);
+        }
         for panel in doors {
             let bbox = Aabb2::of_points(&panel.corners);
             if let Some(t) = prism_first_hit(&panel.corners, &bbox, panel.top_z_m, ray, best_t) {
@@ -554,6 +558,34 @@ impl World {
         // Nothing above the ground was hit: the ground's range stands.
         let range_m = if best_t >= reach { ground_t } else { best_t };
         best_kind.map(|kind| Hit { range_m, kind })
+    }
+
+    /// The nearest static solid hit before `t_max`, walking the grid.
+    fn first_solid_by_grid(&self, ray: &Ray, t_max: f64) -> Option<(f64, HitKind)> {
+        let solids = &self.solids;
+        let mut best_hit = None;
+        // Mailbox of recently tested solids: a wall spanning several cells
+        // along the ray is tested once.
+        let mut recent = [u32::MAX; MAILBOX];
+        let mut next_slot = 0;
+        self.grid
+            .traverse(ray.o2(), ray.d2(), t_max, |items, mut best| {
+                for &i in items {
+                    if recent.contains(&i) {
+                        continue;
+                    }
+                    recent[next_slot] = i;
+                    next_slot = (next_slot + 1) % MAILBOX;
+                    if let Some(s) = solids.solids.get(i as usize)
+                        && let Some(t) = solids.first_hit(s, ray, best)
+                    {
+                        best = t;
+                        best_hit = Some((t, s.kind));
+                    }
+                }
+                best
+            });
+        best_hit
     }
 }
 
