@@ -18,7 +18,7 @@ use super::ground::{GroundEdge, GroundView};
 use super::primitives::{Aabb2, Ray};
 use super::raycast::{HitKind, SolidShape};
 use super::wedge::Wedge;
-use super::world::World;
+use super::world::{Surface, World};
 
 /// Slack on the gathered area, metres: far above rounding, far below a cell.
 const GATHER_SLACK_M: f64 = 1e-6;
@@ -43,6 +43,8 @@ pub(crate) struct ColumnCandidates {
     epoch: u32,
     regions: Vec<u32>,
     edges: Vec<GroundEdge>,
+    /// Ground level and surface under the sensor.
+    at_origin: Option<(f64, Surface)>,
 }
 
 impl ColumnCandidates {
@@ -53,6 +55,7 @@ impl ColumnCandidates {
         self.regions.clear();
         self.edges.clear();
         let ground = &world.ground;
+        self.at_origin = Some(ground.at(wedge.apex));
         for (i, r) in ground.regions.iter().enumerate() {
             let b = &r.bbox;
             let corners = [
@@ -135,6 +138,7 @@ impl ColumnCandidates {
         GroundView {
             regions: &self.regions,
             edges: &self.edges,
+            at_origin: self.at_origin,
         }
     }
 
@@ -187,9 +191,20 @@ fn for_cells_under_triangle(world: &World, triangle: &[Vec2; 3], mut visit: impl
         min: bounds.min - Vec2::new(eps, eps),
         max: bounds.max + Vec2::new(eps, eps),
     };
-    let Some((_, _, iy0, iy1)) = grid.cell_range(&query) else {
+    if grid.nx == 0
+        || query.max.x < grid.bounds.min.x
+        || query.max.y < grid.bounds.min.y
+        || query.min.x > grid.bounds.max.x
+        || query.min.y > grid.bounds.max.y
+    {
         return;
-    };
+    }
+    // Clamped at 0 first, so truncation is floor (and inlines, unlike floor()).
+    let cell = |v: f64, lo: f64, n: usize| (((v - lo) / grid.cell_m).max(0.0) as usize).min(n - 1);
+    let (iy0, iy1) = (
+        cell(query.min.y, grid.bounds.min.y, grid.ny),
+        cell(query.max.y, grid.bounds.min.y, grid.ny),
+    );
     for iy in iy0..=iy1 {
         let y0 = grid.bounds.min.y + iy as f64 * grid.cell_m - eps;
         let y1 = y0 + grid.cell_m + 2.0 * eps;
@@ -215,14 +230,13 @@ fn for_cells_under_triangle(world: &World, triangle: &[Vec2; 3], mut visit: impl
         if x_lo > x_hi {
             continue;
         }
-        let row = Aabb2 {
-            min: Vec2::new(x_lo - eps, y0),
-            max: Vec2::new(x_hi + eps, y1),
-        };
-        if let Some((ix0, ix1, _, _)) = grid.cell_range(&row) {
-            for ix in ix0..=ix1 {
-                visit(grid.cell_items(ix, iy));
-            }
+        if x_hi + eps < grid.bounds.min.x || x_lo - eps > grid.bounds.max.x {
+            continue;
+        }
+        let ix0 = cell(x_lo - eps, grid.bounds.min.x, grid.nx);
+        let ix1 = cell(x_hi + eps, grid.bounds.min.x, grid.nx);
+        for ix in ix0..=ix1 {
+            visit(grid.cell_items(ix, iy));
         }
     }
 }

@@ -48,6 +48,8 @@ pub(crate) struct GroundView<'a> {
     pub regions: &'a [u32],
     /// Edges in the order of [`Ground::edges`].
     pub edges: &'a [GroundEdge],
+    /// `Ground::at` of the rays' common origin, if known.
+    pub at_origin: Option<(f64, Surface)>,
 }
 
 /// Offset past a region boundary used to sample the next region, metres.
@@ -90,6 +92,7 @@ impl Ground {
         GroundView {
             regions: &self.all_regions,
             edges: &self.edges,
+            at_origin: None,
         }
     }
 
@@ -174,7 +177,9 @@ impl Ground {
                 .map(|t| (t, HitKind::Ground));
         }
         let mut t_cur = 0.0;
-        let (mut h, mut surface) = self.at_among(o, view.regions);
+        let (mut h, mut surface) = view
+            .at_origin
+            .unwrap_or_else(|| self.at_among(o, view.regions));
         loop {
             let t_next = next_crossing(view.edges, o, d, t_cur, t_limit, candidates);
             if t_cur > 0.0 && ray.z_at(t_cur) < h {
