@@ -330,6 +330,39 @@ pub(crate) fn cylinder_first_hit(
     None
 }
 
+/// Separating-axis test of a convex polygon against a box (the bbox axes were
+/// already tested by the caller's cell range).
+pub(crate) fn convex_overlaps_box(verts: &[Vec2], cell: &Aabb2) -> bool {
+    let corners = [
+        cell.min,
+        Vec2::new(cell.max.x, cell.min.y),
+        cell.max,
+        Vec2::new(cell.min.x, cell.max.y),
+    ];
+    let n = verts.len();
+    for i in 0..n {
+        let e = verts[(i + 1) % n] - verts[i];
+        let axis = Vec2::new(-e.y, e.x);
+        let proj = |p: &Vec2| axis.dot(p);
+        let (pmin, pmax) = verts
+            .iter()
+            .map(proj)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
+        let (cmin, cmax) = corners
+            .iter()
+            .map(proj)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
+        if pmax < cmin || cmax < pmin {
+            return false;
+        }
+    }
+    true
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {

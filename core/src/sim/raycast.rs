@@ -7,8 +7,8 @@
 use crate::geom::Vec2;
 
 use super::primitives::{
-    Aabb2, OrientedBox, Ray, box_first_hit, cylinder_first_hit, point_polygon_distance,
-    prism_first_hit,
+    Aabb2, OrientedBox, Ray, box_first_hit, convex_overlaps_box, cylinder_first_hit,
+    point_polygon_distance, prism_first_hit,
 };
 use super::world::{DoorPanel, World};
 
@@ -160,39 +160,6 @@ impl Solids {
             SolidShape::Box(b) => convex_overlaps_box(&b.corners(), cell),
         }
     }
-}
-
-/// Separating-axis test of a convex polygon against a box (the bbox axes were
-/// already tested by the caller's cell range).
-fn convex_overlaps_box(verts: &[Vec2], cell: &Aabb2) -> bool {
-    let corners = [
-        cell.min,
-        Vec2::new(cell.max.x, cell.min.y),
-        cell.max,
-        Vec2::new(cell.min.x, cell.max.y),
-    ];
-    let n = verts.len();
-    for i in 0..n {
-        let e = verts[(i + 1) % n] - verts[i];
-        let axis = Vec2::new(-e.y, e.x);
-        let proj = |p: &Vec2| axis.dot(p);
-        let (pmin, pmax) = verts
-            .iter()
-            .map(proj)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                (a.min(x), b.max(x))
-            });
-        let (cmin, cmax) = corners
-            .iter()
-            .map(proj)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                (a.min(x), b.max(x))
-            });
-        if pmax < cmin || cmax < pmin {
-            return false;
-        }
-    }
-    true
 }
 
 /// Uniform grid over the static solids, cells in compressed rows.
