@@ -5,6 +5,7 @@
 //! the stack as it stood before each. Every iteration ticks a fresh copy on its
 //! own frame (the copy is made outside the timing), so the tick sees the same
 //! history as in the run: no replayed frame makes the robot seem to jump back.
+//! The localization front end alone is timed the same way.
 
 #![allow(clippy::unwrap_used)] // benchmark setup fails loudly
 
@@ -72,6 +73,19 @@ fn bench(c: &mut Criterion) {
                 (frames[k].0.clone(), k)
             },
             |(mut stack, k)| black_box(stack.tick(&frames[k].1, 0.1)),
+            BatchSize::LargeInput,
+        )
+    });
+    // The front end alone (perception, split into obstacle points and the
+    // matcher's slice, GNSS, localizer) on the same frames.
+    let mut k = 0;
+    c.bench_function("front_step_niguarda_dense_crowd", |b| {
+        b.iter_batched(
+            || {
+                k = (k + 1) % frames.len();
+                (frames[k].0.front().clone(), k)
+            },
+            |(mut front, k)| black_box(front.step(&frames[k].1, 0.1)),
             BatchSize::LargeInput,
         )
     });

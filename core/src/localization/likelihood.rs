@@ -110,6 +110,12 @@ impl MaxPooled {
         }
     }
 
+    /// The pooled values, row-major like the grid (for the matcher's
+    /// in-bounds fast path).
+    pub(crate) fn values(&self) -> &[f32] {
+        &self.values
+    }
+
     /// Pooled value of cell (ix, iy); 0 outside the grid.
     #[inline]
     pub fn at(&self, width: usize, height: usize, ix: i64, iy: i64) -> f32 {
@@ -210,6 +216,12 @@ impl LikelihoodField {
     #[inline]
     pub fn cell_likelihood(&self, ix: i64, iy: i64) -> f32 {
         cell_value(&self.likelihood, self.width, self.height, ix, iy)
+    }
+
+    /// The fine likelihood, row-major like the grid (for the matcher's
+    /// in-bounds fast path).
+    pub(crate) fn likelihood_values(&self) -> &[f32] {
+        &self.likelihood
     }
 
     /// Capped distance (m) of cell (ix, iy) to the nearest obstacle; the cap outside.

@@ -94,7 +94,71 @@ pub fn usable_points(scan: &[Vec2], max_points: usize) -> Vec<Vec2> {
 /// Points of one yaw candidate as base cell indices (pose translation included).
 struct YawCandidate {
     yaw_rad: f64,
+    cells: CandidateCells,
+}
+
+/// A candidate's cells, with their bounding box and row-major indices so that
+/// a shift that keeps every cell inside the grid is scored without the
+/// per-cell bounds test (same values, same summation order).
+struct CandidateCells {
     cells: Vec<(i64, i64)>,
+    /// `y · width + x` of every cell, valid where the cell is in the grid.
+    flat: Vec<i64>,
+    min: (i64, i64),
+    max: (i64, i64),
+}
+
+impl CandidateCells {
+    fn new(cells: Vec<(i64, i64)>, width: usize) -> Self {
+        let w = width as i64;
+        let flat = cells.iter().map(|&(x, y)| y * w + x).collect();
+        let min = cells
+            .iter()
+            .fold((i64::MAX, i64::MAX), |m, &(x, y)| (m.0.min(x), m.1.min(y)));
+        let max = cells
+            .iter()
+            .fold((i64::MIN, i64::MIN), |m, &(x, y)| (m.0.max(x), m.1.max(y)));
+        Self {
+            cells,
+            flat,
+            min,
+            max,
+        }
+    }
+
+    /// Whether every cell shifted by (dx, dy) lies in a `width × height` grid.
+    fn is_inside(&self, width: usize, height: usize, dx: i64, dy: i64) -> bool {
+        !self.cells.is_empty()
+            && self.min.0 + dx >= 0
+            && self.min.1 + dy >= 0
+            && self.max.0 + dx < width as i64
+            && self.max.1 + dy < height as i64
+    }
+
+    /// Mean of `values` (0 outside the grid) over the cells shifted by (dx, dy).
+    fn mean(&self, values: &[f32], width: usize, height: usize, dx: i64, dy: i64) -> f64 {
+        let sum: f64 = if self.is_inside(width, height, dx, dy) {
+            let offset = dy * width as i64 + dx;
+            // Every shifted index is in the grid (checked above), so in 0..len.
+            self.flat
+                .iter()
+                .map(|&i| f64::from(values[(i + offset) as usize]))
+                .sum()
+        } else {
+            self.cells
+                .iter()
+                .map(|&(x, y)| {
+                    let (ix, iy) = (x + dx, y + dy);
+                    if ix < 0 || iy < 0 || ix >= width as i64 || iy >= height as i64 {
+                        0.0
+                    } else {
+                        f64::from(values[iy as usize * width + ix as usize])
+                    }
+                })
+                .sum()
+        };
+        sum / self.cells.len() as f64
+    }
 }
 
 fn rotated_cells(points: &[Vec2], grid_pose: Pose2, res: f64) -> Vec<(i64, i64)> {
@@ -109,21 +173,14 @@ fn rotated_cells(points: &[Vec2], grid_pose: Pose2, res: f64) -> Vec<(i64, i64)>
         .collect()
 }
 
-fn fine_score(field: &LikelihoodField, cells: &[(i64, i64)], dx: i64, dy: i64) -> f64 {
-    let sum: f64 = cells
-        .iter()
-        .map(|&(x, y)| f64::from(field.cell_likelihood(x + dx, y + dy)))
-        .sum();
-    sum / cells.len() as f64
+fn fine_score(field: &LikelihoodField, cells: &CandidateCells, dx: i64, dy: i64) -> f64 {
+    let values = field.likelihood_values();
+    cells.mean(values, field.width(), field.height(), dx, dy)
 }
 
-fn coarse_score(field: &LikelihoodField, cells: &[(i64, i64)], dx: i64, dy: i64) -> f64 {
-    let (w, h) = (field.width(), field.height());
-    let sum: f64 = cells
-        .iter()
-        .map(|&(x, y)| f64::from(field.tracking_pool.at(w, h, x + dx, y + dy)))
-        .sum();
-    sum / cells.len() as f64
+fn coarse_score(field: &LikelihoodField, cells: &CandidateCells, dx: i64, dy: i64) -> f64 {
+    let values = field.tracking_pool.values();
+    cells.mean(values, field.width(), field.height(), dx, dy)
 }
 
 /// Matches `scan` (robot frame) against `field` around `predicted` (map frame).
@@ -163,7 +220,7 @@ pub fn match_points(
             let pose = Pose2::new(grid_pred.x_m, grid_pred.y_m, yaw_rad);
             YawCandidate {
                 yaw_rad,
-                cells: rotated_cells(points, pose, res),
+                cells: CandidateCells::new(rotated_cells(points, pose, res), field.width()),
             }
         })
         .collect();
@@ -190,6 +247,13 @@ pub fn match_points(
             .then(a.3.cmp(&b.3))
     });
 
+    // Fine scores computed while refining, kept for the surface pass (which
+    // would compute the same values again): index (yi, dx + n_xy, dy + n_xy).
+    let side = (2 * n_xy + 1) as usize;
+    let mut refined: Vec<Option<f64>> = vec![None; candidates.len() * side * side];
+    let refined_index = |yi: usize, dx: i64, dy: i64| {
+        (yi * side + (dx + n_xy) as usize) * side + (dy + n_xy) as usize
+    };
     let mut best = (f64::NEG_INFINITY, 0usize, 0i64, 0i64);
     for &(upper, yi, bx, by) in &blocks {
         if upper <= best.0 {
@@ -199,6 +263,7 @@ pub fn match_points(
         for dx in bx..(bx + k).min(n_xy + 1) {
             for dy in by..(by + k).min(n_xy + 1) {
                 let s = fine_score(field, cells, dx, dy);
+                refined[refined_index(yi, dx, dy)] = Some(s);
                 if s > best.0 {
                     best = (s, yi, dx, dy);
                 }
@@ -219,23 +284,30 @@ pub fn match_points(
     for j in -hy..=hy {
         let yi = best_yi as i64 + j;
         let cells_owned;
-        let (cells, yaw_rad) = if yi >= 0 && (yi as usize) < candidates.len() {
+        let is_candidate = yi >= 0 && (yi as usize) < candidates.len();
+        let (cells, yaw_rad) = if is_candidate {
             (
                 &candidates[yi as usize].cells,
                 candidates[yi as usize].yaw_rad,
             )
         } else {
             let yaw_rad = grid_pred.yaw_rad + (yi - n_yaw) as f64 * yaw_step;
-            cells_owned = rotated_cells(
-                points,
-                Pose2::new(grid_pred.x_m, grid_pred.y_m, yaw_rad),
-                res,
+            cells_owned = CandidateCells::new(
+                rotated_cells(
+                    points,
+                    Pose2::new(grid_pred.x_m, grid_pred.y_m, yaw_rad),
+                    res,
+                ),
+                field.width(),
             );
             (&cells_owned, yaw_rad)
         };
         for dx in (best_dx - hc)..=(best_dx + hc) {
             for dy in (best_dy - hc)..=(best_dy + hc) {
-                let s = fine_score(field, cells, dx, dy);
+                let cached = (is_candidate && dx.abs() <= n_xy && dy.abs() <= n_xy)
+                    .then(|| refined[refined_index(yi as usize, dx, dy)])
+                    .flatten();
+                let s = cached.unwrap_or_else(|| fine_score(field, cells, dx, dy));
                 let w = (gain * (s - best_score)).exp();
                 let x = Vector3::new(
                     dx as f64 * res,
@@ -283,4 +355,51 @@ pub fn match_points(
         score: best_score,
         n_points: points.len(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::localization::{FieldParams, GridView};
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn the_in_bounds_fast_path_scores_as_the_checked_lookup() {
+        // Reference: the mean of `cell_likelihood` (bounds-checked) per point.
+        // Exact equality, for shifts inside, across and outside the grid edge.
+        let (w, h) = (40u32, 30u32);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let occupied: Vec<bool> = (0..w * h).map(|_| rng.random_bool(0.05)).collect();
+        let grid = GridView {
+            width: w,
+            height: h,
+            resolution_m: 0.05,
+            origin: Pose2::default(),
+            occupied: &occupied,
+        };
+        let field = LikelihoodField::new(&grid, &FieldParams::default()).expect("valid grid");
+        for _ in 0..200 {
+            let cells: Vec<(i64, i64)> = (0..rng.random_range(1..50))
+                .map(|_| (rng.random_range(-5..45), rng.random_range(-5..35)))
+                .collect();
+            let fast = CandidateCells::new(cells.clone(), field.width());
+            for _ in 0..20 {
+                let (dx, dy) = (rng.random_range(-10..10), rng.random_range(-10..10));
+                let reference: f64 = cells
+                    .iter()
+                    .map(|&(x, y)| f64::from(field.cell_likelihood(x + dx, y + dy)))
+                    .sum::<f64>()
+                    / cells.len() as f64;
+                let got = fine_score(&field, &fast, dx, dy);
+                assert_eq!(got.to_bits(), reference.to_bits(), "{cells:?} {dx} {dy}");
+                let pooled: f64 = cells
+                    .iter()
+                    .map(|&(x, y)| f64::from(field.tracking_pool.at(40, 30, x + dx, y + dy)))
+                    .sum::<f64>()
+                    / cells.len() as f64;
+                let got = coarse_score(&field, &fast, dx, dy);
+                assert_eq!(got.to_bits(), pooled.to_bits());
+            }
+        }
+    }
 }

@@ -29,7 +29,10 @@ fn cross(o: Vec2, a: Vec2, b: Vec2) -> f64 {
 /// must have been removed by the caller.
 pub fn convex_hull(points: &mut [Vec2], hull: &mut Vec<Vec2>) {
     hull.clear();
-    points.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    // Unstable is enough: points equal under `total_cmp` on both axes are the
+    // same bits, so any order of them gives the same hull; it also spares the
+    // stable sort's buffer.
+    points.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     if points.len() < 3 {
         hull.extend_from_slice(points);
         hull.dedup();

@@ -69,17 +69,32 @@ pub fn angle_image(
     if rows < 2 {
         return;
     }
+    // ρ of each return once (it is read by the pairs above and below).
+    let rho = |r: usize, out: &mut Vec<f32>| {
+        out.clear();
+        out.extend((0..cols).map(|c| {
+            let i = r * cols + c;
+            if ranges_m[i] > 0.0 {
+                points[i][0].hypot(points[i][1])
+            } else {
+                0.0
+            }
+        }));
+    };
+    let (mut rho_here, mut rho_below) = (Vec::with_capacity(cols), Vec::with_capacity(cols));
+    rho(0, &mut rho_here);
     for r in 0..rows - 1 {
+        rho(r + 1, &mut rho_below);
         for c in 0..cols {
             let (i, j) = (r * cols + c, (r + 1) * cols + c);
             if ranges_m[i] <= 0.0 || ranges_m[j] <= 0.0 {
                 continue;
             }
-            let (a, b) = (points[i], points[j]);
-            let dz = (a[2] - b[2]).abs();
-            let drho = (a[0].hypot(a[1]) - b[0].hypot(b[1])).abs();
+            let dz = (points[i][2] - points[j][2]).abs();
+            let drho = (rho_here[c] - rho_below[c]).abs();
             alpha[i] = dz.atan2(drho);
         }
+        std::mem::swap(&mut rho_here, &mut rho_below);
     }
     let (last, above) = ((rows - 1) * cols, (rows - 2) * cols);
     alpha.copy_within(above..above + cols, last);

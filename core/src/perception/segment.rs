@@ -13,6 +13,53 @@ pub fn beta_rad(a: f32, b: f32, sin_psi: f32, cos_psi: f32) -> f32 {
     (d2 * sin_psi).atan2(d1 - d2 * cos_psi)
 }
 
+/// The test `beta_rad(a, b, sin ψ, cos ψ) > θ` without the `atan2f` where its
+/// answer is plain. For y = d2 sin ψ ≥ 0 and θ in (0, π/2), atan2(y, x) > θ
+/// exactly when the cross product g = y cos θ − x sin θ = |(x, y)| sin(φ − θ)
+/// is positive. Where |g| exceeds 1e-5 |(x, y)|₁ the angle is more than ~1e-5 rad
+/// from θ, far beyond the f32 `atan2f`'s error (a few 1e-7 rad), so the sign of g
+/// gives the same answer; nearer θ (and for any other input) the `atan2f` is
+/// taken. The decision is the same as the plain test's, bit for bit.
+#[derive(Debug, Clone, Copy)]
+pub struct BetaThreshold {
+    theta_rad: f32,
+    sin_theta: f64,
+    cos_theta: f64,
+    has_fast_path: bool,
+}
+
+/// Relative margin of the cross-product test (see [`BetaThreshold`]).
+const BETA_MARGIN: f64 = 1e-5;
+
+impl BetaThreshold {
+    pub fn new(theta_rad: f32) -> Self {
+        let t = f64::from(theta_rad);
+        let (sin_theta, cos_theta) = t.sin_cos();
+        Self {
+            theta_rad,
+            sin_theta,
+            cos_theta,
+            has_fast_path: t > 0.0 && t < std::f64::consts::FRAC_PI_2,
+        }
+    }
+
+    /// `beta_rad(a, b, sin_psi, cos_psi) > θ`.
+    #[inline]
+    pub fn is_exceeded(&self, a: f32, b: f32, sin_psi: f32, cos_psi: f32) -> bool {
+        // The same f32 operands as `beta_rad`.
+        let (d1, d2) = if a >= b { (a, b) } else { (b, a) };
+        let (y, x) = (d2 * sin_psi, d1 - d2 * cos_psi);
+        if self.has_fast_path && y >= 0.0 && x.is_finite() && y.is_finite() {
+            let (x, y) = (f64::from(x), f64::from(y));
+            let g = y * self.cos_theta - x * self.sin_theta;
+            if g.abs() > BETA_MARGIN * (x.abs() + y) {
+                return g > 0.0;
+            }
+        }
+        y.atan2(x) > self.theta_rad
+    }
+}
+
 /// Reusable buffers of the segmentation.
 #[derive(Debug, Default, Clone)]
 pub struct Segmenter {
@@ -52,6 +99,7 @@ impl Segmenter {
         }));
         labels.clear();
         labels.resize(rows * cols, 0);
+        let threshold = BetaThreshold::new(theta_rad);
         let candidate = |i: usize| ranges_m[i] > 0.0 && !ground[i];
         let mut next = 0u32;
         for start in 0..rows * cols {
@@ -76,7 +124,7 @@ impl Segmenter {
                     if labels[n] != 0 || !candidate(n) {
                         continue;
                     }
-                    if beta_rad(dp, ranges_m[n], s, c) > theta_rad {
+                    if threshold.is_exceeded(dp, ranges_m[n], s, c) {
                         labels[n] = next;
                         self.queue.push(n);
                     }
@@ -115,6 +163,42 @@ mod tests {
         // Same range, small step: β ≈ 90° − ψ/2.
         let got = beta_rad(3.0, 3.0, psi.sin(), psi.cos());
         assert!((got - (90f32.to_radians() - psi / 2.0)).abs() < 1e-5);
+    }
+
+    #[test]
+    fn the_threshold_decides_as_the_atan2_does() {
+        // Reference: the plain test `beta_rad(..) > θ`, exact equality, on random
+        // ranges and on pairs built to put β within 1e-6 rad of θ.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let steps: Vec<(f32, f32)> = [0.2f64, 2.0, 30.0, 179.0, 200.0, -3.0]
+            .iter()
+            .map(|d: &f64| {
+                let (s, c) = d.to_radians().abs().sin_cos();
+                (s as f32, c as f32)
+            })
+            .collect();
+        let mut fast = 0usize;
+        for theta_deg in [10.0f32, 5.0, 45.0, 0.0, 90.0, -1.0] {
+            let theta = theta_deg.to_radians();
+            let t = BetaThreshold::new(theta);
+            for k in 0..200_000 {
+                let (s, c) = steps[k % steps.len()];
+                let a: f32 = rng.random_range(0.05..150.0);
+                let b: f32 = if k % 2 == 0 {
+                    rng.random_range(0.05..150.0)
+                } else {
+                    // d1 − d2 cos ψ = d2 sin ψ / tan θ puts β at θ; jitter it.
+                    let d2 = a.min(rng.random_range(0.05..150.0));
+                    let x = d2 * s / theta.tan() * (1.0 + rng.random_range(-1e-6..1e-6));
+                    x + d2 * c
+                };
+                let plain = beta_rad(a, b, s, c) > theta;
+                assert_eq!(t.is_exceeded(a, b, s, c), plain, "{a} {b} {s} {c} {theta}");
+                fast += usize::from(plain);
+            }
+        }
+        assert!(fast > 0);
     }
 
     #[test]

@@ -22,6 +22,7 @@ pub struct LocalizationFront {
     pub(super) obstacle_local: Vec<Vec2>,
     slice: Vec<Vec2>,
     slice_bin_best: Vec<Option<(f64, Vec2)>>,
+    humans: Vec<HumanBox>,
     datum: Option<Datum>,
     localizer: Localizer,
     field: Arc<LikelihoodField>,
@@ -55,6 +56,7 @@ impl LocalizationFront {
             obstacle_local: Vec::new(),
             slice: Vec::new(),
             slice_bin_best: Vec::new(),
+            humans: Vec::new(),
             datum,
             localizer: Localizer::new(params.localization, start_pose),
             field,
@@ -136,13 +138,14 @@ impl LocalizationFront {
         self.slice_bin_best.clear();
         self.slice_bin_best.resize(bins, None);
         let margin = self.human_margin_m;
-        let humans: Vec<_> = self
-            .perceived
-            .clusters
-            .iter()
-            .filter(|c| c.is_human)
-            .map(|c| c.obb)
-            .collect();
+        self.humans.clear();
+        self.humans.extend(
+            self.perceived
+                .clusters
+                .iter()
+                .filter(|c| c.is_human)
+                .map(|c| HumanBox::new(&c.obb, margin)),
+        );
         for p in &self.perceived.obstacle_points {
             let (x, y, z) = (f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
             if !(x.is_finite() && y.is_finite() && z.is_finite()) {
@@ -152,19 +155,22 @@ impl LocalizationFront {
             if (self.obstacle_min_z_m..=self.obstacle_max_z_m).contains(&z) {
                 self.obstacle_local.push(q);
             }
-            if humans.iter().any(|b| inside_box(b, q, margin)) {
+            // The height test first: it is cheaper than the boxes and decides
+            // alone for most points (the result is the same in either order).
+            if !(self.slice_min_z_m..=self.slice_max_z_m).contains(&z) {
                 continue;
             }
-            if (self.slice_min_z_m..=self.slice_max_z_m).contains(&z) {
-                let q = motion.deskew(q);
-                let az = q.y.atan2(q.x);
-                let bin = (((az + std::f64::consts::PI) / std::f64::consts::TAU) * bins as f64)
-                    as usize
-                    % bins;
-                let r = q.norm();
-                if self.slice_bin_best[bin].is_none_or(|(best, _)| r < best) {
-                    self.slice_bin_best[bin] = Some((r, q));
-                }
+            if self.humans.iter().any(|b| b.contains(q)) {
+                continue;
+            }
+            let q = motion.deskew(q);
+            let az = q.y.atan2(q.x);
+            let bin = (((az + std::f64::consts::PI) / std::f64::consts::TAU) * bins as f64)
+                as usize
+                % bins;
+            let r = q.norm();
+            if self.slice_bin_best[bin].is_none_or(|(best, _)| r < best) {
+                self.slice_bin_best[bin] = Some((r, q));
             }
         }
         self.slice
@@ -220,18 +226,66 @@ impl SweepMotion {
         // The end pose in the column's frame: a circular arc.
         let turn = self.yaw_rate_rps * before_end_s;
         let run = self.speed_mps * before_end_s;
+        // `sin_cos` is `(sin, cos)`: computed once here and reused for the
+        // inverse transform (as `Pose2::inverse_transform_point` does it).
+        let (sin_turn, cos_turn) = turn.sin_cos();
         let (dx, dy) = if turn.abs() > 1e-9 {
-            (run * turn.sin() / turn, run * (1.0 - turn.cos()) / turn)
+            (run * sin_turn / turn, run * (1.0 - cos_turn) / turn)
         } else {
             (run, 0.0)
         };
-        Pose2::new(dx, dy, turn).inverse_transform_point(q)
+        let d = q - Vec2::new(dx, dy);
+        Vec2::new(
+            cos_turn * d.x + sin_turn * d.y,
+            -sin_turn * d.x + cos_turn * d.y,
+        )
     }
 }
 
-fn inside_box(b: &OrientedBox, p: Vec2, margin: f64) -> bool {
-    let local = Pose2::new(b.center.x, b.center.y, b.yaw_rad).inverse_transform_point(p);
-    local.x.abs() <= b.half_extents_m.x + margin && local.y.abs() <= b.half_extents_m.y + margin
+/// A human box grown by the margin, for the test "is this point inside":
+/// in the box's frame, |x| ≤ half length + margin and |y| ≤ half width +
+/// margin. The yaw's sine and cosine and the grown half extents are computed
+/// once per box, not per point, with the same float operations as
+/// `Pose2::inverse_transform_point` (the reference in the tests).
+#[derive(Debug, Clone, Copy)]
+struct HumanBox {
+    center: Vec2,
+    sin_yaw: f64,
+    cos_yaw: f64,
+    limit_x_m: f64,
+    limit_y_m: f64,
+    /// Squared radius of a circle holding the grown box, widened well past
+    /// the rounding of the rotation (≈ 1e-16 relative): a point outside it
+    /// is outside the box, without the rotation.
+    reject_sq_m2: f64,
+}
+
+impl HumanBox {
+    fn new(b: &OrientedBox, margin: f64) -> Self {
+        // `Pose2::inverse_transform_point` takes `sin_cos` of the yaw.
+        let (sin_yaw, cos_yaw) = b.yaw_rad.sin_cos();
+        let limit_x_m = b.half_extents_m.x + margin;
+        let limit_y_m = b.half_extents_m.y + margin;
+        Self {
+            center: b.center,
+            sin_yaw,
+            cos_yaw,
+            limit_x_m,
+            limit_y_m,
+            reject_sq_m2: (limit_x_m * limit_x_m + limit_y_m * limit_y_m) * (1.0 + 1e-6) + 1e-9,
+        }
+    }
+
+    fn contains(&self, p: Vec2) -> bool {
+        let d = p - self.center;
+        // NaN boxes fail this reject and the exact test below, as in `inside_box`.
+        if d.x * d.x + d.y * d.y > self.reject_sq_m2 {
+            return false;
+        }
+        let (s, c) = (self.sin_yaw, self.cos_yaw);
+        let local = Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
+        local.x.abs() <= self.limit_x_m && local.y.abs() <= self.limit_y_m
+    }
 }
 
 #[cfg(test)]
@@ -287,6 +341,87 @@ mod tests {
         // No motion: the deskew is the identity, the points stay exact.
         front.split_points(SweepMotion::default());
         assert_eq!(front.slice(), &[Vec2::new(2.0, 0.0)]);
+    }
+
+    /// The straightforward box test the split used to make per point.
+    fn inside_box(b: &OrientedBox, p: Vec2, margin: f64) -> bool {
+        let local = Pose2::new(b.center.x, b.center.y, b.yaw_rad).inverse_transform_point(p);
+        local.x.abs() <= b.half_extents_m.x + margin && local.y.abs() <= b.half_extents_m.y + margin
+    }
+
+    /// The deskew as first written: `sin`, `cos`, then a `Pose2` transform.
+    fn deskew_reference(m: &SweepMotion, q: Vec2) -> Vec2 {
+        if m.sweep_s == 0.0 {
+            return q;
+        }
+        let fraction = (-q.y.atan2(q.x) / std::f64::consts::TAU).rem_euclid(1.0);
+        let before_end_s = m.sweep_s * (1.0 - fraction);
+        let turn = m.yaw_rate_rps * before_end_s;
+        let run = m.speed_mps * before_end_s;
+        let (dx, dy) = if turn.abs() > 1e-9 {
+            (run * turn.sin() / turn, run * (1.0 - turn.cos()) / turn)
+        } else {
+            (run, 0.0)
+        };
+        Pose2::new(dx, dy, turn).inverse_transform_point(q)
+    }
+
+    #[test]
+    fn the_fast_box_and_deskew_equal_the_straightforward_ones() {
+        // Exact equality (bits) against the reference on random boxes and
+        // points, many of them on or near the grown box's edges and corners.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let mut inside = 0usize;
+        for _ in 0..2_000 {
+            let b = OrientedBox {
+                center: Vec2::new(rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)),
+                half_extents_m: Vec2::new(rng.random_range(0.0..0.6), rng.random_range(0.0..0.4)),
+                yaw_rad: rng.random_range(-1.6..1.6),
+            };
+            let margin = [0.15, 0.0, -0.05][rng.random_range(0..3)];
+            let fast = HumanBox::new(&b, margin);
+            let (s, c) = b.yaw_rad.sin_cos();
+            for _ in 0..200 {
+                // A point at a random local position, or on an edge / corner.
+                let lx = b.half_extents_m.x + margin;
+                let ly = b.half_extents_m.y + margin;
+                let (u, v) = match rng.random_range(0..3) {
+                    0 => (rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)),
+                    1 => (
+                        lx * [-1.0, 1.0][rng.random_range(0..2)],
+                        rng.random_range(-ly..=ly.abs()),
+                    ),
+                    _ => (lx, ly),
+                };
+                let p = b.center + Vec2::new(c * u - s * v, s * u + c * v);
+                let want = inside_box(&b, p, margin);
+                assert_eq!(fast.contains(p), want, "{b:?} {margin} {p:?}");
+                inside += usize::from(want);
+            }
+        }
+        assert!(inside > 10_000, "{inside}");
+        let nan = OrientedBox {
+            center: Vec2::new(f64::NAN, 0.0),
+            half_extents_m: Vec2::new(0.3, 0.3),
+            yaw_rad: 0.0,
+        };
+        assert!(!HumanBox::new(&nan, 0.15).contains(Vec2::new(0.0, 0.0)));
+
+        for _ in 0..20_000 {
+            let m = SweepMotion {
+                speed_mps: rng.random_range(-1.5..1.5),
+                yaw_rate_rps: [0.0, 1e-12, rng.random_range(-1.0..1.0)][rng.random_range(0..3)],
+                sweep_s: [0.0, 0.1][rng.random_range(0..2)],
+            };
+            let q = Vec2::new(rng.random_range(-30.0..30.0), rng.random_range(-30.0..30.0));
+            let (got, want) = (m.deskew(q), deskew_reference(&m, q));
+            assert_eq!(
+                (got.x.to_bits(), got.y.to_bits()),
+                (want.x.to_bits(), want.y.to_bits()),
+                "{m:?} {q:?}"
+            );
+        }
     }
 
     #[test]

@@ -92,4 +92,9 @@ impl Stack {
     pub fn is_complete(&self) -> bool {
         self.mission_complete
     }
+
+    /// The localization front end (perception, slice, localizer) as it stands.
+    pub fn front(&self) -> &LocalizationFront {
+        &self.front
+    }
 }
