@@ -38,6 +38,41 @@ pub fn convex_hull(points: &mut [Vec2], hull: &mut Vec<Vec2>) {
         hull.dedup();
         return;
     }
+    // The chain in a slice with its length in a local: the same pushes and
+    // pops as on the `Vec`, without storing the length at every step. There
+    // are 2n − 1 pushes in all, so 2n slots always suffice.
+    hull.resize(2 * points.len(), Vec2::zeros());
+    let chain = hull.as_mut_slice();
+    let mut len = 0usize;
+    for &p in points.iter() {
+        while len >= 2 && cross(chain[len - 2], chain[len - 1], p) <= 0.0 {
+            len -= 1;
+        }
+        chain[len] = p;
+        len += 1;
+    }
+    let lower_len = len + 1;
+    for &p in points.iter().rev().skip(1) {
+        while len >= lower_len && cross(chain[len - 2], chain[len - 1], p) <= 0.0 {
+            len -= 1;
+        }
+        chain[len] = p;
+        len += 1;
+    }
+    // The last point pushed is the first one again.
+    hull.truncate(len - 1);
+}
+
+#[cfg(test)]
+/// Andrew's monotone chain as first written, on the `Vec` (the reference).
+fn convex_hull_reference(points: &mut [Vec2], hull: &mut Vec<Vec2>) {
+    hull.clear();
+    points.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    if points.len() < 3 {
+        hull.extend_from_slice(points);
+        hull.dedup();
+        return;
+    }
     for &p in points.iter() {
         while hull.len() >= 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
             hull.pop();
@@ -181,6 +216,39 @@ mod tests {
                 .fold(f64::MAX, f64::min);
             assert!(exact <= brute + 1e-12, "{exact} > {brute}");
             assert!(brute - exact < 1e-3 * brute, "{exact} vs {brute}");
+        }
+    }
+
+    #[test]
+    fn the_hull_equals_the_reference_chain() {
+        // Exact equality with the stable-sorted chain on the Vec, on clouds with
+        // duplicates, collinear runs and near-collinear noise (as on a wall).
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+        for case in 0..400 {
+            let n = rng.random_range(0..300);
+            let mut pts: Vec<Vec2> = (0..n)
+                .map(|_| match case % 3 {
+                    0 => Vec2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)),
+                    // A wall: points on a line with 1e-9 m of noise.
+                    1 => {
+                        let t: f64 = rng.random_range(0.0..4.0);
+                        Vec2::new(
+                            2.0 + 0.7 * t,
+                            -1.0 + 0.3 * t + rng.random_range(-1e-9..1e-9),
+                        )
+                    }
+                    // A coarse lattice: many duplicates and collinear points.
+                    _ => Vec2::new(
+                        f64::from(rng.random_range(0..4)) * 0.1,
+                        f64::from(rng.random_range(0..4)) * 0.1,
+                    ),
+                })
+                .collect();
+            let mut copy = pts.clone();
+            let (mut fast, mut reference) = (Vec::new(), Vec::new());
+            convex_hull(&mut pts, &mut fast);
+            convex_hull_reference(&mut copy, &mut reference);
+            assert_eq!(fast, reference, "case {case}");
         }
     }
 

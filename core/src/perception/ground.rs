@@ -113,19 +113,24 @@ pub fn smooth_columns(alpha: &[f32], rows: usize, cols: usize, out: &mut Vec<f32
         return;
     }
     for r in 2..rows - 2 {
-        for c in 0..cols {
+        // The five rows of the window as slices: the same sums, term by term
+        // in the same order, without the index arithmetic per tap.
+        let window: [&[f32]; 5] =
+            std::array::from_fn(|k| &alpha[(r + k - 2) * cols..(r + k - 1) * cols]);
+        let out_row = &mut out[r * cols..(r + 1) * cols];
+        for (c, o) in out_row.iter_mut().enumerate() {
             let mut acc = 0.0;
             let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
             let mut complete = true;
-            for (k, w) in SG5.iter().enumerate() {
-                let v = alpha[(r + k - 2) * cols + c];
+            for (w, row) in SG5.iter().zip(&window) {
+                let v = row[c];
                 complete &= v.is_finite();
                 acc += w * v;
                 lo = lo.min(v);
                 hi = hi.max(v);
             }
             if complete {
-                out[r * cols + c] = (acc / 35.0).clamp(lo, hi);
+                *o = (acc / 35.0).clamp(lo, hi);
             }
         }
     }
@@ -143,7 +148,7 @@ pub fn label_ground(
     start_max_alpha_rad: f32,
     max_delta_alpha_rad: f32,
     ground: &mut Vec<bool>,
-    queue: &mut Vec<usize>,
+    queue: &mut Vec<(usize, usize)>,
 ) {
     ground.clear();
     ground.resize(rows * cols, false);
@@ -159,26 +164,27 @@ pub fn label_ground(
             continue;
         }
         ground[i] = true;
-        queue.push(i);
+        queue.push((r, c));
         // Depth-first order labels the same set as breadth-first: the set is the
         // connected component under the |Δα| relation, whatever the visiting order.
-        while let Some(p) = queue.pop() {
-            let (pr, pc) = (p / cols, p % cols);
-            let ap = smoothed_alpha[p];
+        // (row, column) on the queue: no division per visited pixel.
+        while let Some((pr, pc)) = queue.pop() {
+            let ap = smoothed_alpha[pr * cols + pc];
             let neighbours = [
-                (pr > 0).then(|| p - cols),
-                (pr + 1 < rows).then(|| p + cols),
-                Some(pr * cols + (pc + cols - 1) % cols),
-                Some(pr * cols + (pc + 1) % cols),
+                (pr > 0).then(|| (pr - 1, pc)),
+                (pr + 1 < rows).then(|| (pr + 1, pc)),
+                Some((pr, if pc == 0 { cols - 1 } else { pc - 1 })),
+                Some((pr, if pc + 1 == cols { 0 } else { pc + 1 })),
             ];
-            for n in neighbours.into_iter().flatten() {
+            for (nr, nc) in neighbours.into_iter().flatten() {
+                let n = nr * cols + nc;
                 if ground[n] || ranges_m[n] <= 0.0 {
                     continue;
                 }
                 let an = smoothed_alpha[n];
                 if (an - ap).abs() < max_delta_alpha_rad {
                     ground[n] = true;
-                    queue.push(n);
+                    queue.push((nr, nc));
                 }
             }
         }

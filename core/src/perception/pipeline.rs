@@ -56,7 +56,7 @@ pub struct Perception {
     points: Vec<[f32; 3]>,
     alpha: Vec<f32>,
     alpha_smooth: Vec<f32>,
-    queue: Vec<usize>,
+    queue: Vec<(usize, usize)>,
     segmenter: Segmenter,
     labels: Vec<u32>,
     segment_count: u32,

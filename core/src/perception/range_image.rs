@@ -149,16 +149,20 @@ pub fn repair_small_holes(
         return 0;
     }
     let mut filled = 0;
-    for r in 0..rows {
-        let row = r * cols;
+    for (src, dst) in ranges_m
+        .chunks_exact(cols)
+        .zip(out.chunks_exact_mut(cols))
+        .take(rows)
+    {
         for c in 0..cols {
-            if is_return(ranges_m[row + c]) {
+            if is_return(src[c]) {
                 continue;
             }
-            let left = ranges_m[row + (c + cols - 1) % cols];
-            let right = ranges_m[row + (c + 1) % cols];
+            // Neighbours along the row; azimuth wraps (no division per pixel).
+            let left = src[if c == 0 { cols - 1 } else { c - 1 }];
+            let right = src[if c + 1 == cols { 0 } else { c + 1 }];
             if is_return(left) && is_return(right) && (left - right).abs() <= max_gap_diff_m {
-                out[row + c] = 0.5 * (left + right);
+                dst[c] = 0.5 * (left + right);
                 filled += 1;
             }
         }

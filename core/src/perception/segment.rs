@@ -67,7 +67,7 @@ pub struct Segmenter {
     row_step: Vec<(f32, f32)>,
     /// (sin ψ, cos ψ) between column c and c + 1 (the last wraps to column 0).
     col_step: Vec<(f32, f32)>,
-    queue: Vec<usize>,
+    queue: Vec<(usize, usize)>,
 }
 
 impl Segmenter {
@@ -109,24 +109,27 @@ impl Segmenter {
             next += 1;
             labels[start] = next;
             self.queue.clear();
-            self.queue.push(start);
-            while let Some(p) = self.queue.pop() {
-                let (pr, pc) = (p / cols, p % cols);
+            self.queue.push((start / cols, start % cols));
+            // (row, column) on the queue: no division per visited pixel.
+            while let Some((pr, pc)) = self.queue.pop() {
+                let p = pr * cols + pc;
                 let dp = ranges_m[p];
-                let left = (pc + cols - 1) % cols;
+                let left = if pc == 0 { cols - 1 } else { pc - 1 };
+                let right = if pc + 1 == cols { 0 } else { pc + 1 };
                 let neighbours = [
-                    (pr > 0).then(|| (p - cols, self.row_step[pr - 1])),
-                    (pr + 1 < rows).then(|| (p + cols, self.row_step[pr])),
-                    Some((pr * cols + left, self.col_step[left])),
-                    Some((pr * cols + (pc + 1) % cols, self.col_step[pc])),
+                    (pr > 0).then(|| (pr - 1, pc, self.row_step[pr - 1])),
+                    (pr + 1 < rows).then(|| (pr + 1, pc, self.row_step[pr])),
+                    Some((pr, left, self.col_step[left])),
+                    Some((pr, right, self.col_step[pc])),
                 ];
-                for (n, (s, c)) in neighbours.into_iter().flatten() {
+                for (nr, nc, (s, c)) in neighbours.into_iter().flatten() {
+                    let n = nr * cols + nc;
                     if labels[n] != 0 || !candidate(n) {
                         continue;
                     }
                     if threshold.is_exceeded(dp, ranges_m[n], s, c) {
                         labels[n] = next;
-                        self.queue.push(n);
+                        self.queue.push((nr, nc));
                     }
                 }
             }
