@@ -161,6 +161,49 @@ impl CandidateCells {
     }
 }
 
+impl CandidateCells {
+    /// [`CandidateCells::mean`] for the shifts (dx, dys[j]) into `out[j]`.
+    /// Four in-bounds shifts are summed in one pass over the cells, each in
+    /// its own accumulator and in the cells' order: the same sums as one at a
+    /// time, but four independent chains of additions instead of one.
+    fn means(
+        &self,
+        values: &[f32],
+        width: usize,
+        height: usize,
+        dx: i64,
+        dys: &[i64],
+        out: &mut [f64],
+    ) {
+        let mut j = 0;
+        while j + 4 <= dys.len() {
+            let d = [dys[j], dys[j + 1], dys[j + 2], dys[j + 3]];
+            if d.iter().all(|&dy| self.is_inside(width, height, dx, dy)) {
+                let w = width as i64;
+                let off = d.map(|dy| dy * w + dx);
+                let mut sum = [0.0f64; 4];
+                for &i in &self.flat {
+                    // Every shifted index is in the grid (checked above).
+                    for (acc, o) in sum.iter_mut().zip(off) {
+                        *acc += f64::from(values[(i + o) as usize]);
+                    }
+                }
+                for (k, acc) in sum.iter().enumerate() {
+                    out[j + k] = acc / self.cells.len() as f64;
+                }
+            } else {
+                for k in 0..4 {
+                    out[j + k] = self.mean(values, width, height, dx, d[k]);
+                }
+            }
+            j += 4;
+        }
+        for k in j..dys.len() {
+            out[k] = self.mean(values, width, height, dx, dys[k]);
+        }
+    }
+}
+
 fn rotated_cells(points: &[Vec2], grid_pose: Pose2, res: f64) -> Vec<(i64, i64)> {
     let (s, c) = grid_pose.yaw_rad.sin_cos();
     points
@@ -178,6 +221,7 @@ fn fine_score(field: &LikelihoodField, cells: &CandidateCells, dx: i64, dy: i64)
     cells.mean(values, field.width(), field.height(), dx, dy)
 }
 
+#[cfg(test)]
 fn coarse_score(field: &LikelihoodField, cells: &CandidateCells, dx: i64, dy: i64) -> f64 {
     let values = field.tracking_pool.values();
     cells.mean(values, field.width(), field.height(), dx, dy)
@@ -228,13 +272,17 @@ pub fn match_points(
     // Coarse pass: one upper bound per (yaw, block of k×k translations).
     let k = field.tracking_pool.window_cells.max(1) as i64;
     let mut blocks: Vec<(f64, usize, i64, i64)> = Vec::new();
+    let (width, height) = (field.width(), field.height());
+    let block_ys: Vec<i64> = (-n_xy..=n_xy).step_by(k as usize).collect();
+    let mut scores = vec![0.0; block_ys.len().max(k as usize)];
     for (yi, cand) in candidates.iter().enumerate() {
         let mut bx = -n_xy;
         while bx <= n_xy {
-            let mut by = -n_xy;
-            while by <= n_xy {
-                blocks.push((coarse_score(field, &cand.cells, bx, by), yi, bx, by));
-                by += k;
+            let pool = field.tracking_pool.values();
+            cand.cells
+                .means(pool, width, height, bx, &block_ys, &mut scores);
+            for (&by, &s) in block_ys.iter().zip(&scores) {
+                blocks.push((s, yi, bx, by));
             }
             bx += k;
         }
@@ -260,9 +308,11 @@ pub fn match_points(
             break; // no remaining block can beat the best fine pose
         }
         let cells = &candidates[yi].cells;
+        let dys: Vec<i64> = (by..(by + k).min(n_xy + 1)).collect();
         for dx in bx..(bx + k).min(n_xy + 1) {
-            for dy in by..(by + k).min(n_xy + 1) {
-                let s = fine_score(field, cells, dx, dy);
+            let fine = field.likelihood_values();
+            cells.means(fine, width, height, dx, &dys, &mut scores);
+            for (&dy, &s) in dys.iter().zip(&scores) {
                 refined[refined_index(yi, dx, dy)] = Some(s);
                 if s > best.0 {
                     best = (s, yi, dx, dy);
@@ -399,6 +449,15 @@ mod tests {
                     / cells.len() as f64;
                 let got = coarse_score(&field, &fast, dx, dy);
                 assert_eq!(got.to_bits(), pooled.to_bits());
+                // Several shifts at once: each equal to the one-at-a-time mean.
+                let dys: Vec<i64> = (dy..dy + rng.random_range(0..10)).collect();
+                let mut many = vec![0.0; dys.len()];
+                let values = field.likelihood_values();
+                fast.means(values, 40, 30, dx, &dys, &mut many);
+                for (&dy, m) in dys.iter().zip(&many) {
+                    let one = fine_score(&field, &fast, dx, dy);
+                    assert_eq!(m.to_bits(), one.to_bits(), "{dx} {dy}");
+                }
             }
         }
     }
