@@ -23,10 +23,50 @@ pub fn level_from_sensor(pitch_rad: f64, roll_rad: f64) -> [[f64; 3]; 3] {
     ]
 }
 
+/// `sin_cos` of every column azimuth, kept between scans: the azimuths are
+/// the same every rotation, so they are recomputed only when their bits change.
+#[derive(Debug, Clone, Default)]
+pub struct AzimuthTrig {
+    azimuth_bits: Vec<u64>,
+    sin_cos: Vec<(f64, f64)>,
+}
+
+impl AzimuthTrig {
+    /// `(sin, cos)` of each of `azimuths_rad`, as `f64::sin_cos` gives them.
+    pub fn of(&mut self, azimuths_rad: &[f64]) -> &[(f64, f64)] {
+        let same = self.azimuth_bits.len() == azimuths_rad.len()
+            && self
+                .azimuth_bits
+                .iter()
+                .zip(azimuths_rad)
+                .all(|(&b, a)| b == a.to_bits());
+        if !same {
+            self.azimuth_bits.clear();
+            self.azimuth_bits
+                .extend(azimuths_rad.iter().map(|a| a.to_bits()));
+            self.sin_cos.clear();
+            self.sin_cos
+                .extend(azimuths_rad.iter().map(|a| a.sin_cos()));
+        }
+        &self.sin_cos
+    }
+}
+
 /// Writes one level-frame point per pixel (z up from the floor under the
 /// sensor); pixels without a return get `[0, 0, 0]` and are never read as points.
 pub fn level_points(image: &RangeImage, ranges_m: &[f32], points: &mut Vec<[f32; 3]>) {
+    level_points_with(image, ranges_m, points, &mut AzimuthTrig::default());
+}
+
+/// As [`level_points`], with the azimuths' trigonometry kept in `trig`.
+pub fn level_points_with(
+    image: &RangeImage,
+    ranges_m: &[f32],
+    points: &mut Vec<[f32; 3]>,
+    trig: &mut AzimuthTrig,
+) {
     let (rows, cols) = (image.rows, image.cols);
+    let azimuth_trig = trig.of(&image.col_azimuth_rad);
     points.clear();
     points.resize(rows * cols, [0.0; 3]);
     let row_trig: Vec<(f64, f64)> = image
@@ -36,7 +76,7 @@ pub fn level_points(image: &RangeImage, ranges_m: &[f32], points: &mut Vec<[f32;
         .collect();
     for c in 0..cols {
         let m = level_from_sensor(image.col_pitch_rad[c], image.col_roll_rad[c]);
-        let (sa, ca) = image.col_azimuth_rad[c].sin_cos();
+        let (sa, ca) = azimuth_trig[c];
         for (r, &(se, ce)) in row_trig.iter().enumerate() {
             let i = r * cols + c;
             let d = f64::from(ranges_m[i]);

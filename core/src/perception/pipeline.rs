@@ -3,7 +3,7 @@
 //! Pure and clock-free; all buffers are kept between calls.
 
 use super::boxes::{OrientedBox, convex_hull, min_area_rectangle};
-use super::ground::{angle_image, label_ground, level_points, smooth_columns};
+use super::ground::{AzimuthTrig, angle_image, label_ground, level_points_with, smooth_columns};
 use super::params::PerceptionParams;
 use super::range_image::{RangeImage, RangeImageError, repair_small_holes};
 use super::segment::Segmenter;
@@ -54,6 +54,7 @@ pub struct Perception {
     params: PerceptionParams,
     ranges_m: Vec<f32>,
     points: Vec<[f32; 3]>,
+    azimuth_trig: AzimuthTrig,
     alpha: Vec<f32>,
     alpha_smooth: Vec<f32>,
     queue: Vec<(usize, usize)>,
@@ -124,7 +125,12 @@ impl Perception {
                 );
             }
             Stage::Ground => {
-                level_points(image, &self.ranges_m, &mut self.points);
+                level_points_with(
+                    image,
+                    &self.ranges_m,
+                    &mut self.points,
+                    &mut self.azimuth_trig,
+                );
                 angle_image(&self.points, &self.ranges_m, rows, cols, &mut self.alpha);
                 smooth_columns(&self.alpha, rows, cols, &mut self.alpha_smooth);
                 label_ground(

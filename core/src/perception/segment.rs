@@ -67,6 +67,8 @@ pub struct Segmenter {
     row_step: Vec<(f32, f32)>,
     /// (sin ψ, cos ψ) between column c and c + 1 (the last wraps to column 0).
     col_step: Vec<(f32, f32)>,
+    /// Bits of the azimuths `col_step` was computed from.
+    col_step_key: Vec<u64>,
     queue: Vec<(usize, usize)>,
 }
 
@@ -89,14 +91,25 @@ impl Segmenter {
                 let (s, c) = (w[0] - w[1]).abs().sin_cos();
                 (s as f32, c as f32)
             }));
-        self.col_step.clear();
-        self.col_step.extend((0..cols).map(|c| {
-            let d = crate::geom::wrap_angle(
-                image.col_azimuth_rad[(c + 1) % cols] - image.col_azimuth_rad[c],
-            );
-            let (s, co) = d.abs().sin_cos();
-            (s as f32, co as f32)
-        }));
+        // The column steps depend on the azimuths only, which are the same
+        // every rotation: recomputed when their bits change.
+        let az = &image.col_azimuth_rad;
+        let same = self.col_step_key.len() == az.len()
+            && self
+                .col_step_key
+                .iter()
+                .zip(az)
+                .all(|(&b, a)| b == a.to_bits());
+        if !same {
+            self.col_step_key.clear();
+            self.col_step_key.extend(az.iter().map(|a| a.to_bits()));
+            self.col_step.clear();
+            self.col_step.extend((0..cols).map(|c| {
+                let d = crate::geom::wrap_angle(az[(c + 1) % cols] - az[c]);
+                let (s, co) = d.abs().sin_cos();
+                (s as f32, co as f32)
+            }));
+        }
         labels.clear();
         labels.resize(rows * cols, 0);
         let threshold = BetaThreshold::new(theta_rad);

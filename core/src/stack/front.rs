@@ -164,10 +164,7 @@ impl LocalizationFront {
                 continue;
             }
             let q = motion.deskew(q);
-            let az = q.y.atan2(q.x);
-            let bin = (((az + std::f64::consts::PI) / std::f64::consts::TAU) * bins as f64)
-                as usize
-                % bins;
+            let bin = slice_bin(q, bins);
             let r = q.norm();
             if self.slice_bin_best[bin].is_none_or(|(best, _)| r < best) {
                 self.slice_bin_best[bin] = Some((r, q));
@@ -240,6 +237,36 @@ impl SweepMotion {
             -sin_turn * d.x + cos_turn * d.y,
         )
     }
+}
+
+/// The slice bin of azimuth atan2(y, x): `⌊(az + π) / 2π · bins⌋ mod bins`.
+fn slice_bin_exact(q: Vec2, bins: usize) -> usize {
+    let az = q.y.atan2(q.x);
+    (((az + std::f64::consts::PI) / std::f64::consts::TAU) * bins as f64) as usize % bins
+}
+
+/// Angle from a bin edge beyond which the f32 azimuth decides the bin, rad:
+/// f32 `atan2f` (a few 1e-7 rad) on coordinates rounded to f32 (≈ 1e-7
+/// rad) is at most ~1e-6 rad from the f64 azimuth.
+const BIN_EDGE_MARGIN_RAD: f64 = 1e-5;
+
+/// [`slice_bin_exact`] with the cheaper f32 `atan2f` wherever the azimuth is
+/// farther than [`BIN_EDGE_MARGIN_RAD`] from a bin edge (the same bin
+/// then); at the edges, and for points too small or too large for f32, the
+/// f64 azimuth as before. The result is the exact one.
+fn slice_bin(q: Vec2, bins: usize) -> usize {
+    let (x, y) = (q.x as f32, q.y as f32);
+    let size = x.abs().max(y.abs());
+    if size.is_finite() && size >= 1e-30 {
+        let az = f64::from(y.atan2(x));
+        let t = ((az + std::f64::consts::PI) / std::f64::consts::TAU) * bins as f64;
+        let floor = t.floor();
+        let edge_rad = (t - floor).min(floor + 1.0 - t) * std::f64::consts::TAU / bins as f64;
+        if floor >= 0.0 && edge_rad > BIN_EDGE_MARGIN_RAD {
+            return floor as usize % bins;
+        }
+    }
+    slice_bin_exact(q, bins)
 }
 
 /// A human box grown by the margin, for the test "is this point inside":
@@ -421,6 +448,37 @@ mod tests {
                 (want.x.to_bits(), want.y.to_bits()),
                 "{m:?} {q:?}"
             );
+        }
+    }
+
+    #[test]
+    fn the_slice_bin_is_the_exact_one() {
+        // Reference: the f64 atan2 bin, exact equality, on random points and on
+        // points placed within 1e-6 rad of bin edges, for several bin counts.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
+        for bins in [360usize, 1, 7, 1000, 3600] {
+            for k in 0..100_000 {
+                let r: f64 =
+                    [rng.random_range(0.1..60.0), 1e-35, 1e-300, 1e39][k % 20 / 17 * (k % 4)];
+                let az = if k % 2 == 0 {
+                    rng.random_range(-std::f64::consts::PI..=std::f64::consts::PI)
+                } else {
+                    let edge = rng.random_range(0..=bins) as f64;
+                    -std::f64::consts::PI
+                        + edge * std::f64::consts::TAU / bins as f64
+                        + rng.random_range(-1e-6..1e-6)
+                };
+                let q = Vec2::new(r * az.cos(), r * az.sin());
+                assert_eq!(slice_bin(q, bins), slice_bin_exact(q, bins), "{q:?} {bins}");
+            }
+            for q in [
+                Vec2::new(-1.0, 0.0),
+                Vec2::new(-1.0, -0.0),
+                Vec2::new(0.0, 0.0),
+            ] {
+                assert_eq!(slice_bin(q, bins), slice_bin_exact(q, bins), "{q:?}");
+            }
         }
     }
 
