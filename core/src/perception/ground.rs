@@ -74,9 +74,8 @@ pub fn level_points_with(
         .iter()
         .map(|e| e.sin_cos())
         .collect();
-    for c in 0..cols {
+    for (c, &(sa, ca)) in azimuth_trig.iter().enumerate().take(cols) {
         let m = level_from_sensor(image.col_pitch_rad[c], image.col_roll_rad[c]);
-        let (sa, ca) = azimuth_trig[c];
         for (r, &(se, ce)) in row_trig.iter().enumerate() {
             let i = r * cols + c;
             let d = f64::from(ranges_m[i]);
