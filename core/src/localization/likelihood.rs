@@ -72,8 +72,10 @@ impl Default for FieldParams {
     }
 }
 
-/// Sliding-window maximum along one axis; `stride`/`len`/`count` describe the lines.
-fn pool_axis(
+/// Sliding-window maximum along one axis, straightforwardly (the reference of
+/// [`pool_axis`] in the tests); `stride`/`len`/`count` describe the lines.
+#[cfg(test)]
+fn pool_axis_direct(
     src: &[f32],
     dst: &mut [f32],
     len: usize,
@@ -92,6 +94,58 @@ fn pool_axis(
                 m = m.max(src[line * across + j * along]);
             }
             dst[line * across + i * along] = m;
+        }
+    }
+}
+
+/// Sliding-window maximum along one axis: cell `i` of a line gets the maximum
+/// of the line over `[i - offset, i - offset + window)` (0 where nothing is in
+/// the grid). Van Herk / Gil–Werman: per line, running maxima forward and
+/// backward inside blocks of `window` cells, one max of two per cell, in
+/// O(len) instead of O(len · window). The likelihood is finite and ≥ 0, so
+/// the lines are padded with 0 (the direct version's starting value) and the
+/// maxima are the same values.
+fn pool_axis(
+    src: &[f32],
+    dst: &mut [f32],
+    len: usize,
+    lines: usize,
+    along: usize,
+    across: usize,
+    window: usize,
+    offset: usize,
+) {
+    let window = window.max(1);
+    // Padded line: `offset` zeros before, up to `window` after, rounded to whole blocks.
+    let padded = (offset + len + window).div_ceil(window) * window;
+    let (mut line_buf, mut forward, mut backward) = (
+        vec![0.0f32; padded],
+        vec![0.0f32; padded],
+        vec![0.0f32; padded],
+    );
+    for line in 0..lines {
+        line_buf.fill(0.0);
+        for i in 0..len {
+            line_buf[offset + i] = src[line * across + i * along];
+        }
+        for block in line_buf.chunks(window).enumerate() {
+            let (b, values) = block;
+            let start = b * window;
+            let mut m = 0.0f32;
+            for (k, &v) in values.iter().enumerate() {
+                m = m.max(v);
+                forward[start + k] = m;
+            }
+            let mut m = 0.0f32;
+            for (k, &v) in values.iter().enumerate().rev() {
+                m = m.max(v);
+                backward[start + k] = m;
+            }
+        }
+        // Cell i's window is padded [i, i + window): the suffix of its block
+        // and the prefix of the next one.
+        for i in 0..len {
+            dst[line * across + i * along] = backward[i].max(forward[i + window - 1]);
         }
     }
 }
@@ -313,6 +367,32 @@ mod tests {
         // Map-frame lookup of the obstacle's centre.
         assert_eq!(f.likelihood_at(Vec2::new(1.05, 1.05)), 1.0);
         assert_eq!(f.likelihood_at(Vec2::new(f64::NAN, 1.0)), 0.0);
+    }
+
+    #[test]
+    fn pooling_equals_the_direct_window_maximum() {
+        // Exact equality with the window scan, for several windows and
+        // offsets (centred, larger than the line), along x and along y.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+        let (w, h) = (23usize, 17usize);
+        let src: Vec<f32> = (0..w * h)
+            .map(|_| {
+                if rng.random_bool(0.3) {
+                    0.0
+                } else {
+                    rng.random_range(0.0..1.0)
+                }
+            })
+            .collect();
+        for (window, offset) in [(1, 0), (4, 0), (8, 4), (3, 1), (5, 2), (30, 15), (7, 0)] {
+            for (len, lines, along, across) in [(w, h, 1, w), (h, w, w, 1)] {
+                let (mut fast, mut direct) = (vec![9.0f32; w * h], vec![9.0f32; w * h]);
+                pool_axis(&src, &mut fast, len, lines, along, across, window, offset);
+                pool_axis_direct(&src, &mut direct, len, lines, along, across, window, offset);
+                assert_eq!(fast, direct, "window {window} offset {offset}");
+            }
+        }
     }
 
     #[test]
