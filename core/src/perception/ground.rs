@@ -23,10 +23,50 @@ pub fn level_from_sensor(pitch_rad: f64, roll_rad: f64) -> [[f64; 3]; 3] {
     ]
 }
 
+/// `sin_cos` of every column azimuth, kept between scans: the azimuths are
+/// the same every rotation, so they are recomputed only when their bits change.
+#[derive(Debug, Clone, Default)]
+pub struct AzimuthTrig {
+    azimuth_bits: Vec<u64>,
+    sin_cos: Vec<(f64, f64)>,
+}
+
+impl AzimuthTrig {
+    /// `(sin, cos)` of each of `azimuths_rad`, as `f64::sin_cos` gives them.
+    pub fn of(&mut self, azimuths_rad: &[f64]) -> &[(f64, f64)] {
+        let same = self.azimuth_bits.len() == azimuths_rad.len()
+            && self
+                .azimuth_bits
+                .iter()
+                .zip(azimuths_rad)
+                .all(|(&b, a)| b == a.to_bits());
+        if !same {
+            self.azimuth_bits.clear();
+            self.azimuth_bits
+                .extend(azimuths_rad.iter().map(|a| a.to_bits()));
+            self.sin_cos.clear();
+            self.sin_cos
+                .extend(azimuths_rad.iter().map(|a| a.sin_cos()));
+        }
+        &self.sin_cos
+    }
+}
+
 /// Writes one level-frame point per pixel (z up from the floor under the
 /// sensor); pixels without a return get `[0, 0, 0]` and are never read as points.
 pub fn level_points(image: &RangeImage, ranges_m: &[f32], points: &mut Vec<[f32; 3]>) {
+    level_points_with(image, ranges_m, points, &mut AzimuthTrig::default());
+}
+
+/// As [`level_points`], with the azimuths' trigonometry kept in `trig`.
+pub fn level_points_with(
+    image: &RangeImage,
+    ranges_m: &[f32],
+    points: &mut Vec<[f32; 3]>,
+    trig: &mut AzimuthTrig,
+) {
     let (rows, cols) = (image.rows, image.cols);
+    let azimuth_trig = trig.of(&image.col_azimuth_rad);
     points.clear();
     points.resize(rows * cols, [0.0; 3]);
     let row_trig: Vec<(f64, f64)> = image
@@ -34,9 +74,8 @@ pub fn level_points(image: &RangeImage, ranges_m: &[f32], points: &mut Vec<[f32;
         .iter()
         .map(|e| e.sin_cos())
         .collect();
-    for c in 0..cols {
+    for (c, &(sa, ca)) in azimuth_trig.iter().enumerate().take(cols) {
         let m = level_from_sensor(image.col_pitch_rad[c], image.col_roll_rad[c]);
-        let (sa, ca) = image.col_azimuth_rad[c].sin_cos();
         for (r, &(se, ce)) in row_trig.iter().enumerate() {
             let i = r * cols + c;
             let d = f64::from(ranges_m[i]);
@@ -69,17 +108,32 @@ pub fn angle_image(
     if rows < 2 {
         return;
     }
+    // ρ of each return once (it is read by the pairs above and below).
+    let rho = |r: usize, out: &mut Vec<f32>| {
+        out.clear();
+        out.extend((0..cols).map(|c| {
+            let i = r * cols + c;
+            if ranges_m[i] > 0.0 {
+                points[i][0].hypot(points[i][1])
+            } else {
+                0.0
+            }
+        }));
+    };
+    let (mut rho_here, mut rho_below) = (Vec::with_capacity(cols), Vec::with_capacity(cols));
+    rho(0, &mut rho_here);
     for r in 0..rows - 1 {
+        rho(r + 1, &mut rho_below);
         for c in 0..cols {
             let (i, j) = (r * cols + c, (r + 1) * cols + c);
             if ranges_m[i] <= 0.0 || ranges_m[j] <= 0.0 {
                 continue;
             }
-            let (a, b) = (points[i], points[j]);
-            let dz = (a[2] - b[2]).abs();
-            let drho = (a[0].hypot(a[1]) - b[0].hypot(b[1])).abs();
+            let dz = (points[i][2] - points[j][2]).abs();
+            let drho = (rho_here[c] - rho_below[c]).abs();
             alpha[i] = dz.atan2(drho);
         }
+        std::mem::swap(&mut rho_here, &mut rho_below);
     }
     let (last, above) = ((rows - 1) * cols, (rows - 2) * cols);
     alpha.copy_within(above..above + cols, last);
@@ -98,19 +152,24 @@ pub fn smooth_columns(alpha: &[f32], rows: usize, cols: usize, out: &mut Vec<f32
         return;
     }
     for r in 2..rows - 2 {
-        for c in 0..cols {
+        // The five rows of the window as slices: the same sums, term by term
+        // in the same order, without the index arithmetic per tap.
+        let window: [&[f32]; 5] =
+            std::array::from_fn(|k| &alpha[(r + k - 2) * cols..(r + k - 1) * cols]);
+        let out_row = &mut out[r * cols..(r + 1) * cols];
+        for (c, o) in out_row.iter_mut().enumerate() {
             let mut acc = 0.0;
             let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
             let mut complete = true;
-            for (k, w) in SG5.iter().enumerate() {
-                let v = alpha[(r + k - 2) * cols + c];
+            for (w, row) in SG5.iter().zip(&window) {
+                let v = row[c];
                 complete &= v.is_finite();
                 acc += w * v;
                 lo = lo.min(v);
                 hi = hi.max(v);
             }
             if complete {
-                out[r * cols + c] = (acc / 35.0).clamp(lo, hi);
+                *o = (acc / 35.0).clamp(lo, hi);
             }
         }
     }
@@ -128,7 +187,7 @@ pub fn label_ground(
     start_max_alpha_rad: f32,
     max_delta_alpha_rad: f32,
     ground: &mut Vec<bool>,
-    queue: &mut Vec<usize>,
+    queue: &mut Vec<(usize, usize)>,
 ) {
     ground.clear();
     ground.resize(rows * cols, false);
@@ -144,26 +203,27 @@ pub fn label_ground(
             continue;
         }
         ground[i] = true;
-        queue.push(i);
+        queue.push((r, c));
         // Depth-first order labels the same set as breadth-first: the set is the
         // connected component under the |Δα| relation, whatever the visiting order.
-        while let Some(p) = queue.pop() {
-            let (pr, pc) = (p / cols, p % cols);
-            let ap = smoothed_alpha[p];
+        // (row, column) on the queue: no division per visited pixel.
+        while let Some((pr, pc)) = queue.pop() {
+            let ap = smoothed_alpha[pr * cols + pc];
             let neighbours = [
-                (pr > 0).then(|| p - cols),
-                (pr + 1 < rows).then(|| p + cols),
-                Some(pr * cols + (pc + cols - 1) % cols),
-                Some(pr * cols + (pc + 1) % cols),
+                (pr > 0).then(|| (pr - 1, pc)),
+                (pr + 1 < rows).then(|| (pr + 1, pc)),
+                Some((pr, if pc == 0 { cols - 1 } else { pc - 1 })),
+                Some((pr, if pc + 1 == cols { 0 } else { pc + 1 })),
             ];
-            for n in neighbours.into_iter().flatten() {
+            for (nr, nc) in neighbours.into_iter().flatten() {
+                let n = nr * cols + nc;
                 if ground[n] || ranges_m[n] <= 0.0 {
                     continue;
                 }
                 let an = smoothed_alpha[n];
                 if (an - ap).abs() < max_delta_alpha_rad {
                     ground[n] = true;
-                    queue.push(n);
+                    queue.push((nr, nc));
                 }
             }
         }
