@@ -88,7 +88,10 @@ impl Costmap {
             scratch: vec![FREE_SPACE; cells],
             costs: vec![NO_INFORMATION; cells],
             is_source: vec![false; cells],
-            dist2_cells: vec![edt::FAR_CELLS2; cells],
+            // Every cell is NO_INFORMATION, so every cell is its own nearest
+            // source: the distance field agrees with the costs (the DWA's
+            // distance bounds rely on it).
+            dist2_cells: vec![0.0; cells],
             edt: edt::Edt::default(),
             cost_by_dist2,
             ray_end_pass: vec![0; cells],
@@ -125,6 +128,7 @@ impl Costmap {
     ) {
         if !(robot.x_m.is_finite() && robot.y_m.is_finite()) {
             self.costs.fill(NO_INFORMATION);
+            self.dist2_cells.fill(0.0); // every cell a source, as the costs say
             return;
         }
         self.roll_to(robot.position());
@@ -161,6 +165,14 @@ impl Costmap {
     pub fn obstacle_distance_m(&self, ix: usize, iy: usize) -> Option<f64> {
         (ix < self.n && iy < self.n)
             .then(|| self.dist2_cells[iy * self.n + ix].sqrt() * self.params.resolution_m)
+    }
+
+    /// Squared distances, in cells, from every cell centre to the nearest
+    /// LETHAL or NO_INFORMATION cell centre (0 on those cells), row-major like
+    /// [`Costmap::costs`]: a cell is ≥ INSCRIBED exactly when this distance is
+    /// within the inscribed radius, so bounds on it prove cells free.
+    pub fn distance2_cells(&self) -> &[f64] {
+        &self.dist2_cells
     }
 
     /// The cell holding map-frame point `p`, `None` outside the window or for NaN.

@@ -11,18 +11,55 @@
 //! skips poses that are provably clear (the circumscribed circle plus the
 //! inscribed band is free), which is most poses in open space.
 
+//!
+//! The planner's pose check, [`Footprint::free_margin_m`], gives the same
+//! answer as the sample test [`Footprint::is_free`] with less work: the
+//! samples are grouped in tiles of the robot frame, and one distance lookup
+//! at a tile's centre proves all its samples free when the nearest ≥ 253
+//! cell is farther than the tile's radius (plus the cell rounding); only the
+//! tiles it cannot prove are sampled. What is left of the proven distance
+//! tells the planner how far the footprint may sweep before it needs the
+//! next check.
+
 use crate::geom::Vec2;
 use crate::planning::costmap::{Costmap, INSCRIBED_INFLATED_OBSTACLE};
 
 /// Slack on the skip bound, metres.
 const SKIP_SLACK_M: f64 = 1e-6;
 
+/// Edge of the robot-frame tiles the samples are grouped in, metres: a
+/// tile's bound needs a lookup, a tile it cannot prove costs its samples.
+const TILE_M: f64 = 0.2;
+
+/// Samples of one tile, proven free together by one distance lookup.
+#[derive(Debug, Clone)]
+struct Tile {
+    /// Centre of the samples' bounding box, robot frame.
+    centre: Vec2,
+    /// The tile's samples: `points[start..end]`.
+    start: usize,
+    end: usize,
+    /// Distance, metres, the nearest ≥ 253 cell must lie beyond, from the
+    /// centre's cell: inscribed radius + tile radius + two half cell
+    /// diagonals (the centre and each sample round to a cell) + slack.
+    reach_m: f64,
+    /// `reach_m²` in cells², for the lookup without a square root.
+    reach2_cells: f64,
+    /// A centre this many cells inside the window keeps every sample in it.
+    border_cells: f64,
+}
+
 #[derive(Debug, Clone)]
 pub struct Footprint {
-    /// Sample points in the robot frame (x forward, y left), centre included.
+    /// Sample points in the robot frame (x forward, y left), centre included,
+    /// ordered tile by tile.
     points: Vec<Vec2>,
+    tiles: Vec<Tile>,
     /// Half-diagonal, metres.
     pub circumscribed_radius_m: f64,
+    /// Tests: check every pose with [`Footprint::is_free`], no bounds.
+    #[cfg(test)]
+    pub(crate) exhaustive: bool,
 }
 
 impl Footprint {
@@ -34,46 +71,85 @@ impl Footprint {
         let steps = |extent: f64| ((2.0 * extent / spacing).ceil() as usize).max(1);
         let (nl, nw) = (steps(hl), steps(hw));
         let interior = costmap.params().inscribed_radius_m < hl.min(hw);
-        let mut points = vec![Vec2::zeros()];
+        // Tiles per side, and the tile of sample index i of 0..=n.
+        let tiles_along = |extent: f64| ((2.0 * extent / TILE_M).ceil() as usize).max(1);
+        let (tl, tw) = (tiles_along(hl), tiles_along(hw));
+        let mut keyed = vec![(
+            (nl / 2 * tl / (nl + 1), nw / 2 * tw / (nw + 1)),
+            Vec2::zeros(),
+        )];
         for i in 0..=nl {
             let x = -hl + 2.0 * hl * i as f64 / nl as f64;
             for j in 0..=nw {
                 let on_outline = i == 0 || i == nl || j == 0 || j == nw;
                 if on_outline || interior {
-                    points.push(Vec2::new(x, -hw + 2.0 * hw * j as f64 / nw as f64));
+                    let key = (i * tl / (nl + 1), j * tw / (nw + 1));
+                    keyed.push((key, Vec2::new(x, -hw + 2.0 * hw * j as f64 / nw as f64)));
                 }
             }
         }
+        let (points, tiles) = tiled(keyed, res, costmap.params().inscribed_radius_m);
         Footprint {
             points,
+            tiles,
             circumscribed_radius_m: hl.hypot(hw),
+            #[cfg(test)]
+            exhaustive: false,
         }
     }
 
     /// Whether the footprint at (x, y) with heading (cos, sin) touches no cell ≥ 253.
     pub fn is_free(&self, costmap: &Costmap, x: f64, y: f64, c: f64, s: f64) -> bool {
+        samples_free(&self.points, costmap, x, y, c, s)
+    }
+
+    /// [`Footprint::is_free`] answered tile by tile: `None` when the footprint
+    /// touches a cell ≥ 253 or leaves the window, else how far any point of
+    /// the footprint may move before it could (0 when a tile was sampled).
+    pub fn free_margin_m(&self, costmap: &Costmap, x: f64, y: f64, c: f64, s: f64) -> Option<f64> {
+        #[cfg(test)]
+        if self.exhaustive {
+            return self.is_free(costmap, x, y, c, s).then_some(0.0);
+        }
         let o = costmap.origin();
-        let inv_res = 1.0 / costmap.resolution_m();
+        let res = costmap.resolution_m();
+        let inv_res = 1.0 / res;
         let n = costmap.size_cells();
         let nf = n as f64;
-        let costs = costmap.costs();
-        self.points.iter().all(|p| {
-            let fx = (x + c * p.x - s * p.y - o.x) * inv_res;
-            let fy = (y + s * p.x + c * p.y - o.y) * inv_res;
-            // NaN or off the window: NO_INFORMATION, rejected. On [0, n) the
-            // cast truncates as `floor` would (and needs no libm call).
-            fx >= 0.0
-                && fy >= 0.0
-                && fx < nf
-                && fy < nf
-                && costs[fy as usize * n + fx as usize] < INSCRIBED_INFLATED_OBSTACLE
-        })
+        let dist2 = costmap.distance2_cells();
+        let mut margin_m = f64::INFINITY;
+        let mut sampled = false;
+        for t in &self.tiles {
+            let gx = (x + c * t.centre.x - s * t.centre.y - o.x) * inv_res;
+            let gy = (y + s * t.centre.x + c * t.centre.y - o.y) * inv_res;
+            let (lo, hi) = (t.border_cells, nf - t.border_cells);
+            // NaN fails these; inside them the casts index the window.
+            if gx >= lo && gx < hi && gy >= lo && gy < hi {
+                let d2 = dist2[gy as usize * n + gx as usize];
+                if d2 > t.reach2_cells {
+                    if !sampled {
+                        let border = (gx - lo).min(hi - gx).min(gy - lo).min(hi - gy);
+                        margin_m = margin_m.min(d2.sqrt() * res - t.reach_m).min(border * res);
+                    }
+                    continue;
+                }
+            }
+            if !samples_free(&self.points[t.start..t.end], costmap, x, y, c, s) {
+                return None;
+            }
+            sampled = true;
+        }
+        Some(if sampled { 0.0 } else { margin_m.max(0.0) })
     }
 
     /// How far the centre can move from (x, y), in any direction and with any
     /// heading, before the footprint could touch a cell ≥ 253 or leave the
     /// window; ≤ 0 when a full check is needed.
     pub fn clear_distance_m(&self, costmap: &Costmap, x: f64, y: f64) -> f64 {
+        #[cfg(test)]
+        if self.exhaustive {
+            return 0.0;
+        }
         let Some((ix, iy)) = costmap.world_to_cell(Vec2::new(x, y)) else {
             return 0.0;
         };
@@ -97,4 +173,64 @@ impl Footprint {
             - res;
         obstacle.min(border)
     }
+}
+
+/// Groups samples by tile key (in key order, samples in their order within
+/// a tile): the samples reordered tile by tile, and the tiles with their
+/// bounds for cells of `res` and an inscribed radius `inscribed_m`.
+fn tiled(
+    mut keyed: Vec<((usize, usize), Vec2)>,
+    res: f64,
+    inscribed_m: f64,
+) -> (Vec<Vec2>, Vec<Tile>) {
+    keyed.sort_by_key(|(k, _)| *k); // stable
+    let half_diag = res * std::f64::consts::FRAC_1_SQRT_2;
+    let mut points = Vec::with_capacity(keyed.len());
+    let mut tiles = Vec::new();
+    for group in keyed.chunk_by(|a, b| a.0 == b.0) {
+        let start = points.len();
+        points.extend(group.iter().map(|(_, p)| *p));
+        let samples = &points[start..];
+        let (mut lo, mut hi) = (samples[0], samples[0]);
+        for p in samples {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let centre = (lo + hi) * 0.5;
+        let radius_m = samples
+            .iter()
+            .map(|p| (p - centre).norm())
+            .fold(0.0, f64::max);
+        let reach_m = inscribed_m + radius_m + 2.0 * half_diag + SKIP_SLACK_M;
+        tiles.push(Tile {
+            centre,
+            start,
+            end: points.len(),
+            reach_m,
+            reach2_cells: (reach_m / res).powi(2),
+            border_cells: radius_m / res + 1.0,
+        });
+    }
+    (points, tiles)
+}
+
+/// The sample test: every point of `points` (robot frame) at pose (x, y,
+/// cos, sin) lands in the window on a cell < 253.
+fn samples_free(points: &[Vec2], costmap: &Costmap, x: f64, y: f64, c: f64, s: f64) -> bool {
+    let o = costmap.origin();
+    let inv_res = 1.0 / costmap.resolution_m();
+    let n = costmap.size_cells();
+    let nf = n as f64;
+    let costs = costmap.costs();
+    points.iter().all(|p| {
+        let fx = (x + c * p.x - s * p.y - o.x) * inv_res;
+        let fy = (y + s * p.x + c * p.y - o.y) * inv_res;
+        // NaN or off the window: NO_INFORMATION, rejected. On [0, n) the
+        // cast truncates as `floor` would (and needs no libm call).
+        fx >= 0.0
+            && fy >= 0.0
+            && fx < nf
+            && fy < nf
+            && costs[fy as usize * n + fx as usize] < INSCRIBED_INFLATED_OBSTACLE
+    })
 }

@@ -23,6 +23,8 @@
 //! - people the tracker sees moving are checked where they will be at each
 //!   step ([`MovingObstacle`]), since the costmap only holds where they are.
 
+#[cfg(test)]
+mod collision_tests;
 mod footprint;
 mod moving;
 mod params;
@@ -252,6 +254,11 @@ struct Check<'a> {
     half_width_m: f64,
 }
 
+/// Bound on the relative rounding of an arc's positions, per metre of its
+/// radius: `radius · (sin − sin₀)` carries the heading recurrence's rounding
+/// (≈ 10⁻¹⁶ a step, ≤ 360 steps) times the radius, metres at 10⁹ m radii.
+const ARC_ROUNDING: f64 = 1e-12;
+
 /// Checking beyond the horizon for the stopping distance stops after this
 /// many horizons (a creeping candidate would otherwise run for minutes).
 const MAX_CHECK_HORIZONS: usize = 4;
@@ -301,17 +308,26 @@ fn evaluate(
             (pose.x_m + radius * (s - s0), pose.y_m - radius * (c - c0))
         }
     };
+    // Two proofs let sub-steps go unchecked: the centre has travelled (|v|·t)
+    // less than the clear radius around the last proven pose, for any
+    // heading; or no point of the footprint has swept (corner_speed·t) farther
+    // than the last check's margin, less the rounding of the arc's positions
+    // (which grows with its radius). Each only skips poses whose footprint is
+    // free, so the answer is the sample test's at every sub-step.
     let mut clear_until_m = 0.0;
+    let mut swept_clear_until_m = 0.0;
+    let rounding_m = radius.abs() * ARC_ROUNDING;
     let mut cost_sum = 0.0;
     if let Some(o) = out.as_deref_mut() {
         o.push(pose);
     }
     for k in 1..=check_steps {
         let last = k * sub;
-        // Travel grows along the step: if it ends inside the clear radius, no
+        let t_last = last as f64 * dt;
+        // Travel grows along the step: if it ends inside a proven radius, no
         // sub-step needs a check and only the heading is carried (the same
         // rotations as a checked step, so the arithmetic is identical).
-        if v.abs() * (last as f64 * dt) < clear_until_m {
+        if v.abs() * t_last < clear_until_m || corner_speed * t_last < swept_clear_until_m {
             for _ in 0..sub {
                 (c, s) = (c * cd - s * sd, s * cd + c * sd);
             }
@@ -321,13 +337,15 @@ fn evaluate(
                 (c, s) = (c * cd - s * sd, s * cd + c * sd);
                 let t = j as f64 * dt;
                 let travelled_m = v.abs() * t;
-                if travelled_m >= clear_until_m {
+                let swept_m = corner_speed * t;
+                if travelled_m >= clear_until_m && swept_m >= swept_clear_until_m {
                     let (x, y) = position(c, s, t);
                     let clear = footprint.clear_distance_m(costmap, x, y);
                     if clear > 0.0 {
                         clear_until_m = travelled_m + clear;
-                    } else if !footprint.is_free(costmap, x, y, c, s) {
-                        return None;
+                    } else {
+                        let margin_m = footprint.free_margin_m(costmap, x, y, c, s)?;
+                        swept_clear_until_m = swept_m + margin_m - rounding_m;
                     }
                 }
             }
