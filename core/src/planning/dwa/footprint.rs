@@ -31,11 +31,14 @@ const SKIP_SLACK_M: f64 = 1e-6;
 /// tile's bound needs a lookup, a tile it cannot prove costs its samples.
 const TILE_M: f64 = 0.2;
 
+/// Tiles whose reaches differ by less than this share one margin, metres.
+const CLASS_WIDTH_M: f64 = 1e-3;
+
 /// Samples of one tile, proven free together by one distance lookup.
 #[derive(Debug, Clone)]
 struct Tile {
-    /// Centre of the samples' bounding box, robot frame.
-    centre: Vec2,
+    /// Centre of the samples' bounding box, robot frame, in cells.
+    centre_cells: Vec2,
     /// The tile's samples: `points[start..end]`.
     start: usize,
     end: usize,
@@ -49,12 +52,29 @@ struct Tile {
     border_cells: f64,
 }
 
+/// Tiles of nearly the same reach, `tiles[start..end]`: their margin needs
+/// one square root, of the smallest distance, less the largest reach.
+#[derive(Debug, Clone)]
+struct ReachClass {
+    start: usize,
+    end: usize,
+    reach_m: f64,
+}
+
 #[derive(Debug, Clone)]
 pub struct Footprint {
     /// Sample points in the robot frame (x forward, y left), centre included,
     /// ordered tile by tile.
     points: Vec<Vec2>,
+    /// Ordered by reach.
     tiles: Vec<Tile>,
+    classes: Vec<ReachClass>,
+    /// A pose this many cells inside the window keeps every tile centre
+    /// inside its `border_cells`.
+    window_border_cells: f64,
+    /// Distance from the pose's cell that proves the footprint free at any
+    /// heading: circumscribed + inscribed radius + two half diagonals + slack.
+    clear_reach_m: f64,
     /// Half-diagonal, metres.
     pub circumscribed_radius_m: f64,
     /// Tests: check every pose with [`Footprint::is_free`], no bounds.
@@ -88,11 +108,18 @@ impl Footprint {
                 }
             }
         }
-        let (points, tiles) = tiled(keyed, res, costmap.params().inscribed_radius_m);
+        let inscribed_m = costmap.params().inscribed_radius_m;
+        let (points, tiles, classes) = tiled(keyed, res, inscribed_m);
+        let circumscribed_radius_m = hl.hypot(hw);
+        let max_border_cells = tiles.iter().map(|t| t.border_cells).fold(0.0, f64::max);
+        let half_diag = res * std::f64::consts::FRAC_1_SQRT_2;
         Footprint {
             points,
             tiles,
-            circumscribed_radius_m: hl.hypot(hw),
+            classes,
+            window_border_cells: circumscribed_radius_m / res + max_border_cells + 1.0,
+            clear_reach_m: circumscribed_radius_m + inscribed_m + 2.0 * half_diag + SKIP_SLACK_M,
+            circumscribed_radius_m,
             #[cfg(test)]
             exhaustive: false,
         }
@@ -116,21 +143,63 @@ impl Footprint {
         let inv_res = 1.0 / res;
         let n = costmap.size_cells();
         let nf = n as f64;
+        let (px, py) = ((x - o.x) * inv_res, (y - o.y) * inv_res);
+        let (lo, hi) = (self.window_border_cells, nf - self.window_border_cells);
+        // NaN fails this too.
+        if !(px >= lo && px < hi && py >= lo && py < hi) {
+            return self.free_margin_near_border(costmap, (px, py), x, y, c, s);
+        }
+        let dist2 = costmap.distance2_cells();
+        let mut margin_m = (px - lo).min(hi - px).min(py - lo).min(hi - py) * res;
+        let mut sampled = false;
+        for class in &self.classes {
+            let mut min_d2 = f64::INFINITY;
+            for t in &self.tiles[class.start..class.end] {
+                let gx = px + c * t.centre_cells.x - s * t.centre_cells.y;
+                let gy = py + s * t.centre_cells.x + c * t.centre_cells.y;
+                // The pose's border keeps (gx, gy) inside [1, n − 1]².
+                match dist2.get(gy as usize * n + gx as usize) {
+                    Some(&d2) if d2 > t.reach2_cells => min_d2 = min_d2.min(d2),
+                    _ => {
+                        if !samples_free(&self.points[t.start..t.end], costmap, x, y, c, s) {
+                            return None;
+                        }
+                        sampled = true;
+                    }
+                }
+            }
+            margin_m = margin_m.min(min_d2.sqrt() * res - class.reach_m);
+        }
+        Some(if sampled { 0.0 } else { margin_m.max(0.0) })
+    }
+
+    /// [`Footprint::free_margin_m`] for a pose (`p_cells` in window cells)
+    /// whose tiles may reach the window's edge: each tile checked against it.
+    fn free_margin_near_border(
+        &self,
+        costmap: &Costmap,
+        (px, py): (f64, f64),
+        x: f64,
+        y: f64,
+        c: f64,
+        s: f64,
+    ) -> Option<f64> {
+        let res = costmap.resolution_m();
+        let n = costmap.size_cells();
+        let nf = n as f64;
         let dist2 = costmap.distance2_cells();
         let mut margin_m = f64::INFINITY;
         let mut sampled = false;
         for t in &self.tiles {
-            let gx = (x + c * t.centre.x - s * t.centre.y - o.x) * inv_res;
-            let gy = (y + s * t.centre.x + c * t.centre.y - o.y) * inv_res;
+            let gx = px + c * t.centre_cells.x - s * t.centre_cells.y;
+            let gy = py + s * t.centre_cells.x + c * t.centre_cells.y;
             let (lo, hi) = (t.border_cells, nf - t.border_cells);
             // NaN fails these; inside them the casts index the window.
             if gx >= lo && gx < hi && gy >= lo && gy < hi {
                 let d2 = dist2[gy as usize * n + gx as usize];
                 if d2 > t.reach2_cells {
-                    if !sampled {
-                        let border = (gx - lo).min(hi - gx).min(gy - lo).min(hi - gy);
-                        margin_m = margin_m.min(d2.sqrt() * res - t.reach_m).min(border * res);
-                    }
+                    let border = (gx - lo).min(hi - gx).min(gy - lo).min(hi - gy);
+                    margin_m = margin_m.min(d2.sqrt() * res - t.reach_m).min(border * res);
                     continue;
                 }
             }
@@ -145,44 +214,42 @@ impl Footprint {
     /// How far the centre can move from (x, y), in any direction and with any
     /// heading, before the footprint could touch a cell ≥ 253 or leave the
     /// window; ≤ 0 when a full check is needed.
+    #[inline]
     pub fn clear_distance_m(&self, costmap: &Costmap, x: f64, y: f64) -> f64 {
         #[cfg(test)]
         if self.exhaustive {
             return 0.0;
         }
-        let Some((ix, iy)) = costmap.world_to_cell(Vec2::new(x, y)) else {
-            return 0.0;
-        };
-        let res = costmap.resolution_m();
-        let half_diag = res * std::f64::consts::FRAC_1_SQRT_2;
-        let reach = self.circumscribed_radius_m + costmap.params().inscribed_radius_m;
-        // The distance field is between cell centres: the pose is ≤ half a
-        // diagonal from its cell's centre, a sample ≤ half a diagonal from the
-        // centre of the cell it lands in.
-        let obstacle = costmap.obstacle_distance_m(ix, iy).unwrap_or(0.0)
-            - 2.0 * half_diag
-            - reach
-            - SKIP_SLACK_M;
         let o = costmap.origin();
-        let size = costmap.size_cells() as f64 * res;
-        let border = (x - o.x)
-            .min(o.x + size - x)
-            .min(y - o.y)
-            .min(o.y + size - y)
-            - self.circumscribed_radius_m
-            - res;
+        let res = costmap.resolution_m();
+        let inv_res = 1.0 / res;
+        let n = costmap.size_cells();
+        let nf = n as f64;
+        let (fx, fy) = ((x - o.x) * inv_res, (y - o.y) * inv_res);
+        // NaN fails this; inside it the casts index the window.
+        if !(fx >= 0.0 && fy >= 0.0 && fx < nf && fy < nf) {
+            return 0.0;
+        }
+        // The distance field is between cell centres: the pose is ≤ half a
+        // diagonal from its cell's centre (from either cell if it rounded
+        // onto a neighbour), a sample ≤ half a diagonal from the centre of
+        // the cell it lands in.
+        let d2 = costmap.distance2_cells()[fy as usize * n + fx as usize];
+        let obstacle = d2.sqrt() * res - self.clear_reach_m;
+        let border = fx.min(nf - fx).min(fy).min(nf - fy) * res - self.circumscribed_radius_m - res;
         obstacle.min(border)
     }
 }
 
-/// Groups samples by tile key (in key order, samples in their order within
-/// a tile): the samples reordered tile by tile, and the tiles with their
-/// bounds for cells of `res` and an inscribed radius `inscribed_m`.
+/// Groups samples by tile key (samples in their order within a tile): the
+/// samples reordered tile by tile, the tiles with their bounds for cells of
+/// `res` and an inscribed radius `inscribed_m` (ordered by reach), and the
+/// classes of tiles within [`CLASS_WIDTH_M`] of the same reach.
 fn tiled(
     mut keyed: Vec<((usize, usize), Vec2)>,
     res: f64,
     inscribed_m: f64,
-) -> (Vec<Vec2>, Vec<Tile>) {
+) -> (Vec<Vec2>, Vec<Tile>, Vec<ReachClass>) {
     keyed.sort_by_key(|(k, _)| *k); // stable
     let half_diag = res * std::f64::consts::FRAC_1_SQRT_2;
     let mut points = Vec::with_capacity(keyed.len());
@@ -203,7 +270,7 @@ fn tiled(
             .fold(0.0, f64::max);
         let reach_m = inscribed_m + radius_m + 2.0 * half_diag + SKIP_SLACK_M;
         tiles.push(Tile {
-            centre,
+            centre_cells: centre / res,
             start,
             end: points.len(),
             reach_m,
@@ -211,7 +278,22 @@ fn tiled(
             border_cells: radius_m / res + 1.0,
         });
     }
-    (points, tiles)
+    tiles.sort_by(|a, b| a.reach_m.total_cmp(&b.reach_m));
+    let mut classes: Vec<ReachClass> = Vec::new();
+    for (i, t) in tiles.iter().enumerate() {
+        match classes.last_mut() {
+            Some(class) if t.reach_m - tiles[class.start].reach_m < CLASS_WIDTH_M => {
+                class.end = i + 1;
+                class.reach_m = t.reach_m; // the largest so far: sorted
+            }
+            _ => classes.push(ReachClass {
+                start: i,
+                end: i + 1,
+                reach_m: t.reach_m,
+            }),
+        }
+    }
+    (points, tiles, classes)
 }
 
 /// The sample test: every point of `points` (robot frame) at pose (x, y,
