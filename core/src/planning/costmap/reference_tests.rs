@@ -116,14 +116,26 @@ impl Reference {
 
 #[test]
 fn update_matches_the_straightforward_reference() {
+    // A rotated map, an aligned one (the static layer's row path) with cell
+    // centres at map cell centres, and one with centres a quarter cell off.
+    // (Centres on map cell edges round differently in the reference's
+    // per-cell transform: see the next test for those.)
+    update_matches_the_reference_on(Pose2::new(-7.5, -7.5, 0.2), 31);
+    update_matches_the_reference_on(Pose2::new(-7.5, -7.5, 0.0), 32);
+    update_matches_the_reference_on(Pose2::new(-7.5125, -7.4875, 0.0), 33);
+    // The window hangs off the map's lower-left corner.
+    update_matches_the_reference_on(Pose2::new(-1.0, -1.2, 0.0), 34);
+}
+
+fn update_matches_the_reference_on(map_origin: Pose2, seed: u64) {
     // A small window keeps the brute-force inflation quick.
     let params = CostmapParams {
         size_m: 3.0,
         obstacle_max_range_m: 2.0,
         ..CostmapParams::default()
     };
-    let mut map = OccupancyGrid::filled(300, 300, 0.05, Pose2::new(-7.5, -7.5, 0.2), 0);
-    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut map = OccupancyGrid::filled(300, 300, 0.05, map_origin, 0);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for _ in 0..400 {
         let (x, y) = (rng.random_range(0..300), rng.random_range(0..300));
         map.set(x, y, if rng.random_bool(0.8) { 100 } else { -1 });
@@ -171,7 +183,7 @@ fn update_matches_the_straightforward_reference() {
             .collect();
         assert!(
             diff.is_empty(),
-            "step {step}: {} cells differ, first {:?}",
+            "map at {map_origin:?}, step {step}: {} cells differ, first {:?}",
             diff.len(),
             &diff[..diff.len().min(8)]
         );
@@ -181,4 +193,43 @@ fn update_matches_the_straightforward_reference() {
         lethal_seen > 1000,
         "the scenes hold obstacles: {lethal_seen}"
     );
+}
+
+#[test]
+fn aligned_map_rows_equal_the_general_cell_walk_even_on_cell_edges() {
+    // A yaw of 1e-300 rad rounds away in every product (cos = 1, sin·x ≪ ulp)
+    // but sends the static layer down the general per-cell path: with cell
+    // centres on the map's cell edges, both paths must still agree exactly.
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    for origin in [(-7.525, -7.475), (-7.5, -7.5), (-3.0, -2.0)] {
+        let mut aligned =
+            OccupancyGrid::filled(300, 300, 0.05, Pose2::new(origin.0, origin.1, 0.0), 0);
+        for _ in 0..3000 {
+            let (x, y) = (rng.random_range(0..300), rng.random_range(0..300));
+            aligned.set(x, y, [100, -1, 50, 10][rng.random_range(0..4)]);
+        }
+        let mut tilted = aligned.clone();
+        tilted.origin.yaw_rad = 1e-300;
+        let mut a = Costmap::new(CostmapParams::default()).unwrap();
+        let mut b = Costmap::new(CostmapParams::default()).unwrap();
+        for step in 0..8 {
+            let robot = Pose2::new(0.3 * step as f64 + 0.0125, -0.17 * step as f64, 0.0);
+            a.update(robot, &aligned, &[], robot.position());
+            b.update(robot, &tilted, &[], robot.position());
+            assert_eq!(
+                a.static_layer, b.static_layer,
+                "origin {origin:?}, step {step}"
+            );
+            assert_eq!(a.costs(), b.costs());
+        }
+        let lethal = a
+            .static_layer
+            .iter()
+            .filter(|&&c| c == LETHAL_OBSTACLE)
+            .count();
+        assert!(
+            lethal > 500,
+            "the map's walls and unknown cells show: {lethal}"
+        );
+    }
 }
