@@ -3,19 +3,33 @@
 //! down the columns, one along the rows, each the lower envelope of parabolas.
 //! Used by the inflation layer (SPEC §4.9) instead of stamping a kernel around
 //! every obstacle cell, which is too slow at 0.05 m.
+//!
+//! The row pass runs in integers: on a binary image every parabola has an
+//! integer height, so where two of them cross is a fraction compared by cross
+//! multiplication, exactly, with no division on the loop's critical path. The
+//! squared distances are exact integers either way, so the result is the one
+//! the floating-point envelope gives (a test compares the two).
 
 /// Squared distance given to cells with no source at all (an empty window).
 // Small enough that `FAR + q²` keeps sub-cell precision in f64 for windows of
 // up to ~10⁴ cells a side.
 pub const FAR_CELLS2: f64 = 1e10;
 
+/// [`FAR_CELLS2`] as an integer: with sides ≤ 4096 cells, cross products of
+/// heights (≤ 10¹⁰ + 2²⁴) and spans (≤ 2¹³) stay far below 2⁶³.
+const FAR_CELLS2_INT: i64 = 10_000_000_000;
+
+/// Column gap of a cell with no source in its column.
+const NO_SOURCE: u32 = u32::MAX;
+
 /// Reusable buffers, so the transform allocates only when the grid grows.
 #[derive(Debug, Clone, Default)]
 pub struct Edt {
-    column: Vec<f64>,
-    out: Vec<f64>,
+    column: Vec<i64>,
     hull_idx: Vec<usize>,
-    hull_z: Vec<f64>,
+    /// Crossing of hull parabola k with the one before: `num / den`, den > 0.
+    hull_num: Vec<i64>,
+    hull_den: Vec<i64>,
     /// Distance in cells to the nearest source along the column.
     gap: Vec<u32>,
 }
@@ -25,90 +39,179 @@ impl Edt {
     /// from each cell centre to the nearest cell centre where `is_source` holds.
     pub fn transform(&mut self, w: usize, h: usize, is_source: &[bool], dist2: &mut [f64]) {
         let n = w.max(h);
-        self.column.resize(n, 0.0);
-        self.out.resize(n, 0.0);
+        self.column.resize(n, 0);
         self.hull_idx.resize(n, 0);
-        self.hull_z.resize(n + 1, 0.0);
+        self.hull_num.resize(n + 1, 0);
+        self.hull_den.resize(n + 1, 1);
         // Columns: on a binary image the 1-D transform is the squared distance
         // to the nearest source in the column (FAR without one), two sweeps
         // over whole rows at a time (Meijster et al. 2000, phase 1); row-major
-        // and branch-light, unlike the parabola envelope per column.
+        // and branch-free, unlike the parabola envelope per column.
         let gap = &mut self.gap;
         gap.clear();
-        gap.resize(w * h, u32::MAX);
+        gap.resize(w * h, NO_SOURCE);
         for y in 0..h {
-            for x in 0..w {
-                let k = y * w + x;
-                gap[k] = if is_source[k] {
-                    0
-                } else if y > 0 {
-                    gap[k - w].saturating_add(1)
-                } else {
-                    u32::MAX
-                };
-            }
-        }
-        for y in (0..h.saturating_sub(1)).rev() {
-            for x in 0..w {
-                let k = y * w + x;
-                gap[k] = gap[k].min(gap[k + w].saturating_add(1));
-            }
-        }
-        for (d, &g) in dist2.iter_mut().zip(gap.iter()) {
-            // Gaps are < 2²⁴ cells (MAX_CELLS_PER_SIDE), so g² is exact in f64.
-            *d = if g == u32::MAX {
-                FAR_CELLS2
+            let (done, rest) = gap.split_at_mut(y * w);
+            let row = &mut rest[..w];
+            let sources = &is_source[y * w..(y + 1) * w];
+            if y == 0 {
+                for (g, &s) in row.iter_mut().zip(sources) {
+                    *g = if s { 0 } else { NO_SOURCE };
+                }
             } else {
-                f64::from(g) * f64::from(g)
-            };
-        }
-        // Rows, on the column result.
-        for y in 0..h {
-            let row = &mut dist2[y * w..(y + 1) * w];
-            self.column[..w].copy_from_slice(row);
-            self.line(w);
-            row.copy_from_slice(&self.out[..w]);
-        }
-    }
-
-    /// 1-D transform of `self.column[..n]` into `self.out[..n]`.
-    fn line(&mut self, n: usize) {
-        if n == 0 {
-            return;
-        }
-        let f = &self.column;
-        let (v, z) = (&mut self.hull_idx, &mut self.hull_z);
-        let mut k = 0usize;
-        v[0] = 0;
-        z[0] = f64::NEG_INFINITY;
-        z[1] = f64::INFINITY;
-        for q in 1..n {
-            let qf = q as f64;
-            loop {
-                let p = v[k];
-                let pf = p as f64;
-                // Where the parabola from q overtakes the one from p.
-                let s = ((f[q] + qf * qf) - (f[p] + pf * pf)) / (2.0 * (qf - pf));
-                // z[0] = −∞, so k never drops below 0.
-                if s <= z[k] {
-                    k -= 1;
-                } else {
-                    k += 1;
-                    v[k] = q;
-                    z[k] = s;
-                    z[k + 1] = f64::INFINITY;
-                    break;
+                let above = &done[(y - 1) * w..];
+                for ((g, &s), &a) in row.iter_mut().zip(sources).zip(above) {
+                    *g = if s { 0 } else { a.saturating_add(1) };
                 }
             }
         }
-        k = 0;
-        for q in 0..n {
-            let qf = q as f64;
-            while z[k + 1] < qf {
-                k += 1;
+        for y in (0..h.saturating_sub(1)).rev() {
+            let (head, below) = gap.split_at_mut((y + 1) * w);
+            for (g, &b) in head[y * w..].iter_mut().zip(&below[..w]) {
+                *g = (*g).min(b.saturating_add(1));
             }
-            let d = qf - v[k] as f64;
-            self.out[q] = d * d + f[v[k]];
         }
+        // Rows, on the column result.
+        for y in 0..h {
+            let gaps = &self.gap[y * w..(y + 1) * w];
+            for (f, &g) in self.column[..w].iter_mut().zip(gaps) {
+                // Gaps are < 2²⁴ cells (MAX_CELLS_PER_SIDE), so g² is exact.
+                *f = if g == NO_SOURCE {
+                    FAR_CELLS2_INT
+                } else {
+                    i64::from(g) * i64::from(g)
+                };
+            }
+            line(
+                &self.column[..w],
+                &mut self.hull_idx,
+                &mut self.hull_num,
+                &mut self.hull_den,
+                &mut dist2[y * w..(y + 1) * w],
+            );
+        }
+    }
+}
+
+/// 1-D transform of `f` into `out` (same length), `min_p (q − p)² + f[p]`.
+fn line(f: &[i64], v: &mut [usize], num: &mut [i64], den: &mut [i64], out: &mut [f64]) {
+    let n = f.len();
+    if n == 0 {
+        return;
+    }
+    // Crossing of the parabolas from p and q (p < q): `(a / b)` with b > 0.
+    let crossing = |p: usize, q: usize| {
+        let (pi, qi) = (p as i64, q as i64);
+        ((f[q] + qi * qi) - (f[p] + pi * pi), 2 * (qi - pi))
+    };
+    // Hull parabolas v[0..=k]; parabola k owns (crossing k, crossing k + 1],
+    // crossing 0 = −∞ and crossing k + 1 = +∞ (not stored).
+    let mut k = 0usize;
+    v[0] = 0;
+    for q in 1..n {
+        loop {
+            let (a, b) = crossing(v[k], q);
+            // s ≤ z[k] ⟺ a / b ≤ num[k] / den[k], both denominators > 0.
+            if k > 0 && a * den[k] <= num[k] * b {
+                k -= 1;
+            } else {
+                k += 1;
+                v[k] = q;
+                num[k] = a;
+                den[k] = b;
+                break;
+            }
+        }
+    }
+    let mut j = 0usize;
+    for (q, o) in out.iter_mut().enumerate() {
+        let qi = q as i64;
+        // z[j + 1] < q ⟺ num < q · den.
+        while j < k && num[j + 1] < qi * den[j + 1] {
+            j += 1;
+        }
+        let d = qi - v[j] as i64;
+        // ≤ 10¹⁰ + 2²⁴: exact in f64.
+        *o = (d * d + f[v[j]]) as f64;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)] // tests fail loudly by design
+
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The floating-point envelope this module used before, kept as the reference.
+    fn float_transform(w: usize, h: usize, is_source: &[bool]) -> Vec<f64> {
+        let mut d: Vec<f64> = vec![FAR_CELLS2; w * h];
+        for x in 0..w {
+            for y in 0..h {
+                let g = (0..h)
+                    .filter(|&sy| is_source[sy * w + x])
+                    .map(|sy| sy.abs_diff(y))
+                    .min();
+                d[y * w + x] = g.map_or(FAR_CELLS2, |g| (g * g) as f64);
+            }
+        }
+        for y in 0..h {
+            let f: Vec<f64> = d[y * w..(y + 1) * w].to_vec();
+            let (mut v, mut z) = (vec![0usize; w], vec![0.0; w + 1]);
+            let mut k = 0;
+            z[0] = f64::NEG_INFINITY;
+            z[1] = f64::INFINITY;
+            for q in 1..w {
+                let qf = q as f64;
+                loop {
+                    let pf = v[k] as f64;
+                    let s = ((f[q] + qf * qf) - (f[v[k]] + pf * pf)) / (2.0 * (qf - pf));
+                    if s <= z[k] {
+                        k -= 1;
+                    } else {
+                        k += 1;
+                        v[k] = q;
+                        z[k] = s;
+                        z[k + 1] = f64::INFINITY;
+                        break;
+                    }
+                }
+            }
+            k = 0;
+            for q in 0..w {
+                while z[k + 1] < q as f64 {
+                    k += 1;
+                }
+                let dq = q as f64 - v[k] as f64;
+                d[y * w + q] = dq * dq + f[v[k]];
+            }
+        }
+        d
+    }
+
+    #[test]
+    fn integer_envelope_equals_the_floating_point_one() {
+        // Sparse grids (columns with no source: FAR heights), dense ones,
+        // an empty one, thin ones; exact equality of every squared distance.
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut edt = Edt::default();
+        let mut compared = 0;
+        for (w, h, density) in [
+            (200, 200, 0.001),
+            (200, 200, 0.02),
+            (97, 61, 0.3),
+            (64, 64, 0.0),
+            (1, 50, 0.1),
+            (50, 1, 0.1),
+            (120, 130, 0.005),
+        ] {
+            let source: Vec<bool> = (0..w * h).map(|_| rng.random_bool(density)).collect();
+            let mut got = vec![0.0; w * h];
+            edt.transform(w, h, &source, &mut got);
+            assert_eq!(got, float_transform(w, h, &source), "{w}×{h} at {density}");
+            compared += w * h;
+        }
+        assert!(compared > 100_000);
     }
 }
