@@ -17,7 +17,7 @@ pub const FAR_CELLS2: f64 = 1e10;
 
 /// [`FAR_CELLS2`] as an integer: with sides ≤ 4096 cells, cross products of
 /// heights (≤ 10¹⁰ + 2²⁴) and spans (≤ 2¹³) stay far below 2⁶³.
-const FAR_CELLS2_INT: i64 = 10_000_000_000;
+const FAR_CELLS2_INT: i64 = FAR_CELLS2 as i64;
 
 /// Column gap of a cell with no source in its column.
 const NO_SOURCE: u32 = u32::MAX;
