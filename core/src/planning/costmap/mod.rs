@@ -21,6 +21,7 @@
 mod edt;
 mod params;
 mod raytrace;
+mod static_layer;
 
 #[cfg(test)]
 mod reference_tests;
@@ -30,7 +31,7 @@ mod tests;
 pub use params::{CostmapError, CostmapParams, MAX_CELLS_PER_SIDE};
 
 use crate::geom::{Pose2, Vec2};
-use crate::map::{FREE_CELL_MAX, OccupancyGrid};
+use crate::map::OccupancyGrid;
 
 /// Free space.
 pub const FREE_SPACE: u8 = 0;
@@ -88,7 +89,10 @@ impl Costmap {
             scratch: vec![FREE_SPACE; cells],
             costs: vec![NO_INFORMATION; cells],
             is_source: vec![false; cells],
-            dist2_cells: vec![edt::FAR_CELLS2; cells],
+            // Every cell is NO_INFORMATION, so every cell is its own nearest
+            // source: the distance field agrees with the costs (the DWA's
+            // distance bounds rely on it).
+            dist2_cells: vec![0.0; cells],
             edt: edt::Edt::default(),
             cost_by_dist2,
             ray_end_pass: vec![0; cells],
@@ -125,6 +129,7 @@ impl Costmap {
     ) {
         if !(robot.x_m.is_finite() && robot.y_m.is_finite()) {
             self.costs.fill(NO_INFORMATION);
+            self.dist2_cells.fill(0.0); // every cell a source, as the costs say
             return;
         }
         self.roll_to(robot.position());
@@ -161,6 +166,14 @@ impl Costmap {
     pub fn obstacle_distance_m(&self, ix: usize, iy: usize) -> Option<f64> {
         (ix < self.n && iy < self.n)
             .then(|| self.dist2_cells[iy * self.n + ix].sqrt() * self.params.resolution_m)
+    }
+
+    /// Squared distances, in cells, from every cell centre to the nearest
+    /// LETHAL or NO_INFORMATION cell centre (0 on those cells), row-major like
+    /// [`Costmap::costs`]: a cell is ≥ INSCRIBED exactly when this distance is
+    /// within the inscribed radius, so bounds on it prove cells free.
+    pub fn distance2_cells(&self) -> &[f64] {
+        &self.dist2_cells
     }
 
     /// The cell holding map-frame point `p`, `None` outside the window or for NaN.
@@ -253,46 +266,6 @@ impl Costmap {
             }
         }
         std::mem::swap(&mut self.scratch, &mut self.obstacle_layer);
-    }
-
-    fn read_static(&mut self, map: &OccupancyGrid) {
-        let unknown = if self.params.unknown_is_lethal {
-            LETHAL_OBSTACLE
-        } else {
-            NO_INFORMATION
-        };
-        let r = self.params.resolution_m;
-        let map_r = map.resolution_m;
-        if !(map_r.is_finite() && map_r > 0.0) {
-            self.static_layer.fill(unknown);
-            return;
-        }
-        // Map-local coordinates are affine in (i, j): step along both axes.
-        let base = map.origin.inverse_transform_point(self.cell_center(0, 0));
-        let (s, c) = map.origin.yaw_rad.sin_cos();
-        let step_i = Vec2::new(c * r, -s * r);
-        let step_j = Vec2::new(s * r, c * r);
-        let (w, h) = (f64::from(map.width), f64::from(map.height));
-        for j in 0..self.n {
-            let row = base + step_j * j as f64;
-            for i in 0..self.n {
-                let local = row + step_i * i as f64;
-                // As in world_to_cell: the checks on v stand for those on ⌊v⌋.
-                let fx = local.x / map_r;
-                let fy = local.y / map_r;
-                let value = if fx >= 0.0 && fy >= 0.0 && fx < w && fy < h {
-                    map.get(fx as u32, fy as u32)
-                } else {
-                    None
-                };
-                self.static_layer[j * self.n + i] = match value {
-                    Some(v) if (0..=FREE_CELL_MAX).contains(&v) => FREE_SPACE,
-                    Some(v) if v >= MAP_OCCUPIED_MIN => LETHAL_OBSTACLE,
-                    // Unknown, the band between the thresholds, off the map.
-                    _ => unknown,
-                };
-            }
-        }
     }
 
     /// Continuous position in cell units relative to the window origin.
