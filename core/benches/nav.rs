@@ -1,13 +1,14 @@
 //! Hot paths of the local planner (SPEC §4.9, §4.10): a costmap update with a
 //! crowded scan (5000 returns, ray clearing on) and one DWA cycle at the
-//! default 20 × 40 sampling in a 2 m corridor with people in it.
+//! default 20 × 40 sampling in a 2 m corridor with people in it (standing, in
+//! the costmap, and walking, predicted by the planner).
 
 #![allow(clippy::unwrap_used)] // benchmark setup fails loudly
 
 use budde_core::geom::{Pose2, Vec2};
 use budde_core::map::OccupancyGrid;
 use budde_core::planning::costmap::{Costmap, CostmapParams};
-use budde_core::planning::dwa::{Dwa, DwaParams};
+use budde_core::planning::dwa::{Dwa, DwaParams, MovingObstacle};
 use budde_core::planning::plan::MissionPlan;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
@@ -78,6 +79,38 @@ fn bench(c: &mut Criterion) {
     let mut dwa = Dwa::new(DwaParams::default()).unwrap();
     c.bench_function("dwa_plan_20x40_crowded", |b| {
         b.iter(|| dwa.plan(black_box(pose), 1.0, 0.0, &cm, &plan, 0.0))
+    });
+    // Eight people walking in the corridor, two of them near enough to cost.
+    let people: Vec<MovingObstacle> = [
+        (2.0, 0.5, -1.0, 0.0),
+        (3.5, -0.6, -0.8, 0.1),
+        (6.0, 0.3, -1.2, 0.0),
+        (8.0, -0.4, 1.0, 0.0),
+        (-2.0, 0.5, 1.0, 0.0),
+        (-4.0, -0.5, 0.8, 0.0),
+        (12.0, 0.0, -1.0, 0.0),
+        (15.0, 0.4, 1.1, -0.1),
+    ]
+    .iter()
+    .map(|&(x, y, vx, vy)| MovingObstacle {
+        position: Vec2::new(x, y),
+        velocity: Vec2::new(vx, vy),
+        radius_m: 0.4,
+    })
+    .collect();
+    c.bench_function("dwa_plan_20x40_walking_people", |b| {
+        b.iter(|| {
+            dwa.plan_among(
+                black_box(pose),
+                1.0,
+                0.0,
+                1.0,
+                &cm,
+                &plan,
+                0.0,
+                black_box(&people),
+            )
+        })
     });
     let mut empty = Costmap::new(CostmapParams::default()).unwrap();
     empty.update(pose, &map, &[], pose.position());

@@ -145,3 +145,70 @@ fn plans_with_bounds_equal_plans_checking_every_sub_step() {
     }
     assert!(cmds > 30 && stops > 5, "commands {cmds}, stops {stops}");
 }
+
+#[test]
+fn plans_with_the_people_bounds_equal_plans_testing_every_person_exactly() {
+    // Random scenes with up to ten walking people, near and far, some on the
+    // edge of the bounds: the cheap rejections (per plan and per step) give
+    // the same output, bit for bit, as the exact gap for every person.
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let plan = MissionPlan {
+        legs: vec![],
+        polyline: vec![Vec2::new(-5.0, 0.0), Vec2::new(30.0, 0.0)],
+        stations_m: vec![0.0, 35.0],
+        pois: vec![],
+        cues: vec![],
+    };
+    let (mut cmds, mut costed, mut dropped) = (0, 0, 0);
+    for case in 0..80 {
+        let (map, scan) = scene(&mut rng);
+        let pose = Pose2::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-0.2..0.2),
+            rng.random_range(-0.25..0.25),
+        );
+        let mut cm = Costmap::new(CostmapParams::default()).unwrap();
+        cm.update(pose, &map, &scan, pose.position());
+        let v = rng.random_range(0.0..1.5);
+        let w = rng.random_range(-0.8..0.8);
+        let people: Vec<MovingObstacle> = (0..rng.random_range(0..=10))
+            .map(|_| MovingObstacle {
+                position: Vec2::new(
+                    pose.x_m + rng.random_range(-2.0..12.0),
+                    rng.random_range(-1.4..1.4),
+                ),
+                velocity: Vec2::new(rng.random_range(-1.5..1.5), rng.random_range(-0.5..0.5)),
+                radius_m: rng.random_range(0.2..0.5),
+            })
+            .collect();
+        let station = pose.x_m + 5.0;
+        let mut fast = Dwa::new(DwaParams::default()).unwrap();
+        let got = fast.plan_among(pose, v, w, v, &cm, &plan, station, &people);
+        dropped += people.len() - fast.near.len();
+        let mut exact = Dwa::new(DwaParams::default()).unwrap();
+        exact.filter_people = false;
+        let want = exact.plan_among(pose, v, w, v, &cm, &plan, station, &people);
+        assert_eq!(got, want, "case {case}");
+        // The people term took part: the same plan without anyone differs.
+        let alone = Dwa::new(DwaParams::default()).unwrap().plan_among(
+            pose,
+            v,
+            w,
+            v,
+            &cm,
+            &plan,
+            station,
+            &[],
+        );
+        if let DwaOutput::Cmd { .. } = want {
+            cmds += 1;
+            if alone != want {
+                costed += 1;
+            }
+        }
+    }
+    assert!(
+        cmds > 20 && costed > 5 && dropped > 20,
+        "commands {cmds}, changed by people {costed}, dropped {dropped}"
+    );
+}

@@ -30,6 +30,7 @@ mod collision_tests;
 mod footprint;
 mod moving;
 mod params;
+mod people;
 mod window;
 
 pub use footprint::Footprint;
@@ -40,6 +41,7 @@ pub use window::DynamicWindow;
 use crate::geom::Pose2;
 use crate::planning::costmap::{Costmap, MAX_NON_OBSTACLE};
 use crate::planning::plan::MissionPlan;
+use people::NearPerson;
 
 /// Yaw rates below this integrate as straight lines (avoids v/ω blowing up).
 const STRAIGHT_OMEGA_RPS: f64 = 1e-9;
@@ -65,6 +67,10 @@ pub enum DwaOutput {
 pub struct Dwa {
     params: DwaParams,
     footprint: Option<((f64, f64), Footprint)>,
+    /// The walking people this cycle's window can reach (reused buffer).
+    near: Vec<NearPerson>,
+    /// Whether far people are rejected cheaply (off only to test the bounds).
+    filter_people: bool,
 }
 
 /// A trajectory under evaluation: its score and end state.
@@ -81,6 +87,8 @@ impl Dwa {
         Ok(Dwa {
             params,
             footprint: None,
+            near: Vec::new(),
+            filter_people: true,
         })
     }
 
@@ -160,15 +168,36 @@ impl Dwa {
             .dynamic_window(v_mps, omega_rps)
             .with_v_cap((2.0 * p.goal_decel_mps2 * to_stop_m).sqrt());
         let min_travel_m = p.min_travel_m.min(to_stop_m);
-        let check = Check {
-            stop_distance_m: v_measured_mps.abs() * p.stop_time_s,
-            moving,
-            half_length_m: 0.5 * p.footprint_length_m,
-            half_width_m: 0.5 * p.footprint_width_m,
-        };
         self.ensure_footprint(costmap);
         let Some((_, footprint)) = &self.footprint else {
             return DwaOutput::NoViableTrajectory; // built just above
+        };
+        let p = &self.params;
+        let circumscribed_m = footprint.circumscribed_radius_m;
+        if self.filter_people {
+            let v_abs_max_mps = (0..p.v_samples)
+                .map(|i| window.v_sample(i, p.v_samples).abs())
+                .fold(0.0, f64::max);
+            // The largest arc radius is |v| / STRAIGHT_OMEGA_RPS (below it, lines).
+            let arc_rounding_m = v_abs_max_mps / STRAIGHT_OMEGA_RPS * ARC_ROUNDING;
+            people::people_in_reach(
+                moving,
+                pose.position(),
+                v_abs_max_mps,
+                p.horizon_s,
+                arc_rounding_m,
+                circumscribed_m,
+                p.people_comfort_m,
+                &mut self.near,
+            );
+        } else {
+            people::all_people(moving, &mut self.near);
+        }
+        let check = Check {
+            stop_distance_m: v_measured_mps.abs() * p.stop_time_s,
+            people: &self.near,
+            half_length_m: 0.5 * p.footprint_length_m,
+            half_width_m: 0.5 * p.footprint_width_m,
         };
         let (s0, c0) = pose.yaw_rad.sin_cos();
         if !footprint.is_free(costmap, pose.x_m, pose.y_m, c0, s0) {
@@ -251,7 +280,8 @@ impl Dwa {
 struct Check<'a> {
     /// The footprint is checked at least this far along the trajectory, metres.
     stop_distance_m: f64,
-    moving: &'a [MovingObstacle],
+    /// The walking people who may matter, with their cheap rejection bound.
+    people: &'a [NearPerson],
     half_length_m: f64,
     half_width_m: f64,
 }
@@ -357,7 +387,11 @@ fn evaluate(
         if k <= steps {
             let t = last as f64 * dt;
             let (x, y) = position(c, s, t);
-            for m in check.moving {
+            for near in check.people {
+                if near.is_beyond(t, x, y) {
+                    continue; // the exact gap is beyond the comfort gap: no cost
+                }
+                let m = &near.obstacle;
                 let gap_m = m.gap_m(t, x, y, c, s, check.half_length_m, check.half_width_m);
                 if gap_m < 0.0 {
                     return None;
