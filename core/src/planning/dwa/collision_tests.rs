@@ -212,3 +212,54 @@ fn plans_with_the_people_bounds_equal_plans_testing_every_person_exactly() {
         "commands {cmds}, changed by people {costed}, dropped {dropped}"
     );
 }
+
+#[test]
+fn plans_do_not_depend_on_the_thread_count() {
+    // The samples are scored in parallel: one thread and three give the same
+    // output, bit for bit, on random scenes with walking people.
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let three = rayon::ThreadPoolBuilder::new()
+        .num_threads(3)
+        .build()
+        .unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let plan = MissionPlan {
+        legs: vec![],
+        polyline: vec![Vec2::new(-5.0, 0.0), Vec2::new(30.0, 0.0)],
+        stations_m: vec![0.0, 35.0],
+        pois: vec![],
+        cues: vec![],
+    };
+    let mut cmds = 0;
+    for case in 0..60 {
+        let (map, scan) = scene(&mut rng);
+        let pose = Pose2::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-0.2..0.2),
+            0.1,
+        );
+        let mut cm = Costmap::new(CostmapParams::default()).unwrap();
+        cm.update(pose, &map, &scan, pose.position());
+        let v = rng.random_range(0.0..1.5);
+        let w = rng.random_range(-0.8..0.8);
+        let people = [MovingObstacle {
+            position: Vec2::new(
+                pose.x_m + rng.random_range(2.0..8.0),
+                rng.random_range(-1.0..1.0),
+            ),
+            velocity: Vec2::new(-0.8, rng.random_range(-0.3..0.3)),
+            radius_m: 0.4,
+        }];
+        let run = |pool: &rayon::ThreadPool| {
+            let mut dwa = Dwa::new(DwaParams::default()).unwrap();
+            pool.install(|| dwa.plan_among(pose, v, w, v, &cm, &plan, pose.x_m + 5.0, &people))
+        };
+        let want = run(&one);
+        assert_eq!(run(&three), want, "case {case}");
+        cmds += usize::from(matches!(want, DwaOutput::Cmd { .. }));
+    }
+    assert!(cmds > 20, "commands {cmds}");
+}

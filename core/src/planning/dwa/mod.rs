@@ -42,6 +42,7 @@ use crate::geom::Pose2;
 use crate::planning::costmap::{Costmap, MAX_NON_OBSTACLE};
 use crate::planning::plan::MissionPlan;
 use people::NearPerson;
+use rayon::prelude::*;
 
 /// Yaw rates below this integrate as straight lines (avoids v/ω blowing up).
 const STRAIGHT_OMEGA_RPS: f64 = 1e-9;
@@ -69,6 +70,8 @@ pub struct Dwa {
     footprint: Option<((f64, f64), Footprint)>,
     /// The walking people this cycle's window can reach (reused buffer).
     near: Vec<NearPerson>,
+    /// Each sample's score (`None`: not viable), v-major (reused buffer).
+    scores: Vec<Option<f64>>,
     /// Whether far people are rejected cheaply (off only to test the bounds).
     filter_people: bool,
 }
@@ -88,6 +91,7 @@ impl Dwa {
             params,
             footprint: None,
             near: Vec::new(),
+            scores: Vec::new(),
             filter_people: true,
         })
     }
@@ -203,38 +207,49 @@ impl Dwa {
         if !footprint.is_free(costmap, pose.x_m, pose.y_m, c0, s0) {
             return DwaOutput::NoViableTrajectory;
         }
-        let p = &self.params;
-        let mut best: Option<Candidate> = None;
-        for i in 0..p.v_samples {
-            let v = window.v_sample(i, p.v_samples);
-            if v * p.horizon_s < min_travel_m {
-                continue;
-            }
-            for j in 0..p.omega_samples {
-                let w = window.omega_sample(j, p.omega_samples);
-                let Some(score) = evaluate(
-                    p,
-                    footprint,
-                    costmap,
-                    plan,
-                    pose,
-                    v,
-                    w,
-                    now.station_m,
-                    reach_m,
-                    &check,
-                    None,
-                ) else {
-                    continue;
-                };
-                // Strict: ties keep the first sample, so the choice is deterministic.
-                if best.is_none_or(|b| score < b.score) {
-                    best = Some(Candidate {
-                        v_mps: v,
-                        omega_rps: w,
-                        score,
-                    });
+        // Every sample is scored independently, the rows of v in parallel;
+        // the choice is then made in the sample order with the strict tie
+        // rule, so it does not depend on the thread count.
+        let n_omega = p.omega_samples;
+        self.scores.clear();
+        self.scores.resize(p.v_samples * n_omega, None);
+        self.scores
+            .par_chunks_mut(n_omega)
+            .enumerate()
+            .for_each(|(i, row)| {
+                let v = window.v_sample(i, p.v_samples);
+                if v * p.horizon_s < min_travel_m {
+                    return;
                 }
+                for (j, score) in row.iter_mut().enumerate() {
+                    let w = window.omega_sample(j, n_omega);
+                    *score = evaluate(
+                        p,
+                        footprint,
+                        costmap,
+                        plan,
+                        pose,
+                        v,
+                        w,
+                        now.station_m,
+                        reach_m,
+                        &check,
+                        None,
+                    );
+                }
+            });
+        let mut best: Option<Candidate> = None;
+        for (k, score) in self.scores.iter().enumerate() {
+            let Some(score) = *score else {
+                continue;
+            };
+            // Strict: ties keep the first sample, so the choice is deterministic.
+            if best.is_none_or(|b| score < b.score) {
+                best = Some(Candidate {
+                    v_mps: window.v_sample(k / n_omega, p.v_samples),
+                    omega_rps: window.omega_sample(k % n_omega, n_omega),
+                    score,
+                });
             }
         }
         match best {
