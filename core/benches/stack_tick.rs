@@ -5,7 +5,8 @@
 //! the stack as it stood before each. Every iteration ticks a fresh copy on its
 //! own frame (the copy is made outside the timing), so the tick sees the same
 //! history as in the run: no replayed frame makes the robot seem to jump back.
-//! The localization front end alone is timed the same way.
+//! The localization front end alone is timed the same way. The tick is timed
+//! on one core (a 1-thread rayon pool, the target) and on all cores.
 
 #![allow(clippy::unwrap_used)] // benchmark setup fails loudly
 
@@ -65,8 +66,25 @@ fn bench(c: &mut Criterion) {
         frames[0].1.t_s,
         near(&run)
     );
+    // The target is on one core: the tick inside a 1-thread pool
+    // (its parallel stages then run serially); and on the default pool.
+    let one_core = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
     let mut k = 0;
     c.bench_function("stack_tick_niguarda_dense_crowd", |b| {
+        b.iter_batched(
+            || {
+                k = (k + 1) % frames.len();
+                (frames[k].0.clone(), k)
+            },
+            |(mut stack, k)| one_core.install(|| black_box(stack.tick(&frames[k].1, 0.1))),
+            BatchSize::LargeInput,
+        )
+    });
+    let mut k = 0;
+    c.bench_function("stack_tick_niguarda_dense_crowd_all_cores", |b| {
         b.iter_batched(
             || {
                 k = (k + 1) % frames.len();
