@@ -24,11 +24,19 @@ impl Pose2 {
 
     /// Maps a point given in this pose's frame into the parent frame.
     pub fn transform_point(&self, local: Vec2) -> Vec2 {
-        let (s, c) = self.yaw_rad.sin_cos();
-        Vec2::new(
-            self.x_m + c * local.x - s * local.y,
-            self.y_m + s * local.x + c * local.y,
-        )
+        self.to_parent().apply(local)
+    }
+
+    /// This pose as a transform into the parent frame with its sine and
+    /// cosine taken once, for mapping many points.
+    pub fn to_parent(&self) -> ToParent {
+        let (sin, cos) = self.yaw_rad.sin_cos();
+        ToParent {
+            x_m: self.x_m,
+            y_m: self.y_m,
+            sin,
+            cos,
+        }
     }
 
     /// Maps a point given in the parent frame into this pose's frame.
@@ -36,6 +44,27 @@ impl Pose2 {
         let (s, c) = self.yaw_rad.sin_cos();
         let d = world - self.position();
         Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+    }
+}
+
+/// [`Pose2::transform_point`] with the heading's sine and cosine kept.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ToParent {
+    x_m: f64,
+    y_m: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl ToParent {
+    /// Maps a point given in the pose's frame into the parent frame.
+    #[inline]
+    pub fn apply(&self, local: Vec2) -> Vec2 {
+        let (s, c) = (self.sin, self.cos);
+        Vec2::new(
+            self.x_m + c * local.x - s * local.y,
+            self.y_m + s * local.x + c * local.y,
+        )
     }
 }
 

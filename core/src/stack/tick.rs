@@ -90,11 +90,12 @@ impl Stack {
                 && p.x >= rear_x_m - HANDLE_ZONE_LENGTH_M
                 && p.y.abs() <= HANDLE_ZONE_HALF_WIDTH_M
         };
+        let to_map = pose.to_parent();
         for p in &self.front.obstacle_local {
             if handle_zone(p) {
                 continue;
             }
-            let w = pose.transform_point(*p);
+            let w = to_map.apply(*p);
             if user_pos.is_some_and(|u| (w - u).norm() < 0.5) {
                 continue;
             }
@@ -110,7 +111,7 @@ impl Stack {
                 &mut self.free_local,
             );
             self.free_points
-                .extend(self.free_local.iter().map(|p| pose.transform_point(*p)));
+                .extend(self.free_local.iter().map(|p| to_map.apply(*p)));
         }
         self.costmap.update_clearing(
             pose,
