@@ -179,3 +179,20 @@ fn same_seed_gives_bit_identical_output() {
         "a different seed must change the noise"
     );
 }
+
+/// The clusters are built on rayon's threads: the output must not depend on
+/// how many there are (one thread against three, same crowded scan).
+#[test]
+fn clusters_do_not_depend_on_the_thread_count() {
+    let image = Scene::crowd(24, 3).render(3).image;
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool")
+            .install(|| Perception::new(PerceptionParams::default()).process(&image))
+    };
+    let (one, three) = (on(1), on(3));
+    assert!(one.clusters.len() > 10, "{} clusters", one.clusters.len());
+    assert_eq!(one, three);
+}

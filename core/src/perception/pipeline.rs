@@ -8,6 +8,7 @@ use super::params::PerceptionParams;
 use super::range_image::{RangeImage, RangeImageError, repair_small_holes};
 use super::segment::Segmenter;
 use crate::geom::Vec2;
+use rayon::prelude::*;
 
 /// One object above the ground.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,8 +65,6 @@ pub struct Perception {
     /// Counting-sort buckets: pixel indices grouped by label.
     label_start: Vec<usize>,
     by_label: Vec<usize>,
-    footprint: Vec<Vec2>,
-    hull: Vec<Vec2>,
 }
 
 impl Perception {
@@ -193,46 +192,68 @@ impl Perception {
             self.by_label[cursor[l as usize]] = i;
             cursor[l as usize] += 1;
         }
-        for label in 1..=n {
-            let pixels = &self.by_label[self.label_start[label]..self.label_start[label + 1]];
-            if pixels.len() < self.params.min_cluster_points {
-                continue;
-            }
-            self.footprint.clear();
-            let (mut z_min, mut z_max, mut sum) = (f64::MAX, f64::MIN, Vec2::zeros());
-            let mut nearest_m = f64::MAX;
-            for &i in pixels {
-                let [x, y, z] = self.points[i];
-                let xy = Vec2::new(f64::from(x), f64::from(y));
-                nearest_m = nearest_m.min(xy.norm());
-                sum += xy;
-                self.footprint.push(xy);
-                z_min = z_min.min(f64::from(z));
-                z_max = z_max.max(f64::from(z));
-            }
-            convex_hull(&mut self.footprint, &mut self.hull);
-            // A cluster has ≥ 1 pixel here, so its hull is non-empty.
-            let Some(obb) = min_area_rectangle(&self.hull) else {
-                continue;
-            };
-            let height_m = z_max - z_min;
-            // Close up, the lasers' ±15° cannot see a whole person: at the
-            // user's 0.8 m they span 0.43 m of body. Ask only for most of
-            // what the lasers can see there.
-            let visible_m = CLOSE_HEIGHT_SHARE * fov_span_per_m * nearest_m;
-            let is_human = self.params.is_human_sized_seen(
-                2.0 * obb.half_extents_m.x,
-                2.0 * obb.half_extents_m.y,
-                height_m,
-                visible_m,
-            );
-            out.clusters.push(Cluster {
-                centroid: sum / pixels.len() as f64,
-                obb,
-                height_m,
-                point_count: pixels.len(),
-                is_human,
-            });
-        }
+        // Clusters are independent: built on rayon's threads and kept in label
+        // order, so the output does not depend on the thread count.
+        let (by_label, label_start) = (&self.by_label, &self.label_start);
+        let (points, params) = (&self.points, &self.params);
+        let labels: Vec<usize> = (1..=n)
+            .filter(|&l| label_start[l + 1] - label_start[l] >= params.min_cluster_points)
+            .collect();
+        let clusters: Vec<Option<Cluster>> = labels
+            .par_iter()
+            .map_init(
+                || (Vec::new(), Vec::new()),
+                |(footprint, hull), &label| {
+                    let pixels = &by_label[label_start[label]..label_start[label + 1]];
+                    cluster_of(pixels, points, params, fov_span_per_m, footprint, hull)
+                },
+            )
+            .collect();
+        out.clusters.extend(clusters.into_iter().flatten());
     }
+}
+
+/// One cluster from its pixels (row-major), with scratch buffers for its
+/// footprint and hull; `None` when it has no box.
+fn cluster_of(
+    pixels: &[usize],
+    points: &[[f32; 3]],
+    params: &PerceptionParams,
+    fov_span_per_m: f64,
+    footprint: &mut Vec<Vec2>,
+    hull: &mut Vec<Vec2>,
+) -> Option<Cluster> {
+    footprint.clear();
+    let (mut z_min, mut z_max, mut sum) = (f64::MAX, f64::MIN, Vec2::zeros());
+    let mut nearest_m = f64::MAX;
+    for &i in pixels {
+        let [x, y, z] = points[i];
+        let xy = Vec2::new(f64::from(x), f64::from(y));
+        nearest_m = nearest_m.min(xy.norm());
+        sum += xy;
+        footprint.push(xy);
+        z_min = z_min.min(f64::from(z));
+        z_max = z_max.max(f64::from(z));
+    }
+    convex_hull(footprint, hull);
+    // A cluster has ≥ 1 pixel here, so its hull is non-empty.
+    let obb = min_area_rectangle(hull)?;
+    let height_m = z_max - z_min;
+    // Close up, the lasers' ±15° cannot see a whole person: at the
+    // user's 0.8 m they span 0.43 m of body. Ask only for most of
+    // what the lasers can see there.
+    let visible_m = CLOSE_HEIGHT_SHARE * fov_span_per_m * nearest_m;
+    let is_human = params.is_human_sized_seen(
+        2.0 * obb.half_extents_m.x,
+        2.0 * obb.half_extents_m.y,
+        height_m,
+        visible_m,
+    );
+    Some(Cluster {
+        centroid: sum / pixels.len() as f64,
+        obb,
+        height_m,
+        point_count: pixels.len(),
+        is_human,
+    })
 }
