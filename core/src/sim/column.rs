@@ -45,6 +45,8 @@ pub(crate) struct ColumnCandidates {
     edges: Vec<GroundEdge>,
     /// Ground level and surface under the sensor.
     at_origin: Option<(f64, Surface)>,
+    /// Every gathered region lies at the base level.
+    is_level: bool,
 }
 
 impl ColumnCandidates {
@@ -68,6 +70,7 @@ impl ColumnCandidates {
                 self.regions.push(i as u32);
             }
         }
+        self.is_level = ground.is_level_among(&self.regions);
         let mut kept = self.regions.iter().peekable();
         for e in ground.all().edges {
             while kept.next_if(|&&r| r < e.region).is_some() {}
@@ -139,6 +142,7 @@ impl ColumnCandidates {
             regions: &self.regions,
             edges: &self.edges,
             at_origin: self.at_origin,
+            is_level: self.is_level,
         }
     }
 

@@ -29,6 +29,8 @@ pub(crate) struct Ground {
     all_regions: Vec<u32>,
     /// Every region's boundary edges, region by region.
     edges: Vec<GroundEdge>,
+    /// Every region lies at the base level.
+    is_level: bool,
 }
 
 /// One edge of a region's boundary.
@@ -50,6 +52,9 @@ pub(crate) struct GroundView<'a> {
     pub edges: &'a [GroundEdge],
     /// `Ground::at` of the rays' common origin, if known.
     pub at_origin: Option<(f64, Surface)>,
+    /// Every region of the view lies at the base level: the ground is one
+    /// plane whose surface changes at region edges, but no level does.
+    pub is_level: bool,
 }
 
 /// Offset past a region boundary used to sample the next region, metres.
@@ -79,6 +84,7 @@ impl Ground {
             .collect();
         Ground {
             base_height_m,
+            is_level: regions.iter().all(|r| r.height_m == base_height_m),
             all_regions: (0..regions.len() as u32).collect(),
             edges,
             regions,
@@ -93,7 +99,17 @@ impl Ground {
             regions: &self.all_regions,
             edges: &self.edges,
             at_origin: None,
+            is_level: self.is_level,
         }
+    }
+
+    /// Whether the regions with the given indices all lie at the base level.
+    pub fn is_level_among(&self, regions: &[u32]) -> bool {
+        regions.iter().all(|&i| {
+            self.regions
+                .get(i as usize)
+                .is_none_or(|r| r.height_m == self.base_height_m)
+        })
     }
 
     /// Ground level and surface at a point.
@@ -140,6 +156,17 @@ impl Ground {
         } else {
             t_max
         };
+        if view.is_level && dz < 0.0 && oz > self.base_height_m {
+            // One plane, no risers: the walk below would meet the plane at
+            // this same `t` (same formula as `plane_hit`) and report the
+            // surface of the region it is over there.
+            let t = (self.base_height_m - oz) / dz;
+            if !(t < t_max) {
+                return None;
+            }
+            let (_, surface) = self.at_among(ray.xy_at(t), view.regions);
+            return Some((t, surface_kind(surface)));
+        }
         if self.regions.is_empty() {
             return plane_hit(ray, self.base_height_m, 0.0, t_limit, t_max)
                 .map(|t| (t, HitKind::Ground));

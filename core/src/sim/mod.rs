@@ -38,6 +38,8 @@ pub use world_config::{
 #[cfg(test)]
 mod column_tests;
 #[cfg(test)]
+mod ground_tests;
+#[cfg(test)]
 mod lidar_tests;
 #[cfg(test)]
 mod raycast_tests;
