@@ -51,7 +51,9 @@ pub(crate) struct ColumnCandidates {
 
 impl ColumnCandidates {
     /// Gathers what the rays of `wedge` can meet within `range_m` of its apex.
-    pub fn gather(&mut self, world: &World, wedge: &Wedge, range_m: f64) {
+    /// `origin_z_m` is the rays' common origin height: from above a level
+    /// ground they need no region edges (see [`GroundView::is_level`]).
+    pub fn gather(&mut self, world: &World, wedge: &Wedge, origin_z_m: f64, range_m: f64) {
         let range_m = range_m * (1.0 + 1e-9) + 1e-3;
         self.gather_solids(world, wedge, range_m);
         self.regions.clear();
@@ -71,6 +73,9 @@ impl ColumnCandidates {
             }
         }
         self.is_level = ground.is_level_among(&self.regions);
+        if self.is_level && origin_z_m > ground.base_height_m {
+            return;
+        }
         let mut kept = self.regions.iter().peekable();
         for e in ground.all().edges {
             while kept.next_if(|&&r| r < e.region).is_some() {}

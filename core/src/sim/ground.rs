@@ -53,7 +53,8 @@ pub(crate) struct GroundView<'a> {
     /// `Ground::at` of the rays' common origin, if known.
     pub at_origin: Option<(f64, Surface)>,
     /// Every region of the view lies at the base level: the ground is one
-    /// plane whose surface changes at region edges, but no level does.
+    /// plane whose surface changes at region edges, but no level does. Rays
+    /// from above that plane need no edges (the view may then hold none).
     pub is_level: bool,
 }
 
@@ -156,10 +157,15 @@ impl Ground {
         } else {
             t_max
         };
-        if view.is_level && dz < 0.0 && oz > self.base_height_m {
-            // One plane, no risers: the walk below would meet the plane at
-            // this same `t` (same formula as `plane_hit`) and report the
-            // surface of the region it is over there.
+        if view.is_level && oz > self.base_height_m {
+            // One plane, no risers: a ray that does not descend never meets
+            // it (the walk below finds no plane hit and, z never dropping
+            // below the level, no riser); a descending one meets it at this
+            // same `t` (the formula of `plane_hit`), where the walk reports
+            // the surface of the region it is over.
+            if dz >= 0.0 {
+                return None;
+            }
             let t = (self.base_height_m - oz) / dz;
             if !(t < t_max) {
                 return None;

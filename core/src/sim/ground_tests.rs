@@ -1,6 +1,6 @@
 //! The level-ground shortcut of `Ground::first_hit_among` against the region
 //! walk it replaces: random overlapping regions of several surfaces, all at
-//! the base level, random descending rays. Range and surface must agree
+//! the base level, random rays from above the ground, rising and descending. Range and surface must agree
 //! exactly (the shortcut meets the plane with the walk's own formula).
 
 #![allow(clippy::unwrap_used)] // tests: a panic is the failure report
@@ -61,7 +61,7 @@ fn level_shortcut_matches_the_region_walk() {
                 base + rng.random_range(0.05..2.0),
             ];
             let th: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-            let el: f64 = rng.random_range(-1.2..-0.005);
+            let el: f64 = rng.random_range(-1.2..0.6);
             let d = [el.cos() * th.cos(), el.cos() * th.sin(), el.sin()];
             let ray = Ray { o, d };
             let t_max = rng.random_range(1.0..80.0);

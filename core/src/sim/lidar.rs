@@ -296,7 +296,7 @@ impl Rs16Sim {
                             .filter(|(_, (c, r))| wedge.may_touch(*c, *r))
                             .map(|(p, _)| *p),
                     );
-                    candidates.gather(world, wedge, max_range);
+                    candidates.gather(world, wedge, o[2], max_range);
                 }
                 None => {
                     column_people.extend_from_slice(&prepared);
