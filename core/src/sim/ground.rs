@@ -167,11 +167,10 @@ impl Ground {
                 return None;
             }
             let t = (self.base_height_m - oz) / dz;
-            if !(t < t_max) {
-                return None;
-            }
-            let (_, surface) = self.at_among(ray.xy_at(t), view.regions);
-            return Some((t, surface_kind(surface)));
+            return (t < t_max).then(|| {
+                let (_, surface) = self.at_among(ray.xy_at(t), view.regions);
+                (t, surface_kind(surface))
+            });
         }
         if self.regions.is_empty() {
             return plane_hit(ray, self.base_height_m, 0.0, t_limit, t_max)
