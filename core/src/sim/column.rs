@@ -45,11 +45,15 @@ pub(crate) struct ColumnCandidates {
     edges: Vec<GroundEdge>,
     /// Ground level and surface under the sensor.
     at_origin: Option<(f64, Surface)>,
+    /// Every gathered region lies at the base level.
+    is_level: bool,
 }
 
 impl ColumnCandidates {
     /// Gathers what the rays of `wedge` can meet within `range_m` of its apex.
-    pub fn gather(&mut self, world: &World, wedge: &Wedge, range_m: f64) {
+    /// `origin_z_m` is the rays' common origin height: from above a level
+    /// ground they need no region edges (see [`GroundView::is_level`]).
+    pub fn gather(&mut self, world: &World, wedge: &Wedge, origin_z_m: f64, range_m: f64) {
         let range_m = range_m * (1.0 + 1e-9) + 1e-3;
         self.gather_solids(world, wedge, range_m);
         self.regions.clear();
@@ -67,6 +71,10 @@ impl ColumnCandidates {
             if within(wedge, &corners, range_m) {
                 self.regions.push(i as u32);
             }
+        }
+        self.is_level = ground.is_level_among(&self.regions);
+        if self.is_level && origin_z_m > ground.base_height_m {
+            return;
         }
         let mut kept = self.regions.iter().peekable();
         for e in ground.all().edges {
@@ -139,6 +147,7 @@ impl ColumnCandidates {
             regions: &self.regions,
             edges: &self.edges,
             at_origin: self.at_origin,
+            is_level: self.is_level,
         }
     }
 

@@ -29,6 +29,8 @@ pub(crate) struct Ground {
     all_regions: Vec<u32>,
     /// Every region's boundary edges, region by region.
     edges: Vec<GroundEdge>,
+    /// Every region lies at the base level.
+    is_level: bool,
 }
 
 /// One edge of a region's boundary.
@@ -50,6 +52,10 @@ pub(crate) struct GroundView<'a> {
     pub edges: &'a [GroundEdge],
     /// `Ground::at` of the rays' common origin, if known.
     pub at_origin: Option<(f64, Surface)>,
+    /// Every region of the view lies at the base level: the ground is one
+    /// plane whose surface changes at region edges, but no level does. Rays
+    /// from above that plane need no edges (the view may then hold none).
+    pub is_level: bool,
 }
 
 /// Offset past a region boundary used to sample the next region, metres.
@@ -79,6 +85,7 @@ impl Ground {
             .collect();
         Ground {
             base_height_m,
+            is_level: regions.iter().all(|r| r.height_m == base_height_m),
             all_regions: (0..regions.len() as u32).collect(),
             edges,
             regions,
@@ -93,7 +100,17 @@ impl Ground {
             regions: &self.all_regions,
             edges: &self.edges,
             at_origin: None,
+            is_level: self.is_level,
         }
+    }
+
+    /// Whether the regions with the given indices all lie at the base level.
+    pub fn is_level_among(&self, regions: &[u32]) -> bool {
+        regions.iter().all(|&i| {
+            self.regions
+                .get(i as usize)
+                .is_none_or(|r| r.height_m == self.base_height_m)
+        })
     }
 
     /// Ground level and surface at a point.
@@ -140,6 +157,21 @@ impl Ground {
         } else {
             t_max
         };
+        if view.is_level && oz > self.base_height_m {
+            // One plane, no risers: a ray that does not descend never meets
+            // it (the walk below finds no plane hit and, z never dropping
+            // below the level, no riser); a descending one meets it at this
+            // same `t` (the formula of `plane_hit`), where the walk reports
+            // the surface of the region it is over.
+            if dz >= 0.0 {
+                return None;
+            }
+            let t = (self.base_height_m - oz) / dz;
+            return (t < t_max).then(|| {
+                let (_, surface) = self.at_among(ray.xy_at(t), view.regions);
+                (t, surface_kind(surface))
+            });
+        }
         if self.regions.is_empty() {
             return plane_hit(ray, self.base_height_m, 0.0, t_limit, t_max)
                 .map(|t| (t, HitKind::Ground));
