@@ -10,6 +10,8 @@
 //! squared distances are exact integers either way, so the result is the one
 //! the floating-point envelope gives (a test compares the two).
 
+use rayon::prelude::*;
+
 /// Squared distance given to cells with no source at all (an empty window).
 // Small enough that `FAR + q²` keeps sub-cell precision in f64 for windows of
 // up to ~10⁴ cells a side.
@@ -71,25 +73,78 @@ impl Edt {
                 *g = (*g).min(b.saturating_add(1));
             }
         }
-        // Rows, on the column result.
-        for y in 0..h {
-            let gaps = &self.gap[y * w..(y + 1) * w];
-            for (f, &g) in self.column[..w].iter_mut().zip(gaps) {
-                // Gaps are < 2²⁴ cells (MAX_CELLS_PER_SIDE), so g² is exact.
-                *f = if g == NO_SOURCE {
-                    FAR_CELLS2_INT
-                } else {
-                    i64::from(g) * i64::from(g)
-                };
-            }
-            line(
-                &self.column[..w],
-                &mut self.hull_idx,
-                &mut self.hull_num,
-                &mut self.hull_den,
-                &mut dist2[y * w..(y + 1) * w],
-            );
+        // Rows, on the column result: independent, so on rayon's threads
+        // (each with its own envelope buffers; the result is the same for any
+        // thread count).
+        if w == 0 {
+            return;
         }
+        if h * w >= PARALLEL_MIN_CELLS {
+            dist2
+                .par_chunks_mut(w)
+                .zip(self.gap.par_chunks(w))
+                .for_each_init(
+                    || RowScratch::new(n),
+                    |scratch, (out, gaps)| scratch.row(gaps, out),
+                );
+        } else {
+            let mut scratch = RowScratch {
+                column: std::mem::take(&mut self.column),
+                hull_idx: std::mem::take(&mut self.hull_idx),
+                hull_num: std::mem::take(&mut self.hull_num),
+                hull_den: std::mem::take(&mut self.hull_den),
+            };
+            for (out, gaps) in dist2.chunks_mut(w).zip(self.gap.chunks(w)) {
+                scratch.row(gaps, out);
+            }
+            self.column = scratch.column;
+            self.hull_idx = scratch.hull_idx;
+            self.hull_num = scratch.hull_num;
+            self.hull_den = scratch.hull_den;
+        }
+    }
+}
+
+/// Grids at least this large run their row pass on rayon's threads (a 10 m
+/// window at 5 cm has 40 000 cells; rayon's start-up costs a few µs).
+const PARALLEL_MIN_CELLS: usize = 10_000;
+
+/// One row's envelope buffers.
+struct RowScratch {
+    column: Vec<i64>,
+    hull_idx: Vec<usize>,
+    hull_num: Vec<i64>,
+    hull_den: Vec<i64>,
+}
+
+impl RowScratch {
+    fn new(n: usize) -> Self {
+        RowScratch {
+            column: vec![0; n],
+            hull_idx: vec![0; n],
+            hull_num: vec![0; n + 1],
+            hull_den: vec![1; n + 1],
+        }
+    }
+
+    /// The row pass of one row: `gaps` (column distances) into `out`.
+    fn row(&mut self, gaps: &[u32], out: &mut [f64]) {
+        let w = gaps.len();
+        for (f, &g) in self.column[..w].iter_mut().zip(gaps) {
+            // Gaps are < 2²⁴ cells (MAX_CELLS_PER_SIDE), so g² is exact.
+            *f = if g == NO_SOURCE {
+                FAR_CELLS2_INT
+            } else {
+                i64::from(g) * i64::from(g)
+            };
+        }
+        line(
+            &self.column[..w],
+            &mut self.hull_idx,
+            &mut self.hull_num,
+            &mut self.hull_den,
+            out,
+        );
     }
 }
 
@@ -193,7 +248,8 @@ mod tests {
     #[test]
     fn integer_envelope_equals_the_floating_point_one() {
         // Sparse grids (columns with no source: FAR heights), dense ones,
-        // an empty one, thin ones; exact equality of every squared distance.
+        // an empty one, thin ones, degenerate ones; the 200 × 200 ones take
+        // the parallel row pass. Exact equality of every squared distance.
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let mut edt = Edt::default();
         let mut compared = 0;
@@ -205,6 +261,7 @@ mod tests {
             (1, 50, 0.1),
             (50, 1, 0.1),
             (120, 130, 0.005),
+            (5, 0, 0.1),
         ] {
             let source: Vec<bool> = (0..w * h).map(|_| rng.random_bool(density)).collect();
             let mut got = vec![0.0; w * h];
@@ -213,5 +270,7 @@ mod tests {
             compared += w * h;
         }
         assert!(compared > 100_000);
+        // No columns at all: nothing to fill, and no panic.
+        edt.transform(0, 5, &[], &mut []);
     }
 }
