@@ -1,9 +1,8 @@
 //! The whole dry run entrance → cardiology, seed 5 (which arrives), nominal
 //! crowd, LiDAR simulated: SPEC §5 "faster than real time", issue 6 target
 //! ≥ 50× real time (stretch 100×). Criterion times whole runs; the speed-up
-//! (simulated seconds per wall second; the CPU time printed is this thread's
-//! only: the simulated LiDAR's columns also run on rayon's other threads) is
-//! printed per run.
+//! (simulated seconds per wall second) is printed per run. The run loop and
+//! its parallel stages run on rayon's threads, both cores.
 
 #![allow(clippy::unwrap_used)] // benchmark setup fails loudly
 
@@ -30,19 +29,13 @@ fn bench(c: &mut Criterion) {
             for _ in 0..iters {
                 let mut run = demo_site::dry_run(5, CrowdLevel::Nominal).unwrap();
                 let wall = Instant::now();
-                let cpu0 = demo_site::thread_cpu_time();
                 let summary = run.run(&mut []);
                 let spent = wall.elapsed();
-                let cpu = match (cpu0, demo_site::thread_cpu_time()) {
-                    (Some(a), Some(b)) => b.saturating_sub(a),
-                    _ => spent,
-                };
                 assert_eq!(summary.outcome, Outcome::Arrived, "seed 5 arrives");
                 eprintln!(
-                    "dry run: {:.1} s simulated in {:.2} s wall ({:.2} s CPU on this thread): {:.1}× real time (wall)",
+                    "dry run: {:.1} s simulated in {:.2} s wall: {:.1}× real time",
                     summary.sim_time_s,
                     spent.as_secs_f64(),
-                    cpu.as_secs_f64(),
                     summary.sim_time_s / spent.as_secs_f64()
                 );
                 total += spent;

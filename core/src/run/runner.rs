@@ -176,9 +176,12 @@ impl DryRun {
         self.finished.is_none()
     }
 
-    /// Runs to the end and returns the summary.
+    /// Runs to the end and returns the summary. The loop runs on one of
+    /// rayon's threads (in place when called from one), so the parallel
+    /// stages of the simulator and the stack share their work with it
+    /// instead of waking the pool from outside at every one.
     pub fn run(&mut self, sinks: &mut [&mut dyn TickSink]) -> RunSummary {
-        while self.step(sinks) {}
+        rayon::scope(|_| while self.step(sinks) {});
         self.summary(0.0)
     }
 

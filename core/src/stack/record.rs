@@ -13,6 +13,6 @@ pub struct TickRecord<'a> {
 }
 
 /// Whoever wants every tick: the MCAP writer, the TUI, the summary.
-pub trait TickSink {
+pub trait TickSink: Send {
     fn record(&mut self, tick: &TickRecord<'_>);
 }
