@@ -199,50 +199,15 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    /// The floating-point envelope this module used before, kept as the reference.
+    /// The reference: the localization's floating-point transform (the
+    /// same lower envelope of parabolas, an independent implementation).
+    /// Its stand-in for "no source in the whole grid" is larger; those cells
+    /// map to ours.
     fn float_transform(w: usize, h: usize, is_source: &[bool]) -> Vec<f64> {
-        let mut d: Vec<f64> = vec![FAR_CELLS2; w * h];
-        for x in 0..w {
-            for y in 0..h {
-                let g = (0..h)
-                    .filter(|&sy| is_source[sy * w + x])
-                    .map(|sy| sy.abs_diff(y))
-                    .min();
-                d[y * w + x] = g.map_or(FAR_CELLS2, |g| (g * g) as f64);
-            }
-        }
-        for y in 0..h {
-            let f: Vec<f64> = d[y * w..(y + 1) * w].to_vec();
-            let (mut v, mut z) = (vec![0usize; w], vec![0.0; w + 1]);
-            let mut k = 0;
-            z[0] = f64::NEG_INFINITY;
-            z[1] = f64::INFINITY;
-            for q in 1..w {
-                let qf = q as f64;
-                loop {
-                    let pf = v[k] as f64;
-                    let s = ((f[q] + qf * qf) - (f[v[k]] + pf * pf)) / (2.0 * (qf - pf));
-                    if s <= z[k] {
-                        k -= 1;
-                    } else {
-                        k += 1;
-                        v[k] = q;
-                        z[k] = s;
-                        z[k + 1] = f64::INFINITY;
-                        break;
-                    }
-                }
-            }
-            k = 0;
-            for q in 0..w {
-                while z[k + 1] < q as f64 {
-                    k += 1;
-                }
-                let dq = q as f64 - v[k] as f64;
-                d[y * w + q] = dq * dq + f[v[k]];
-            }
-        }
-        d
+        crate::localization::distance::squared_distance_cells(w, h, is_source)
+            .into_iter()
+            .map(|d| if d >= 1e15 { FAR_CELLS2 } else { d })
+            .collect()
     }
 
     #[test]
