@@ -11,11 +11,12 @@
 //! millimetres of sensor height at the pitches the robot reaches).
 
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::Normal;
 
 use crate::geom::{Vec2, wrap_angle};
 
 use super::column::ColumnCandidates;
+use super::lidar_noise::NoiseDraws;
 use super::primitives::Ray;
 use super::raycast::{Hit, HitKind, PersonShape, PreparedPerson};
 use super::wedge::{Wedge, bounding_circle};
@@ -213,7 +214,8 @@ impl Rs16Sim {
     /// column `c`'s instant ([`Rs16Sim::column_time_s`]); a non-finite pose
     /// yields no returns in that column. Deterministic for a given `rng` state:
     /// one noise draw per returning pixel, column by column. Columns are cast
-    /// in parallel (rayon); the result does not depend on the thread count.
+    /// in parallel (rayon), the noise drawn ahead meanwhile; the result does
+    /// not depend on the thread count.
     pub fn scan(
         &self,
         world: &World,
@@ -233,8 +235,8 @@ impl Rs16Sim {
         let panels = &world.door_panels;
         let panel_circles: Vec<(Vec2, f64)> = panels.iter().map(bounding_circle).collect();
         // Columns are independent: cast them in parallel into a column-major
-        // buffer, then draw the noise in one fixed order (column by column,
-        // laser by laser) so the scan does not depend on the thread count.
+        // buffer; the noise goes to the returns in one fixed order (column by
+        // column, laser by laser), so the scan does not depend on the thread count.
         let mut hits: Vec<Option<Hit>> = vec![None; rows * cols];
         let cast_column = |c: usize,
                            (column_people, column_doors, candidates): &mut (
@@ -330,11 +332,14 @@ impl Rs16Sim {
             }
             (pose.pitch_rad, pose.roll_rad)
         };
-        let angles: Vec<(f64, f64)> = if rows == 0 {
-            (0..cols)
-                .map(|c| cast_column(c, &mut Default::default(), &mut []))
-                .collect()
-        } else {
+        // Cast the columns while a copy of the generator draws the noise ahead
+        // (at most one value per pixel; see `lidar_noise`).
+        let cast_all = |hits: &mut Vec<Option<Hit>>| -> Vec<((f64, f64), usize)> {
+            if rows == 0 {
+                return (0..cols)
+                    .map(|c| (cast_column(c, &mut Default::default(), &mut []), 0))
+                    .collect();
+            }
             hits.par_chunks_mut(rows)
                 .enumerate()
                 .map_init(
@@ -345,19 +350,59 @@ impl Rs16Sim {
                             ColumnCandidates::default(),
                         )
                     },
-                    |state, (c, column_hits)| cast_column(c, state, column_hits),
+                    |state, (c, column_hits)| {
+                        let angles = cast_column(c, state, column_hits);
+                        (angles, column_hits.iter().filter(|h| h.is_some()).count())
+                    },
                 )
                 .collect()
         };
-        let (col_pitch_rad, col_roll_rad): (Vec<f64>, Vec<f64>) = angles.into_iter().unzip();
-        for c in 0..cols {
-            for r in 0..rows {
-                if let Some(h) = hits[c * rows + r].take() {
-                    truth[r * cols + c] = Some(h.kind);
-                    ranges_m[r * cols + c] = self.measure(h.range_m, rng);
-                }
-            }
+        let rng_now: &ChaCha8Rng = rng;
+        let (cast, draws) = rayon::join(
+            || cast_all(&mut hits),
+            || {
+                self.noise
+                    .as_ref()
+                    .map(|n| NoiseDraws::ahead(n, rng_now, rows * cols))
+            },
+        );
+        // The k-th return in column order takes the k-th draw: each column's
+        // first rank is the returns before it.
+        let mut first_rank = Vec::with_capacity(cols);
+        let mut returns = 0;
+        for &(_, count) in &cast {
+            first_rank.push(returns);
+            returns += count;
         }
+        if let Some(d) = &draws {
+            d.consume(rng, returns);
+        }
+        // Row-major output in bands of rows, one per thread; each band reads
+        // its rows of every column's hits.
+        let band_rows = rows.div_ceil(rayon::current_num_threads().max(1)).max(1);
+        let hits = &hits;
+        ranges_m
+            .par_chunks_mut(band_rows * cols.max(1))
+            .zip(truth.par_chunks_mut(band_rows * cols.max(1)))
+            .enumerate()
+            .for_each(|(band, (band_ranges, band_truth))| {
+                let r0 = band * band_rows;
+                let r1 = (r0 + band_rows).min(rows);
+                for (c, &rank0) in first_rank.iter().enumerate() {
+                    let column = &hits[c * rows..(c + 1) * rows];
+                    let mut rank = rank0 + column[..r0].iter().filter(|h| h.is_some()).count();
+                    for (r, hit) in column.iter().enumerate().take(r1).skip(r0) {
+                        if let Some(h) = hit {
+                            let k = (r - r0) * cols + c;
+                            band_truth[k] = Some(h.kind);
+                            band_ranges[k] = self.measure(h.range_m, draws.as_ref(), rank);
+                            rank += 1;
+                        }
+                    }
+                }
+            });
+        let (col_pitch_rad, col_roll_rad): (Vec<f64>, Vec<f64>) =
+            cast.into_iter().map(|(angles, _)| angles).unzip();
         SimScan {
             rows,
             cols,
@@ -370,10 +415,11 @@ impl Rs16Sim {
         }
     }
 
-    /// True range → reported range: noise, quantization, range gates.
-    fn measure(&self, range_m: f64, rng: &mut ChaCha8Rng) -> f32 {
-        let noisy = match &self.noise {
-            Some(n) => range_m + n.sample(rng),
+    /// True range → reported range: noise (the `rank`-th draw), quantization,
+    /// range gates.
+    fn measure(&self, range_m: f64, draws: Option<&NoiseDraws>, rank: usize) -> f32 {
+        let noisy = match draws.and_then(|d| d.get(rank)) {
+            Some(e) => range_m + e,
             None => range_m,
         };
         let q = self.params.quantization_m;

@@ -141,3 +141,84 @@ fn scan_matches_brute_force_per_ray_on_random_scenes() {
         "doors {doors}, people {persons}"
     );
 }
+
+#[test]
+fn noise_goes_to_the_returns_in_column_order_whatever_the_thread_count() {
+    // Unquantized, no range gates: a pixel's noisy range less its noise-free
+    // range is its draw (to f32 rounding at ≤ 30 m, < 1e-5 m).
+    let world = demo_world();
+    let exact = Rs16Params {
+        range_noise_sigma_m: 0.0,
+        quantization_m: 0.0,
+        min_range_m: 0.0,
+        max_range_m: 30.0,
+        ..Rs16Params::default()
+    };
+    let noisy = Rs16Params {
+        range_noise_sigma_m: 0.02,
+        ..exact.clone()
+    };
+    let centre = Vec2::new(45.0, 37.75);
+    let people = [PersonShape {
+        position: centre + Vec2::new(1.5, 0.3),
+        radius_m: 0.25,
+        height_m: 1.7,
+    }];
+    let pose = |c: usize| SensorPose {
+        x_m: centre.x + 1e-4 * c as f64,
+        y_m: centre.y,
+        yaw_rad: 0.3,
+        pitch_rad: 0.02,
+        roll_rad: 0.0,
+        ground_z_m: world.ground_height_at(centre),
+    };
+    let reference =
+        Rs16Sim::new(exact).scan(&world, &people, pose, &mut ChaCha8Rng::seed_from_u64(1));
+    let sim = Rs16Sim::new(noisy.clone());
+    let scan_in = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let first = pool.install(|| sim.scan(&world, &people, pose, &mut rng));
+        let second = pool.install(|| sim.scan(&world, &people, pose, &mut rng));
+        (first, second, rng.random::<u64>())
+    };
+    let one = scan_in(1);
+    assert_eq!(one, scan_in(3), "1 thread against 3");
+
+    // The serial rule: one draw per return, column by column, top row first;
+    // the second scan continues the stream where the first left it.
+    let normal = rand_distr::Normal::new(0.0, noisy.range_noise_sigma_m).unwrap();
+    let mut serial = ChaCha8Rng::seed_from_u64(5);
+    let mut returns = 0;
+    for scan in [&one.0, &one.1] {
+        for c in 0..scan.cols {
+            for r in 0..scan.rows {
+                let k = r * scan.cols + c;
+                if scan.truth[k].is_none() {
+                    assert_eq!(scan.ranges_m[k], 0.0);
+                    continue;
+                }
+                let draw = rand_distr::Distribution::sample(&normal, &mut serial);
+                returns += 1;
+                if scan.ranges_m[k] == 0.0 {
+                    // Gated: the draw took it past the maximum range.
+                    assert!(
+                        f64::from(reference.ranges_m[k]) + draw > 30.0,
+                        "pixel ({r}, {c})"
+                    );
+                    continue;
+                }
+                let got = f64::from(scan.ranges_m[k]) - f64::from(reference.ranges_m[k]);
+                assert!(
+                    (got - draw).abs() < 1e-5,
+                    "pixel ({r}, {c}): {got} against {draw}"
+                );
+            }
+        }
+    }
+    assert!(returns > 25_000, "{returns}");
+    assert_eq!(one.2, serial.random::<u64>(), "the stream after both scans");
+}

@@ -18,6 +18,7 @@ mod error;
 mod extrude;
 mod ground;
 mod lidar;
+mod lidar_noise;
 mod primitives;
 mod raycast;
 pub mod truth;
