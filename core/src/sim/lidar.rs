@@ -16,7 +16,7 @@ use rand_distr::Normal;
 use crate::geom::{Vec2, wrap_angle};
 
 use super::column::ColumnCandidates;
-use super::lidar_noise::NoiseDraws;
+use super::lidar_noise::{NoiseDraws, ReturnsHint};
 use super::primitives::Ray;
 use super::raycast::{Hit, HitKind, PersonShape, PreparedPerson};
 use super::wedge::{Wedge, bounding_circle};
@@ -142,6 +142,8 @@ pub struct Rs16Sim {
     col_sin_cos: Vec<(f64, f64)>,
     col_azimuth_rad: Vec<f64>,
     noise: Option<Normal<f64>>,
+    /// How much noise to draw ahead (see `lidar_noise`); no effect on results.
+    returns_hint: ReturnsHint,
 }
 
 pub(super) type Mat3 = [[f64; 3]; 3];
@@ -197,6 +199,7 @@ impl Rs16Sim {
             col_sin_cos: col_azimuth_rad.iter().map(|a| a.sin_cos()).collect(),
             col_azimuth_rad,
             noise,
+            returns_hint: ReturnsHint::new(params.lasers_elevation_deg.len() * cols),
             params,
         }
     }
@@ -358,12 +361,13 @@ impl Rs16Sim {
                 .collect()
         };
         let rng_now: &ChaCha8Rng = rng;
-        let (cast, draws) = rayon::join(
+        let ahead = self.returns_hint.ahead(rows * cols);
+        let (cast, mut draws) = rayon::join(
             || cast_all(&mut hits),
             || {
                 self.noise
                     .as_ref()
-                    .map(|n| NoiseDraws::ahead(n, rng_now, rows * cols))
+                    .map(|n| NoiseDraws::ahead(n, rng_now, ahead))
             },
         );
         // The k-th return in column order takes the k-th draw: each column's
@@ -374,7 +378,9 @@ impl Rs16Sim {
             first_rank.push(returns);
             returns += count;
         }
-        if let Some(d) = &draws {
+        self.returns_hint.record(returns);
+        if let Some(d) = &mut draws {
+            d.extend_to(returns);
             d.consume(rng, returns);
         }
         // Row-major output in bands of rows, one per thread; each band reads

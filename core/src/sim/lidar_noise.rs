@@ -9,15 +9,23 @@
 //! stands after exactly the draws the scan used (ChaCha is seekable by word
 //! position). The next scan therefore sees the stream a serial draw would leave.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
+/// Draws between two remembered stream positions.
+const CHECKPOINT_EVERY: usize = 64;
+
 /// Noise values drawn ahead of their pixels.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub(super) struct NoiseDraws {
+    noise: Normal<f64>,
     values: Vec<f64>,
-    /// Word position of the stream after each draw.
-    word_pos_after: Vec<u128>,
+    /// Word position of the stream after `CHECKPOINT_EVERY · i` draws.
+    checkpoints: Vec<u128>,
+    /// The stream after every value drawn.
+    end: ChaCha8Rng,
 }
 
 impl NoiseDraws {
@@ -25,14 +33,29 @@ impl NoiseDraws {
     pub fn ahead(noise: &Normal<f64>, rng: &ChaCha8Rng, count: usize) -> Self {
         let mut copy = rng.clone();
         let mut values = Vec::with_capacity(count);
-        let mut word_pos_after = Vec::with_capacity(count);
-        for _ in 0..count {
+        let mut checkpoints = Vec::with_capacity(count / CHECKPOINT_EVERY + 1);
+        for k in 0..count {
+            if k % CHECKPOINT_EVERY == 0 {
+                checkpoints.push(copy.get_word_pos());
+            }
             values.push(noise.sample(&mut copy));
-            word_pos_after.push(copy.get_word_pos());
         }
         Self {
+            noise: *noise,
             values,
-            word_pos_after,
+            checkpoints,
+            end: copy,
+        }
+    }
+
+    /// Draws on until `count` values are held (the same values a longer
+    /// draw ahead would have given).
+    pub fn extend_to(&mut self, count: usize) {
+        while self.values.len() < count {
+            if self.values.len() % CHECKPOINT_EVERY == 0 {
+                self.checkpoints.push(self.end.get_word_pos());
+            }
+            self.values.push(self.noise.sample(&mut self.end));
         }
     }
 
@@ -43,13 +66,47 @@ impl NoiseDraws {
     }
 
     /// Moves `rng` to where it stands after the first `used` draws (at most
-    /// the count drawn); `used == 0` leaves it where it is.
+    /// the count drawn): to the checkpoint before, then on by drawing.
     pub fn consume(&self, rng: &mut ChaCha8Rng, used: usize) {
-        if let Some(k) = used.checked_sub(1)
-            && let Some(&pos) = self.word_pos_after.get(k)
-        {
-            rng.set_word_pos(pos);
+        let used = used.min(self.values.len());
+        if used == self.values.len() {
+            *rng = self.end.clone();
+            return;
         }
+        let i = used / CHECKPOINT_EVERY;
+        if let Some(&pos) = self.checkpoints.get(i) {
+            rng.set_word_pos(pos);
+            for _ in i * CHECKPOINT_EVERY..used {
+                let _ = self.noise.sample(rng);
+            }
+        }
+    }
+}
+
+/// How many returns to draw noise for ahead: those of the last scan and an
+/// eighth more (a shortfall is drawn after the cast; any count gives the
+/// same values).
+#[derive(Debug)]
+pub(super) struct ReturnsHint(AtomicUsize);
+
+impl ReturnsHint {
+    pub fn new(max: usize) -> Self {
+        Self(AtomicUsize::new(max))
+    }
+
+    pub fn ahead(&self, max: usize) -> usize {
+        let last = self.0.load(Ordering::Relaxed);
+        (last + last / 8 + CHECKPOINT_EVERY).min(max)
+    }
+
+    pub fn record(&self, returns: usize) {
+        self.0.store(returns, Ordering::Relaxed);
+    }
+}
+
+impl Clone for ReturnsHint {
+    fn clone(&self) -> Self {
+        Self(AtomicUsize::new(self.0.load(Ordering::Relaxed)))
     }
 }
 
@@ -63,12 +120,22 @@ mod tests {
     #[test]
     fn drawn_ahead_values_and_the_stream_after_them_equal_serial_draws() {
         let noise = Normal::new(0.0, 0.02).unwrap();
-        for (seed, used) in [(1u64, 0usize), (2, 1), (3, 17), (4, 999), (5, 1000)] {
+        // Used counts on and off the checkpoints, all drawn, and beyond the
+        // draws made ahead (drawn on after).
+        for (seed, used) in [
+            (1u64, 0usize),
+            (2, 1),
+            (3, 64),
+            (4, 999),
+            (5, 1000),
+            (6, 1500),
+        ] {
             let mut serial = ChaCha8Rng::seed_from_u64(seed);
             // Start mid-buffer, as a scan after other draws does.
             let _: u32 = serial.random();
             let mut ahead_rng = serial.clone();
-            let draws = NoiseDraws::ahead(&noise, &ahead_rng, 1000);
+            let mut draws = NoiseDraws::ahead(&noise, &ahead_rng, 1000);
+            draws.extend_to(used);
             for k in 0..used {
                 let expected = noise.sample(&mut serial);
                 assert_eq!(

@@ -164,36 +164,58 @@ fn noise_goes_to_the_returns_in_column_order_whatever_the_thread_count() {
         radius_m: 0.25,
         height_m: 1.7,
     }];
-    let pose = |c: usize| SensorPose {
-        x_m: centre.x + 1e-4 * c as f64,
-        y_m: centre.y,
-        yaw_rad: 0.3,
-        pitch_rad: 0.02,
-        roll_rad: 0.0,
-        ground_z_m: world.ground_height_at(centre),
+    // A scan from 100 m up (nothing in range), then two on the floor: the
+    // second has far more returns than the first, so most of its noise is
+    // drawn after the cast.
+    let pose_with = |(at, lift_m): (Vec2, f64)| {
+        let ground_z_m = world.ground_height_at(at) + lift_m;
+        move |c: usize| SensorPose {
+            x_m: at.x + 1e-4 * c as f64,
+            y_m: at.y,
+            yaw_rad: 0.3,
+            pitch_rad: 0.02,
+            roll_rad: 0.0,
+            ground_z_m,
+        }
     };
-    let reference =
-        Rs16Sim::new(exact).scan(&world, &people, pose, &mut ChaCha8Rng::seed_from_u64(1));
-    let sim = Rs16Sim::new(noisy.clone());
+    let poses = [(centre, 100.0), (centre, 0.0), (centre, 0.0)];
+    let exact_sim = Rs16Sim::new(exact);
+    let references: Vec<_> = poses
+        .iter()
+        .map(|&p| {
+            exact_sim.scan(
+                &world,
+                &people,
+                pose_with(p),
+                &mut ChaCha8Rng::seed_from_u64(1),
+            )
+        })
+        .collect();
     let scan_in = |threads: usize| {
+        // A fresh simulator: its first scan draws ahead for a full image.
+        let sim = Rs16Sim::new(noisy.clone());
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let first = pool.install(|| sim.scan(&world, &people, pose, &mut rng));
-        let second = pool.install(|| sim.scan(&world, &people, pose, &mut rng));
-        (first, second, rng.random::<u64>())
+        let scans: Vec<_> = poses
+            .iter()
+            .map(|&p| pool.install(|| sim.scan(&world, &people, pose_with(p), &mut rng)))
+            .collect();
+        (scans, rng.random::<u64>())
     };
     let one = scan_in(1);
     assert_eq!(one, scan_in(3), "1 thread against 3");
 
     // The serial rule: one draw per return, column by column, top row first;
-    // the second scan continues the stream where the first left it.
+    // each scan continues the stream where the one before left it.
     let normal = rand_distr::Normal::new(0.0, noisy.range_noise_sigma_m).unwrap();
     let mut serial = ChaCha8Rng::seed_from_u64(5);
     let mut returns = 0;
-    for scan in [&one.0, &one.1] {
+    let mut per_scan = Vec::new();
+    for (scan, reference) in one.0.iter().zip(&references) {
+        let before = returns;
         for c in 0..scan.cols {
             for r in 0..scan.rows {
                 let k = r * scan.cols + c;
@@ -218,7 +240,9 @@ fn noise_goes_to_the_returns_in_column_order_whatever_the_thread_count() {
                 );
             }
         }
+        per_scan.push(returns - before);
     }
+    assert!(per_scan[1] > 2 * per_scan[0] + 1000, "{per_scan:?}");
     assert!(returns > 25_000, "{returns}");
-    assert_eq!(one.2, serial.random::<u64>(), "the stream after both scans");
+    assert_eq!(one.1, serial.random::<u64>(), "the stream after the scans");
 }
