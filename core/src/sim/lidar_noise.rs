@@ -35,7 +35,7 @@ impl NoiseDraws {
         let mut values = Vec::with_capacity(count);
         let mut checkpoints = Vec::with_capacity(count / CHECKPOINT_EVERY + 1);
         for k in 0..count {
-            if k % CHECKPOINT_EVERY == 0 {
+            if k.is_multiple_of(CHECKPOINT_EVERY) {
                 checkpoints.push(copy.get_word_pos());
             }
             values.push(noise.sample(&mut copy));
@@ -52,7 +52,7 @@ impl NoiseDraws {
     /// draw ahead would have given).
     pub fn extend_to(&mut self, count: usize) {
         while self.values.len() < count {
-            if self.values.len() % CHECKPOINT_EVERY == 0 {
+            if self.values.len().is_multiple_of(CHECKPOINT_EVERY) {
                 self.checkpoints.push(self.end.get_word_pos());
             }
             self.values.push(self.noise.sample(&mut self.end));
