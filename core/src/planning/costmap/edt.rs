@@ -39,7 +39,26 @@ pub struct Edt {
 impl Edt {
     /// Fills `dist2` (len `w * h`, row-major) with the squared distance, in cells,
     /// from each cell centre to the nearest cell centre where `is_source` holds.
+    #[cfg(test)]
     pub fn transform(&mut self, w: usize, h: usize, is_source: &[bool], dist2: &mut [f64]) {
+        // A vector of `()` allocates nothing.
+        let mut nothing = vec![(); w * h];
+        self.transform_then(w, h, is_source, dist2, &mut nothing, |_, _, _| {});
+    }
+
+    /// As [`Edt::transform`], then calls `after_row(y, row y of dist2, row y
+    /// of extra)` on each row as soon as it is done, on the thread that did it
+    /// (so work on the distances shares the row pass's threads and caches).
+    /// `extra` has `w * h` elements.
+    pub fn transform_then<T: Send>(
+        &mut self,
+        w: usize,
+        h: usize,
+        is_source: &[bool],
+        dist2: &mut [f64],
+        extra: &mut [T],
+        after_row: impl Fn(usize, &[f64], &mut [T]) + Sync,
+    ) {
         let n = w.max(h);
         self.column.resize(n, 0);
         self.hull_idx.resize(n, 0);
@@ -83,9 +102,14 @@ impl Edt {
             dist2
                 .par_chunks_mut(w)
                 .zip(self.gap.par_chunks(w))
+                .zip(extra.par_chunks_mut(w))
+                .enumerate()
                 .for_each_init(
                     || RowScratch::new(n),
-                    |scratch, (out, gaps)| scratch.row(gaps, out),
+                    |scratch, (y, ((out, gaps), more))| {
+                        scratch.row(gaps, out);
+                        after_row(y, out, more);
+                    },
                 );
         } else {
             let mut scratch = RowScratch {
@@ -94,8 +118,10 @@ impl Edt {
                 hull_num: std::mem::take(&mut self.hull_num),
                 hull_den: std::mem::take(&mut self.hull_den),
             };
-            for (out, gaps) in dist2.chunks_mut(w).zip(self.gap.chunks(w)) {
+            let rows = dist2.chunks_mut(w).zip(self.gap.chunks(w));
+            for (y, ((out, gaps), more)) in rows.zip(extra.chunks_mut(w)).enumerate() {
                 scratch.row(gaps, out);
+                after_row(y, out, more);
             }
             self.column = scratch.column;
             self.hull_idx = scratch.hull_idx;

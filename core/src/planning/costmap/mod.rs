@@ -20,9 +20,12 @@
 
 mod edt;
 mod params;
+mod rays;
 mod raytrace;
 mod static_layer;
 
+#[cfg(test)]
+mod parallel_tests;
 #[cfg(test)]
 mod reference_tests;
 #[cfg(test)]
@@ -32,6 +35,7 @@ pub use params::{CostmapError, CostmapParams, MAX_CELLS_PER_SIDE};
 
 use crate::geom::{Pose2, Vec2};
 use crate::map::OccupancyGrid;
+use rayon::prelude::*;
 
 /// Free space.
 pub const FREE_SPACE: u8 = 0;
@@ -67,11 +71,13 @@ pub struct Costmap {
     edt: edt::Edt,
     /// Inflated cost by squared centre distance in cells (beyond the end: FREE).
     cost_by_dist2: Vec<u8>,
-    /// Per cell, the pass of [`Costmap::clear_rays`] that last traced a ray
+    /// Per cell, the pass of the ray clearing (`rays.rs`) that last traced a ray
     /// ending there: rays from one sensor cell to one end cell trace the same
     /// line, so each is traced once (a wall's column of returns shares a cell).
     ray_end_pass: Vec<u32>,
     pass: u32,
+    /// Start-row cells cleared by upward rays when the rays run split (`rays.rs`).
+    start_row_cleared: Vec<bool>,
 }
 
 impl Costmap {
@@ -97,6 +103,7 @@ impl Costmap {
             cost_by_dist2,
             ray_end_pass: vec![0; cells],
             pass: 0,
+            start_row_cleared: vec![false; n],
             params,
         })
     }
@@ -133,16 +140,14 @@ impl Costmap {
             return;
         }
         self.roll_to(robot.position());
-        self.read_static(map);
         if sensor_origin.x.is_finite() && sensor_origin.y.is_finite() {
             if self.params.clear_along_rays {
                 self.next_pass();
-                self.clear_rays(free_points, sensor_origin);
-                self.clear_rays(obstacle_points, sensor_origin);
+                self.clear_rays([free_points, obstacle_points], sensor_origin);
             }
             self.mark(obstacle_points, sensor_origin);
         }
-        self.combine_and_inflate();
+        self.combine_and_inflate(map);
     }
 
     /// Cost under map-frame point `p`; NO_INFORMATION outside the window.
@@ -268,43 +273,6 @@ impl Costmap {
         std::mem::swap(&mut self.scratch, &mut self.obstacle_layer);
     }
 
-    /// Continuous position in cell units relative to the window origin.
-    fn cell_coords(&self, p: Vec2) -> (i64, i64) {
-        let o = self.origin();
-        let r = self.params.resolution_m;
-        (floor_i64((p.x - o.x) / r), floor_i64((p.y - o.y) / r))
-    }
-
-    fn clear_rays(&mut self, points: &[Vec2], sensor: Vec2) {
-        let max_range = self.params.obstacle_max_range_m;
-        let start = self.cell_coords(sensor);
-        let n = self.n as i64;
-        for &p in points {
-            if !(p.x.is_finite() && p.y.is_finite()) {
-                continue;
-            }
-            let d = p - sensor;
-            let range = d.norm();
-            // A far return still proves the ray free up to the max range.
-            let end_point = if range > max_range {
-                sensor + d * (max_range / range)
-            } else {
-                p
-            };
-            let end = self.cell_coords(end_point);
-            if (0..n).contains(&end.0) && (0..n).contains(&end.1) {
-                // In the window by the check above, so the index is in range.
-                let k = (end.1 * n + end.0) as usize;
-                if self.ray_end_pass[k] == self.pass {
-                    continue; // the same line was traced this pass
-                }
-                self.ray_end_pass[k] = self.pass;
-            }
-            let layer = &mut self.obstacle_layer;
-            raytrace::for_each_cell_before_end(start, end, n, n, |k| layer[k] = FREE_SPACE);
-        }
-    }
-
     fn mark(&mut self, points: &[Vec2], sensor: Vec2) {
         let max_range = self.params.obstacle_max_range_m;
         for &p in points {
@@ -317,28 +285,56 @@ impl Costmap {
         }
     }
 
-    fn combine_and_inflate(&mut self) {
-        for k in 0..self.costs.len() {
-            let (s, o) = (self.static_layer[k], self.obstacle_layer[k]);
-            let cost = if s == LETHAL_OBSTACLE || o == LETHAL_OBSTACLE {
-                LETHAL_OBSTACLE
-            } else {
-                s
-            };
-            self.costs[k] = cost;
-            self.is_source[k] = cost >= LETHAL_OBSTACLE;
-        }
-        self.edt
-            .transform(self.n, self.n, &self.is_source, &mut self.dist2_cells);
-        for k in 0..self.costs.len() {
-            if !self.is_source[k] {
-                // Squared distances of cell centres are exact integers in f64.
-                let d2 = self.dist2_cells[k] as usize;
-                self.costs[k] = self.cost_by_dist2.get(d2).copied().unwrap_or(FREE_SPACE);
-            }
-        }
+    /// Reads the static layer, combines it with the obstacle layer and
+    /// inflates: row by row on rayon's threads (rows are independent), in two
+    /// regions, the static rows with the combination and the distance
+    /// transform's row pass with the inflated costs.
+    fn combine_and_inflate(&mut self, map: &OccupancyGrid) {
+        let n = self.n;
+        let reader = self.static_rows(map);
+        self.static_layer
+            .par_chunks_mut(n)
+            .zip(self.obstacle_layer.par_chunks(n))
+            .zip(self.costs.par_chunks_mut(n))
+            .zip(self.is_source.par_chunks_mut(n))
+            .enumerate()
+            .with_min_len(ROWS_PER_JOB)
+            .for_each(|(j, (((s_row, o_row), c_row), src_row))| {
+                reader.row(j, s_row);
+                let cells = s_row.iter().zip(o_row).zip(c_row).zip(src_row);
+                for (((&s, &o), c), src) in cells {
+                    let cost = if s == LETHAL_OBSTACLE || o == LETHAL_OBSTACLE {
+                        LETHAL_OBSTACLE
+                    } else {
+                        s
+                    };
+                    *c = cost;
+                    *src = cost >= LETHAL_OBSTACLE;
+                }
+            });
+        let (is_source, table) = (&self.is_source, &self.cost_by_dist2);
+        self.edt.transform_then(
+            n,
+            n,
+            is_source,
+            &mut self.dist2_cells,
+            &mut self.costs,
+            |y, d_row, c_row| {
+                let src_row = &is_source[y * n..(y + 1) * n];
+                for ((c, &d2), &src) in c_row.iter_mut().zip(d_row).zip(src_row) {
+                    if !src {
+                        // Squared distances of cell centres are exact integers in f64.
+                        *c = table.get(d2 as usize).copied().unwrap_or(FREE_SPACE);
+                    }
+                }
+            },
+        );
     }
 }
+
+/// Rows of the window per rayon job in the per-row loops: a 200-cell row is
+/// well under a microsecond of work.
+const ROWS_PER_JOB: usize = 8;
 
 /// `⌊v⌋` as an integer, saturating like `as`; inlined (the baseline x86-64
 /// target has no SSE4.1 rounding, so `f64::floor` is a libm call).
