@@ -140,14 +140,20 @@ impl Costmap {
             return;
         }
         self.roll_to(robot.position());
-        if sensor_origin.x.is_finite() && sensor_origin.y.is_finite() {
-            if self.params.clear_along_rays {
-                self.next_pass();
-                self.clear_rays([free_points, obstacle_points], sensor_origin);
-            }
+        let reader = self.static_rows(map);
+        let sensor_known = sensor_origin.x.is_finite() && sensor_origin.y.is_finite();
+        if sensor_known && self.params.clear_along_rays {
+            self.next_pass();
+            // The static layer does not depend on the obstacle layer: it is
+            // read on the same threads as the rays.
+            self.clear_rays_and_read_static([free_points, obstacle_points], sensor_origin, &reader);
+        } else {
+            self.read_static(&reader);
+        }
+        if sensor_known {
             self.mark(obstacle_points, sensor_origin);
         }
-        self.combine_and_inflate(map);
+        self.combine_and_inflate();
     }
 
     /// Cost under map-frame point `p`; NO_INFORMATION outside the window.
@@ -285,33 +291,30 @@ impl Costmap {
         }
     }
 
-    /// Reads the static layer, combines it with the obstacle layer and
-    /// inflates: row by row on rayon's threads (rows are independent), in two
-    /// regions, the static rows with the combination and the distance
-    /// transform's row pass with the inflated costs.
-    fn combine_and_inflate(&mut self, map: &OccupancyGrid) {
-        let n = self.n;
-        let reader = self.static_rows(map);
+    /// Reads every row of the static layer, on rayon's threads (rows are independent).
+    fn read_static(&mut self, reader: &static_layer::StaticRows<'_>) {
         self.static_layer
-            .par_chunks_mut(n)
-            .zip(self.obstacle_layer.par_chunks(n))
-            .zip(self.costs.par_chunks_mut(n))
-            .zip(self.is_source.par_chunks_mut(n))
+            .par_chunks_mut(self.n)
             .enumerate()
             .with_min_len(ROWS_PER_JOB)
-            .for_each(|(j, (((s_row, o_row), c_row), src_row))| {
-                reader.row(j, s_row);
-                let cells = s_row.iter().zip(o_row).zip(c_row).zip(src_row);
-                for (((&s, &o), c), src) in cells {
-                    let cost = if s == LETHAL_OBSTACLE || o == LETHAL_OBSTACLE {
-                        LETHAL_OBSTACLE
-                    } else {
-                        s
-                    };
-                    *c = cost;
-                    *src = cost >= LETHAL_OBSTACLE;
-                }
-            });
+            .for_each(|(j, row)| reader.row(j, row));
+    }
+
+    /// Combines the static and obstacle layers and inflates; the inflated
+    /// costs are set row by row in the distance transform's row pass, on its
+    /// threads.
+    fn combine_and_inflate(&mut self) {
+        let n = self.n;
+        for k in 0..self.costs.len() {
+            let (s, o) = (self.static_layer[k], self.obstacle_layer[k]);
+            let cost = if s == LETHAL_OBSTACLE || o == LETHAL_OBSTACLE {
+                LETHAL_OBSTACLE
+            } else {
+                s
+            };
+            self.costs[k] = cost;
+            self.is_source[k] = cost >= LETHAL_OBSTACLE;
+        }
         let (is_source, table) = (&self.is_source, &self.cost_by_dist2);
         self.edt.transform_then(
             n,

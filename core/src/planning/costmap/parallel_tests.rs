@@ -99,7 +99,7 @@ fn split_ray_clearing_equals_the_serial_one() {
         );
         rows_seen.insert(start.1);
         serial.clear_rays_serial([&free, &obstacles], window, start);
-        split.clear_rays_split([&free, &obstacles], window, start);
+        split.clear_rays_split([&free, &obstacles], window, start, None);
         assert!(
             serial.obstacle_layer.contains(&FREE_SPACE),
             "case {case}: rays cleared"

@@ -12,6 +12,7 @@
 //! are noted in a row buffer and applied after the join.
 
 use super::raytrace::for_each_cell_before_end;
+use super::static_layer::StaticRows;
 use super::{Costmap, FREE_SPACE};
 use crate::geom::Vec2;
 
@@ -97,17 +98,26 @@ fn first_this_pass(stamps: &mut [u32], k: Option<usize>, offset: usize, pass: u3
 
 impl Costmap {
     /// Clears the obstacle layer along the rays from `sensor` to every point
-    /// of each set, on two threads when the pool has them and the sensor is
-    /// in the window (the same cells either way).
-    pub(super) fn clear_rays(&mut self, sets: [&[Vec2]; 2], sensor: Vec2) {
+    /// of each set and reads the static layer with `reader`: on two threads
+    /// when the pool has them and the sensor is in the window, each with half
+    /// the static rows (the same cells either way).
+    pub(super) fn clear_rays_and_read_static(
+        &mut self,
+        sets: [&[Vec2]; 2],
+        sensor: Vec2,
+        reader: &StaticRows<'_>,
+    ) {
         let window = window_for(self, sensor);
         let start = window.start();
         let rays: usize = sets.iter().map(|s| s.len()).sum();
         match window.index_inside(start) {
             Some(_) if rays >= PARALLEL_MIN_RAYS && rayon::current_num_threads() > 1 => {
-                self.clear_rays_split(sets, window, start);
+                self.clear_rays_split(sets, window, start, Some(reader));
             }
-            _ => self.clear_rays_serial(sets, window, start),
+            _ => {
+                self.clear_rays_serial(sets, window, start);
+                self.read_static(reader);
+            }
         }
     }
 
@@ -133,12 +143,14 @@ impl Costmap {
     }
 
     /// Rays ending at or below the start row on one thread, those ending
-    /// above on another; `start` is in the window.
+    /// above on another, each then reading half the static rows with
+    /// `reader` if given; `start` is in the window.
     pub(super) fn clear_rays_split(
         &mut self,
         sets: [&[Vec2]; 2],
         window: RayWindow,
         start: (i64, i64),
+        reader: Option<&StaticRows<'_>>,
     ) {
         let n = window.n;
         let pass = self.pass;
@@ -149,6 +161,16 @@ impl Costmap {
         let (stamps_low, stamps_high) = self.ray_end_pass.split_at_mut(split);
         let start_row = &mut self.start_row_cleared;
         start_row.fill(false);
+        let half_rows = self.n / 2;
+        let (static_low, static_high) = self.static_layer.split_at_mut(half_rows * self.n);
+        let n_cells = self.n;
+        let read_rows = |rows: &mut [u8], first_row: usize| {
+            if let Some(reader) = reader {
+                for (j, row) in rows.chunks_mut(n_cells).enumerate() {
+                    reader.row(first_row + j, row);
+                }
+            }
+        };
         let points = || sets.iter().flat_map(|s| s.iter());
         rayon::join(
             || {
@@ -165,6 +187,7 @@ impl Costmap {
                         });
                     }
                 }
+                read_rows(static_low, 0);
             },
             || {
                 for &p in points() {
@@ -187,6 +210,7 @@ impl Costmap {
                         });
                     }
                 }
+                read_rows(static_high, half_rows);
             },
         );
         for (c, &cleared) in layer_low[row_start..]
