@@ -1,6 +1,6 @@
 //! Hot paths of the local planner (SPEC §4.9, §4.10): a costmap update with a
-//! crowded scan (5000 returns, ray clearing on) and one DWA cycle at the
-//! default 20 × 40 sampling in a 2 m corridor with people in it (standing, in
+//! crowded scan (5000 returns, ray clearing on), on all cores and on one, and
+//! one DWA cycle at the default 20 × 40 sampling in a 2 m corridor with people in it (standing, in
 //! the costmap, and walking, predicted by the planner).
 
 #![allow(clippy::unwrap_used)] // benchmark setup fails loudly
@@ -63,6 +63,28 @@ fn bench(c: &mut Criterion) {
                 black_box(&scan),
                 Vec2::new(x, 0.0),
             );
+        })
+    });
+
+    // The same on one core (a 1-thread pool): the ray clearing and static
+    // rows then run serially, the row passes in place.
+    let one_thread = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut cm1 = Costmap::new(CostmapParams::default()).unwrap();
+    let mut x1 = 0.0;
+    c.bench_function("costmap_update_5000_points_one_thread", |b| {
+        b.iter(|| {
+            x1 = if x1 > 1.0 { 0.0 } else { x1 + 0.05 };
+            one_thread.install(|| {
+                cm1.update(
+                    Pose2::new(x1, 0.0, 0.0),
+                    &map,
+                    black_box(&scan),
+                    Vec2::new(x1, 0.0),
+                );
+            });
         })
     });
 
