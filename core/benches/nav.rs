@@ -66,6 +66,26 @@ fn bench(c: &mut Criterion) {
         })
     });
 
+    // The same from one of rayon's threads, as the dry run calls it (its loop
+    // runs in `rayon::scope`): the parallel stages then start without
+    // waking the pool from outside.
+    let all_cores = rayon::ThreadPoolBuilder::new().build().unwrap();
+    let mut cm2 = Costmap::new(CostmapParams::default()).unwrap();
+    let mut x2 = 0.0;
+    c.bench_function("costmap_update_5000_points_on_a_worker", |b| {
+        all_cores.install(|| {
+            b.iter(|| {
+                x2 = if x2 > 1.0 { 0.0 } else { x2 + 0.05 };
+                cm2.update(
+                    Pose2::new(x2, 0.0, 0.0),
+                    &map,
+                    black_box(&scan),
+                    Vec2::new(x2, 0.0),
+                );
+            });
+        });
+    });
+
     // The same on one core (a 1-thread pool): the ray clearing and static
     // rows then run serially, the row passes in place.
     let one_thread = rayon::ThreadPoolBuilder::new()

@@ -78,6 +78,8 @@ pub struct Costmap {
     pass: u32,
     /// Start-row cells cleared by upward rays when the rays run split (`rays.rs`).
     start_row_cleared: Vec<bool>,
+    /// End-cell stamps of the upward rays in the start row, by column (`rays.rs`).
+    start_row_stamps: Vec<u32>,
 }
 
 impl Costmap {
@@ -104,6 +106,7 @@ impl Costmap {
             ray_end_pass: vec![0; cells],
             pass: 0,
             start_row_cleared: vec![false; n],
+            start_row_stamps: vec![0; n],
             params,
         })
     }
@@ -244,6 +247,7 @@ impl Costmap {
         if self.pass == 0 {
             // Wrapped after 2³² updates: forget every stamp once.
             self.ray_end_pass.fill(0);
+            self.start_row_stamps.fill(0);
             self.pass = 1;
         }
     }

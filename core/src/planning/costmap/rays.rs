@@ -4,12 +4,16 @@
 //!
 //! Clearing only ever writes FREE_SPACE, so the cleared set is the union of
 //! the rays' cells whatever their order, and the set of end cells traced is
-//! the same too. That lets the rays run on two threads with no atomics: a
-//! Bresenham line moves monotonically in y, so a ray ending below or in the
-//! start row touches only rows ≤ the start row and one ending above only rows
-//! ≥ it. The layer (and the end-cell stamps) split after the start row; the
-//! upward rays' cells in the start row itself, which belong to the lower half,
-//! are noted in a row buffer and applied after the join.
+//! the same too. That lets the rays run on two threads with no atomics, split
+//! by the sign of the ray's `y` step: a return not above the sensor ends in
+//! a row ≤ the start row (floating-point addition and the floor are
+//! monotone) and its Bresenham line, monotone in y, touches only rows ≤ it;
+//! one above ends in a row ≥ it and touches only rows ≥ it. The layer and the
+//! end-cell stamps split after the start row; the upward rays' cells and end
+//! stamps in the start row itself, which belong to the lower half, go to row
+//! buffers applied after the join. Traced cells, cleared cells and stamps
+//! are those of the serial walk (an end cell of the start row may be traced
+//! from both sides: the same line, cleared twice).
 
 use super::raytrace::for_each_cell_before_end;
 use super::static_layer::StaticRows;
@@ -159,8 +163,11 @@ impl Costmap {
         let split = row_start + self.n;
         let (layer_low, layer_high) = self.obstacle_layer.split_at_mut(split);
         let (stamps_low, stamps_high) = self.ray_end_pass.split_at_mut(split);
+        let sensor = window.sensor;
         let start_row = &mut self.start_row_cleared;
         start_row.fill(false);
+        // Stamps of earlier passes differ from `pass`: no reset needed.
+        let start_row_stamps = &mut self.start_row_stamps;
         let half_rows = self.n / 2;
         let (static_low, static_high) = self.static_layer.split_at_mut(half_rows * self.n);
         let n_cells = self.n;
@@ -175,7 +182,12 @@ impl Costmap {
         rayon::join(
             || {
                 for &p in points() {
-                    let Some(end) = window.end_cell(p).filter(|e| e.1 <= start.1) else {
+                    // Not above the sensor (NaN: neither side; see the header).
+                    let is_down = p.y - sensor.y <= 0.0;
+                    if !is_down {
+                        continue;
+                    }
+                    let Some(end) = window.end_cell(p) else {
                         continue;
                     };
                     // End rows ≤ the start row: every index is < split.
@@ -191,12 +203,20 @@ impl Costmap {
             },
             || {
                 for &p in points() {
-                    let Some(end) = window.end_cell(p).filter(|e| e.1 > start.1) else {
+                    let is_up = p.y - sensor.y > 0.0;
+                    if !is_up {
+                        continue;
+                    }
+                    let Some(end) = window.end_cell(p) else {
                         continue;
                     };
-                    // End rows > the start row: end indices are ≥ split,
-                    // visited cells ≥ row_start.
-                    if first_this_pass(stamps_high, window.index_inside(end), split, pass) {
+                    // End rows ≥ the start row, visited cells ≥ row_start;
+                    // ends in the start row are stamped in the row buffer.
+                    let is_first = match window.index_inside(end) {
+                        Some(k) if k >= split => first_this_pass(stamps_high, Some(k), split, pass),
+                        k => first_this_pass(start_row_stamps, k, row_start, pass),
+                    };
+                    if is_first {
                         for_each_cell_before_end(start, end, n, n, |k| {
                             if let Some(i) = k.checked_sub(split) {
                                 if let Some(c) = layer_high.get_mut(i) {
@@ -219,6 +239,14 @@ impl Costmap {
         {
             if cleared {
                 *c = FREE_SPACE;
+            }
+        }
+        for (stamp, &b_stamp) in stamps_low[row_start..]
+            .iter_mut()
+            .zip(&self.start_row_stamps)
+        {
+            if b_stamp == pass {
+                *stamp = pass;
             }
         }
     }
