@@ -21,6 +21,31 @@ fn pipeline(c: &mut Criterion) {
     });
 }
 
+/// The pipeline inside 1- and 2-thread rayon pools: the one-core cost and
+/// what the parallel stages gain on this machine's two cores.
+fn pipeline_pools(c: &mut Criterion) {
+    let scan = Scene::crowd(24, 9).render(9);
+    for threads in [1, 2] {
+        let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+            Ok(p) => p,
+            Err(e) => panic!("thread pool: {e}"),
+        };
+        let mut perception = Perception::new(PerceptionParams::default());
+        let mut out = PerceptionOutput::default();
+        c.bench_function(
+            &format!("perception_pipeline_crowd_24_{threads}thread"),
+            |b| {
+                pool.install(|| {
+                    b.iter(|| {
+                        perception.process_into(black_box(&scan.image), &mut out);
+                        black_box(out.clusters.len())
+                    });
+                });
+            },
+        );
+    }
+}
+
 fn decode(c: &mut Criterion) {
     let scan = Scene::crowd(24, 9).render(9);
     let packets = match encode_scan(&scan.image, 40) {
@@ -38,5 +63,5 @@ fn decode(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, pipeline, decode);
+criterion_group!(benches, pipeline, pipeline_pools, decode);
 criterion_main!(benches);

@@ -9,7 +9,7 @@
 use super::range_image::RangeImage;
 
 /// Savitzky–Golay window-5, quadratic, smoothing weights (÷ 35).
-const SG5: [f32; 5] = [-3.0, 12.0, 17.0, 12.0, -3.0];
+pub(crate) const SG5: [f32; 5] = [-3.0, 12.0, 17.0, 12.0, -3.0];
 
 /// Per-column sensor→level rotation (row-major 3×3): R_y(pitch) · R_x(roll),
 /// so a positive (nose-down) pitch sends the forward axis below the horizon.

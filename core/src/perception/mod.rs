@@ -4,6 +4,7 @@
 //! human-size filter — plus the `perceive` file format and a test-scene ray caster.
 
 pub mod boxes;
+pub mod columns;
 pub mod file_io;
 pub mod ground;
 pub mod params;

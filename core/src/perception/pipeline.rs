@@ -3,7 +3,8 @@
 //! Pure and clock-free; all buffers are kept between calls.
 
 use super::boxes::{OrientedBox, convex_hull, min_area_rectangle};
-use super::ground::{AzimuthTrig, angle_image, label_ground, level_points_with, smooth_columns};
+use super::columns::{ColumnOutputs, level_alpha_smooth};
+use super::ground::{AzimuthTrig, label_ground};
 use super::params::PerceptionParams;
 use super::range_image::{RangeImage, RangeImageError, repair_small_holes};
 use super::segment::Segmenter;
@@ -124,14 +125,17 @@ impl Perception {
                 );
             }
             Stage::Ground => {
-                level_points_with(
+                // Points, α and smoothing in one parallel pass over column blocks.
+                level_alpha_smooth(
                     image,
                     &self.ranges_m,
-                    &mut self.points,
-                    &mut self.azimuth_trig,
+                    self.azimuth_trig.of(&image.col_azimuth_rad),
+                    ColumnOutputs {
+                        points: &mut self.points,
+                        alpha: &mut self.alpha,
+                        alpha_smooth: &mut self.alpha_smooth,
+                    },
                 );
-                angle_image(&self.points, &self.ranges_m, rows, cols, &mut self.alpha);
-                smooth_columns(&self.alpha, rows, cols, &mut self.alpha_smooth);
                 label_ground(
                     &self.alpha_smooth,
                     &self.ranges_m,

@@ -9,6 +9,7 @@ pub mod front;
 pub mod io;
 pub mod params;
 pub mod record;
+mod slice;
 mod tick;
 
 pub use build::{SiteMaps, StackError, mission_plan};
