@@ -4,7 +4,13 @@
 
 use std::hint::black_box;
 
+use budde_core::perception::columns::{ColumnOutputs, level_alpha_smooth};
+use budde_core::perception::ground::{
+    AzimuthTrig, angle_image, label_ground, level_points_with, smooth_columns,
+};
+use budde_core::perception::range_image::repair_small_holes;
 use budde_core::perception::rs16::{Rs16Decoder, encode_scan};
+use budde_core::perception::segment::Segmenter;
 use budde_core::perception::testscene::Scene;
 use budde_core::perception::{Perception, PerceptionOutput, PerceptionParams};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -26,10 +32,7 @@ fn pipeline(c: &mut Criterion) {
 fn pipeline_pools(c: &mut Criterion) {
     let scan = Scene::crowd(24, 9).render(9);
     for threads in [1, 2] {
-        let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-            Ok(p) => p,
-            Err(e) => panic!("thread pool: {e}"),
-        };
+        let pool = pool(threads);
         let mut perception = Perception::new(PerceptionParams::default());
         let mut out = PerceptionOutput::default();
         c.bench_function(
@@ -44,6 +47,93 @@ fn pipeline_pools(c: &mut Criterion) {
             },
         );
     }
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(p) => p,
+        Err(e) => panic!("thread pool: {e}"),
+    }
+}
+
+/// The per-pixel stages of ground removal: the serial functions one after
+/// another against the column-block pass in 1- and 2-thread pools (the same
+/// bits), then the serial BFS stages that follow, for their share.
+fn stages(c: &mut Criterion) {
+    let scan = Scene::crowd(24, 9).render(9);
+    let image = &scan.image;
+    let params = PerceptionParams::default();
+    let (rows, cols) = (image.rows, image.cols);
+    let mut ranges = Vec::new();
+    c.bench_function("perception_stage_repair", |b| {
+        b.iter(|| {
+            repair_small_holes(
+                black_box(&image.ranges_m),
+                rows,
+                cols,
+                params.hole_max_neighbour_diff_m,
+                &mut ranges,
+            )
+        });
+    });
+    let mut trig = AzimuthTrig::default();
+    let (mut points, mut alpha, mut smooth) = (Vec::new(), Vec::new(), Vec::new());
+    c.bench_function("perception_stage_points_alpha_smooth_serial", |b| {
+        b.iter(|| {
+            level_points_with(black_box(image), &ranges, &mut points, &mut trig);
+            angle_image(&points, &ranges, rows, cols, &mut alpha);
+            smooth_columns(&alpha, rows, cols, &mut smooth);
+            black_box(smooth.len())
+        });
+    });
+    for threads in [1, 2] {
+        let pool = pool(threads);
+        let name = format!("perception_stage_points_alpha_smooth_columns_{threads}thread");
+        c.bench_function(&name, |b| {
+            pool.install(|| {
+                b.iter(|| {
+                    level_alpha_smooth(
+                        black_box(image),
+                        &ranges,
+                        trig.of(&image.col_azimuth_rad),
+                        ColumnOutputs {
+                            points: &mut points,
+                            alpha: &mut alpha,
+                            alpha_smooth: &mut smooth,
+                        },
+                    );
+                    black_box(smooth.len())
+                });
+            });
+        });
+    }
+    let (mut ground, mut queue) = (Vec::new(), Vec::new());
+    c.bench_function("perception_stage_label_ground", |b| {
+        b.iter(|| {
+            label_ground(
+                black_box(&smooth),
+                &ranges,
+                rows,
+                cols,
+                params.ground_start_max_alpha_rad,
+                params.ground_max_delta_alpha_rad,
+                &mut ground,
+                &mut queue,
+            );
+        });
+    });
+    let (mut segmenter, mut labels) = (Segmenter::default(), Vec::new());
+    c.bench_function("perception_stage_segment", |b| {
+        b.iter(|| {
+            segmenter.label(
+                black_box(image),
+                &ranges,
+                &ground,
+                params.segment_theta_rad,
+                &mut labels,
+            )
+        });
+    });
 }
 
 fn decode(c: &mut Criterion) {
@@ -63,5 +153,5 @@ fn decode(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, pipeline, pipeline_pools, decode);
+criterion_group!(benches, pipeline, pipeline_pools, stages, decode);
 criterion_main!(benches);
