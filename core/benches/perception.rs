@@ -122,18 +122,25 @@ fn stages(c: &mut Criterion) {
             );
         });
     });
-    let (mut segmenter, mut labels) = (Segmenter::default(), Vec::new());
-    c.bench_function("perception_stage_segment", |b| {
-        b.iter(|| {
-            segmenter.label(
-                black_box(image),
-                &ranges,
-                &ground,
-                params.segment_theta_rad,
-                &mut labels,
-            )
+    // One thread: the BFS deciding pairs as it goes; two: the pairs decided
+    // per row in parallel, then the BFS over them (the same labels).
+    for threads in [1, 2] {
+        let pool = pool(threads);
+        let (mut segmenter, mut labels) = (Segmenter::default(), Vec::new());
+        c.bench_function(&format!("perception_stage_segment_{threads}thread"), |b| {
+            pool.install(|| {
+                b.iter(|| {
+                    segmenter.label(
+                        black_box(image),
+                        &ranges,
+                        &ground,
+                        params.segment_theta_rad,
+                        &mut labels,
+                    )
+                });
+            });
         });
-    });
+    }
 }
 
 fn decode(c: &mut Criterion) {

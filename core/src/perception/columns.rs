@@ -181,7 +181,7 @@ impl Context<'_> {
             );
         };
         let (mut rho_here, mut rho_below) = (Vec::with_capacity(width), Vec::with_capacity(width));
-        rho_of(0, &block.points[0], &mut rho_here);
+        rho_of(0, block.points[0], &mut rho_here);
         for r in 0..rows - 1 {
             let (here, below) = (&block.points[r], &block.points[r + 1]);
             rho_of(r + 1, below, &mut rho_below);
