@@ -64,20 +64,42 @@ fn stages(c: &mut Criterion) {
     let image = &scan.image;
     let params = PerceptionParams::default();
     let (rows, cols) = (image.rows, image.cols);
+    // Every stage's input is computed before any is timed, so a filter that
+    // skips a bench does not leave the next one without input.
     let mut ranges = Vec::new();
+    let hole_m = params.hole_max_neighbour_diff_m;
+    repair_small_holes(&image.ranges_m, rows, cols, hole_m, &mut ranges);
+    let mut trig = AzimuthTrig::default();
+    let (mut points, mut alpha, mut smooth) = (Vec::new(), Vec::new(), Vec::new());
+    level_points_with(image, &ranges, &mut points, &mut trig);
+    angle_image(&points, &ranges, rows, cols, &mut alpha);
+    smooth_columns(&alpha, rows, cols, &mut smooth);
+    let (mut ground, mut queue) = (Vec::new(), Vec::new());
+    let label = |smooth: &[f32], ground: &mut Vec<bool>, queue: &mut Vec<(usize, usize)>| {
+        label_ground(
+            smooth,
+            &ranges,
+            rows,
+            cols,
+            params.ground_start_max_alpha_rad,
+            params.ground_max_delta_alpha_rad,
+            ground,
+            queue,
+        );
+    };
+    label(&smooth, &mut ground, &mut queue);
+    let mut repaired = Vec::new();
     c.bench_function("perception_stage_repair", |b| {
         b.iter(|| {
             repair_small_holes(
                 black_box(&image.ranges_m),
                 rows,
                 cols,
-                params.hole_max_neighbour_diff_m,
-                &mut ranges,
+                hole_m,
+                &mut repaired,
             )
         });
     });
-    let mut trig = AzimuthTrig::default();
-    let (mut points, mut alpha, mut smooth) = (Vec::new(), Vec::new(), Vec::new());
     c.bench_function("perception_stage_points_alpha_smooth_serial", |b| {
         b.iter(|| {
             level_points_with(black_box(image), &ranges, &mut points, &mut trig);
@@ -107,40 +129,22 @@ fn stages(c: &mut Criterion) {
             });
         });
     }
-    let (mut ground, mut queue) = (Vec::new(), Vec::new());
+    let mut ground_again = Vec::new();
     c.bench_function("perception_stage_label_ground", |b| {
+        b.iter(|| label(black_box(&smooth), &mut ground_again, &mut queue));
+    });
+    let (mut segmenter, mut labels) = (Segmenter::default(), Vec::new());
+    c.bench_function("perception_stage_segment", |b| {
         b.iter(|| {
-            label_ground(
-                black_box(&smooth),
+            segmenter.label(
+                black_box(image),
                 &ranges,
-                rows,
-                cols,
-                params.ground_start_max_alpha_rad,
-                params.ground_max_delta_alpha_rad,
-                &mut ground,
-                &mut queue,
-            );
+                &ground,
+                params.segment_theta_rad,
+                &mut labels,
+            )
         });
     });
-    // One thread: the BFS deciding pairs as it goes; two: the pairs decided
-    // per row in parallel, then the BFS over them (the same labels).
-    for threads in [1, 2] {
-        let pool = pool(threads);
-        let (mut segmenter, mut labels) = (Segmenter::default(), Vec::new());
-        c.bench_function(&format!("perception_stage_segment_{threads}thread"), |b| {
-            pool.install(|| {
-                b.iter(|| {
-                    segmenter.label(
-                        black_box(image),
-                        &ranges,
-                        &ground,
-                        params.segment_theta_rad,
-                        &mut labels,
-                    )
-                });
-            });
-        });
-    }
 }
 
 fn decode(c: &mut Criterion) {

@@ -4,8 +4,6 @@
 //! and ψ the angular step between the beams. A small β means the two points
 //! lie along a ray, i.e. on different objects.
 
-use rayon::prelude::*;
-
 use super::range_image::RangeImage;
 
 /// The β angle between two beams `psi_rad` apart with ranges `a` and `b`.
@@ -72,27 +70,6 @@ pub struct Segmenter {
     /// Bits of the azimuths `col_step` was computed from.
     col_step_key: Vec<u64>,
     queue: Vec<(usize, usize)>,
-    /// Per pixel, the pairs it joins ([`JOINS_RIGHT`], [`JOINS_DOWN`]).
-    joins: Vec<u8>,
-}
-
-const JOINS_RIGHT: u8 = 1;
-const JOINS_DOWN: u8 = 2;
-
-/// The image the segmentation reads.
-struct Pixels<'a> {
-    ranges_m: &'a [f32],
-    ground: &'a [bool],
-    rows: usize,
-    cols: usize,
-}
-
-impl Pixels<'_> {
-    /// A non-ground return.
-    #[inline]
-    fn is_candidate(&self, i: usize) -> bool {
-        self.ranges_m[i] > 0.0 && !self.ground[i]
-    }
 }
 
 impl Segmenter {
@@ -136,26 +113,10 @@ impl Segmenter {
         labels.clear();
         labels.resize(rows * cols, 0);
         let threshold = BetaThreshold::new(theta_rad);
-        let pixels = Pixels {
-            ranges_m,
-            ground,
-            rows,
-            cols,
-        };
-        if rayon::current_num_threads() > 1 && rows >= 2 {
-            self.compute_joins(&pixels, threshold);
-            self.grow_from_joins(&pixels, labels)
-        } else {
-            self.grow(&pixels, threshold, labels)
-        }
-    }
-
-    /// The BFS deciding each pair as it reaches it (one thread).
-    fn grow(&mut self, px: &Pixels<'_>, threshold: BetaThreshold, labels: &mut [u32]) -> u32 {
-        let (rows, cols, ranges_m) = (px.rows, px.cols, px.ranges_m);
+        let candidate = |i: usize| ranges_m[i] > 0.0 && !ground[i];
         let mut next = 0u32;
         for start in 0..rows * cols {
-            if labels[start] != 0 || !px.is_candidate(start) {
+            if labels[start] != 0 || !candidate(start) {
                 continue;
             }
             next += 1;
@@ -176,82 +137,10 @@ impl Segmenter {
                 ];
                 for (nr, nc, (s, c)) in neighbours.into_iter().flatten() {
                     let n = nr * cols + nc;
-                    if labels[n] != 0 || !px.is_candidate(n) {
+                    if labels[n] != 0 || !candidate(n) {
                         continue;
                     }
                     if threshold.is_exceeded(dp, ranges_m[n], s, c) {
-                        labels[n] = next;
-                        self.queue.push((nr, nc));
-                    }
-                }
-            }
-        }
-        next
-    }
-
-    /// Decides every pair of neighbouring candidates on rayon's threads, one
-    /// task per row: bit [`JOINS_RIGHT`] of pixel i joins it to its right
-    /// neighbour (azimuth wraps), bit [`JOINS_DOWN`] to the pixel below. The
-    /// β test is symmetric in its two ranges (it orders them first) and the
-    /// step ψ is the pair's, so a pair decides the same from either side.
-    fn compute_joins(&mut self, px: &Pixels<'_>, threshold: BetaThreshold) {
-        let (rows, cols, ranges_m) = (px.rows, px.cols, px.ranges_m);
-        self.joins.clear();
-        self.joins.resize(rows * cols, 0);
-        let (row_step, col_step) = (&self.row_step, &self.col_step);
-        self.joins
-            .par_chunks_mut(cols)
-            .enumerate()
-            .for_each(|(r, row)| {
-                for (c, bits) in row.iter_mut().enumerate() {
-                    let i = r * cols + c;
-                    if !px.is_candidate(i) {
-                        continue;
-                    }
-                    let right = r * cols + if c + 1 == cols { 0 } else { c + 1 };
-                    let (s, co) = col_step[c];
-                    if px.is_candidate(right)
-                        && threshold.is_exceeded(ranges_m[i], ranges_m[right], s, co)
-                    {
-                        *bits |= JOINS_RIGHT;
-                    }
-                    let below = i + cols;
-                    if r + 1 < rows && px.is_candidate(below) {
-                        let (s, co) = row_step[r];
-                        if threshold.is_exceeded(ranges_m[i], ranges_m[below], s, co) {
-                            *bits |= JOINS_DOWN;
-                        }
-                    }
-                }
-            });
-    }
-
-    /// The BFS of [`Segmenter::grow`] over the decided pairs: the same
-    /// connected components, numbered in the same row-major order.
-    fn grow_from_joins(&mut self, px: &Pixels<'_>, labels: &mut [u32]) -> u32 {
-        let (rows, cols, joins) = (px.rows, px.cols, &self.joins);
-        let mut next = 0u32;
-        for start in 0..rows * cols {
-            if labels[start] != 0 || !px.is_candidate(start) {
-                continue;
-            }
-            next += 1;
-            labels[start] = next;
-            self.queue.clear();
-            self.queue.push((start / cols, start % cols));
-            while let Some((pr, pc)) = self.queue.pop() {
-                let p = pr * cols + pc;
-                let left = if pc == 0 { cols - 1 } else { pc - 1 };
-                let right = if pc + 1 == cols { 0 } else { pc + 1 };
-                let neighbours = [
-                    (pr > 0 && joins[p - cols] & JOINS_DOWN != 0).then(|| (pr - 1, pc)),
-                    (joins[p] & JOINS_DOWN != 0).then_some((pr + 1, pc)),
-                    (joins[pr * cols + left] & JOINS_RIGHT != 0).then_some((pr, left)),
-                    (joins[p] & JOINS_RIGHT != 0).then_some((pr, right)),
-                ];
-                for (nr, nc) in neighbours.into_iter().flatten() {
-                    let n = nr * cols + nc;
-                    if labels[n] == 0 {
                         labels[n] = next;
                         self.queue.push((nr, nc));
                     }
@@ -326,48 +215,6 @@ mod tests {
             }
         }
         assert!(fast > 0);
-    }
-
-    #[test]
-    fn the_parallel_joins_label_as_the_serial_bfs() {
-        // Exact equality of labels and counts: the one-thread BFS (deciding
-        // pairs as it goes) against the pairs decided on 2 and 3 threads, on
-        // crowded test scans with their ground, and with no ground at all.
-        use crate::perception::range_image::repair_small_holes;
-        use crate::perception::testscene::Scene;
-        use crate::perception::{Perception, PerceptionParams};
-        let params = PerceptionParams::default();
-        let pool = |t: usize| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build()
-                .expect("pool")
-        };
-        for (people, seed) in [(24, 9), (40, 5), (3, 1)] {
-            let image = Scene::crowd(people, seed).render(seed).image;
-            let mut ranges = Vec::new();
-            repair_small_holes(&image.ranges_m, image.rows, image.cols, 0.3, &mut ranges);
-            let ground = Perception::new(params.clone()).process(&image).ground_mask;
-            for ground in [ground, vec![false; ranges.len()]] {
-                let label_on = |threads: usize| {
-                    let mut labels = vec![7; 3];
-                    let n = pool(threads).install(|| {
-                        Segmenter::default().label(
-                            &image,
-                            &ranges,
-                            &ground,
-                            params.segment_theta_rad,
-                            &mut labels,
-                        )
-                    });
-                    (n, labels)
-                };
-                let one = label_on(1);
-                assert!(one.0 > 3, "{} segments", one.0);
-                assert_eq!(label_on(2), one);
-                assert_eq!(label_on(3), one);
-            }
-        }
     }
 
     #[test]
