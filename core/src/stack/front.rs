@@ -157,20 +157,6 @@ impl LocalizationFront {
                 .filter(|c| c.is_human)
                 .map(|c| HumanBox::new(&c.obb, margin)),
         );
-        let (obstacle_min_z_m, obstacle_max_z_m) = (self.obstacle_min_z_m, self.obstacle_max_z_m);
-        self.obstacle_local.extend(
-            self.perceived
-                .obstacle_points
-                .iter()
-                .map(|p| (f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
-                .filter(|&(x, y, z)| {
-                    x.is_finite()
-                        && y.is_finite()
-                        && z.is_finite()
-                        && (obstacle_min_z_m..=obstacle_max_z_m).contains(&z)
-                })
-                .map(|(x, y, _)| Vec2::new(x, y)),
-        );
         // Each point's slice bin and deskewed position is its own work (the
         // deskew's trigonometry is most of the split): on rayon's threads when
         // there are enough points, kept in point order, so the reduction
@@ -194,23 +180,40 @@ impl LocalizationFront {
             let q = motion.deskew(q);
             Some((slice_bin(q, bins), q.norm(), q))
         };
+        let obstacle_z = self.obstacle_min_z_m..=self.obstacle_max_z_m;
+        let is_obstacle = |p: &[f32; 3]| {
+            let (x, y, z) = (f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+            x.is_finite() && y.is_finite() && z.is_finite() && obstacle_z.contains(&z)
+        };
         let points = &self.perceived.obstacle_points;
-        self.slice_candidates.clear();
+        let to_local = |p: &[f32; 3]| Vec2::new(f64::from(p[0]), f64::from(p[1]));
         if points.len() >= PARALLEL_SPLIT_MIN_POINTS && rayon::current_num_threads() > 1 {
+            self.obstacle_local
+                .extend(points.iter().filter(|p| is_obstacle(p)).map(to_local));
+            self.slice_candidates.clear();
             self.slice_candidates.par_extend(
                 points
                     .par_iter()
                     .with_min_len(PARALLEL_SPLIT_MIN_POINTS / 2)
                     .filter_map(candidate),
             );
+            // In point order: the first of equally near points keeps its bin.
+            for &(bin, r, q) in &self.slice_candidates {
+                if self.slice_bin_best[bin].is_none_or(|(best, _)| r < best) {
+                    self.slice_bin_best[bin] = Some((r, q));
+                }
+            }
         } else {
-            self.slice_candidates
-                .extend(points.iter().filter_map(candidate));
-        }
-        // In point order: the first of equally near points keeps its bin.
-        for &(bin, r, q) in &self.slice_candidates {
-            if self.slice_bin_best[bin].is_none_or(|(best, _)| r < best) {
-                self.slice_bin_best[bin] = Some((r, q));
+            // One pass, no buffer of candidates (one thread, or few points).
+            for p in points {
+                if is_obstacle(p) {
+                    self.obstacle_local.push(to_local(p));
+                }
+                if let Some((bin, r, q)) = candidate(p)
+                    && self.slice_bin_best[bin].is_none_or(|(best, _)| r < best)
+                {
+                    self.slice_bin_best[bin] = Some((r, q));
+                }
             }
         }
         self.slice
