@@ -25,10 +25,15 @@ fn cross(o: Vec2, a: Vec2, b: Vec2) -> f64 {
 }
 
 /// Convex hull by Andrew's monotone chain, counter-clockwise, without collinear
-/// points. Sorts `points` in place; `hull` is a reused buffer. Non-finite points
-/// must have been removed by the caller.
+/// points. Reorders `points` (the hull's candidates first, sorted); `hull` is
+/// a reused buffer. Non-finite points must have been removed by the caller.
 pub fn convex_hull(points: &mut [Vec2], hull: &mut Vec<Vec2>) {
     hull.clear();
+    // Points well inside the octagon of the cloud's extremes cannot be hull
+    // vertices: only the rest is sorted and chained (Akl and Toussaint's
+    // heuristic; most of a wall's or a person's returns are dropped).
+    let candidates = keep_outside_octagon(points);
+    let points = &mut points[..candidates];
     // Unstable is enough: points equal under `total_cmp` on both axes are the
     // same bits, so any order of them gives the same hull; it also spares the
     // stable sort's buffer.
@@ -61,6 +66,75 @@ pub fn convex_hull(points: &mut [Vec2], hull: &mut Vec<Vec2>) {
     }
     // The last point pushed is the first one again.
     hull.truncate(len - 1);
+}
+
+/// Clouds smaller than this are chained whole (the filter would not pay).
+const OCTAGON_MIN_POINTS: usize = 32;
+
+/// Moves to the front the points not strictly inside the octagon whose
+/// vertices are the cloud's extremes along x, y, x + y and x − y, and returns
+/// how many there are. "Strictly" is by a margin of 1e-9 of the cloud's span
+/// squared in the cross product, far above its rounding (about 1e-15 of the
+/// coordinates squared), so a dropped point is inside the hull by more than
+/// any float turn test can blur: the chain over the rest gives the same hull.
+fn keep_outside_octagon(points: &mut [Vec2]) -> usize {
+    let n = points.len();
+    if n < OCTAGON_MIN_POINTS {
+        return n;
+    }
+    // Extremes along the eight directions, in counter-clockwise order of
+    // their outward normals (180°, 225°, …, 135°): the octagon's vertices.
+    let mut ext = [points[0]; 8];
+    let key = |p: Vec2| {
+        [
+            -p.x,
+            -(p.x + p.y),
+            -p.y,
+            p.x - p.y,
+            p.x,
+            p.x + p.y,
+            p.y,
+            p.y - p.x,
+        ]
+    };
+    let mut best = key(points[0]);
+    for &p in points.iter().skip(1) {
+        let k = key(p);
+        for d in 0..8 {
+            if k[d] > best[d] {
+                best[d] = k[d];
+                ext[d] = p;
+            }
+        }
+    }
+    let span = (ext[4].x - ext[0].x) + (ext[6].y - ext[2].y);
+    let margin = 1e-9 * span * span;
+    if !(margin > 0.0 && margin.is_finite()) {
+        return n;
+    }
+    let mut edges = [(Vec2::zeros(), Vec2::zeros()); 8];
+    let mut m = 0;
+    for d in 0..8 {
+        let (a, b) = (ext[d], ext[(d + 1) % 8]);
+        if a != b {
+            edges[m] = (a, b);
+            m += 1;
+        }
+    }
+    if m < 3 {
+        return n;
+    }
+    let edges = &edges[..m];
+    let mut kept = 0;
+    for i in 0..n {
+        let q = points[i];
+        let inside = edges.iter().all(|&(a, b)| cross(a, b, q) > margin);
+        if !inside {
+            points.swap(kept, i);
+            kept += 1;
+        }
+    }
+    kept
 }
 
 #[cfg(test)]
@@ -250,6 +324,46 @@ mod tests {
             convex_hull_reference(&mut copy, &mut reference);
             assert_eq!(fast, reference, "case {case}");
         }
+    }
+
+    #[test]
+    fn the_octagon_filter_drops_interior_points_and_keeps_the_hull() {
+        // Clouds like the LiDAR's (2 cm noise on walls, arcs of people, blobs)
+        // anywhere within 30 m: the hull after the filter equals the
+        // reference chain over every point, bit for bit, and most points go
+        // (about 28 % are kept over these clouds).
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
+        let (mut total, mut kept_total) = (0usize, 0usize);
+        for case in 0..600 {
+            let n = rng.random_range(32..3000);
+            let centre = Vec2::new(rng.random_range(-30.0..30.0), rng.random_range(-30.0..30.0));
+            let yaw: f64 = rng.random_range(-3.2..3.2);
+            let (s, c) = yaw.sin_cos();
+            let pts: Vec<Vec2> = (0..n)
+                .map(|_| {
+                    let local = match case % 3 {
+                        0 => Vec2::new(rng.random_range(0.0..6.0), rng.random_range(-0.02..0.02)),
+                        1 => {
+                            let a: f64 = rng.random_range(-1.2..1.2);
+                            let r = 0.25 + rng.random_range(-0.01..0.01);
+                            Vec2::new(r * a.cos(), r * a.sin())
+                        }
+                        _ => Vec2::new(rng.random_range(-0.5..0.5), rng.random_range(-0.3..0.3)),
+                    };
+                    centre + Vec2::new(c * local.x - s * local.y, s * local.x + c * local.y)
+                })
+                .collect();
+            let mut filtered = pts.clone();
+            let kept = keep_outside_octagon(&mut filtered);
+            assert!(kept >= 3 && kept <= n, "case {case}: {kept} of {n}");
+            total += n;
+            kept_total += kept;
+            let (mut fast, mut reference) = (Vec::new(), Vec::new());
+            convex_hull(&mut pts.clone(), &mut fast);
+            convex_hull_reference(&mut pts.clone(), &mut reference);
+            assert_eq!(fast, reference, "case {case}");
+        }
+        assert!(kept_total * 3 < total, "kept {kept_total} of {total}");
     }
 
     #[test]
