@@ -2,7 +2,8 @@
 //! crowd, LiDAR simulated: SPEC §5 "faster than real time", issue 6 target
 //! ≥ 50× real time (stretch 100×). Criterion times whole runs; the speed-up
 //! (simulated seconds per wall second) is printed per run. The run loop and
-//! its parallel stages run on rayon's threads, both cores.
+//! its parallel stages run on rayon's threads, both cores, the idle one
+//! polling for work (`run_eager`), as `budde run` runs it.
 
 #![allow(clippy::unwrap_used)] // benchmark setup fails loudly
 
@@ -11,7 +12,7 @@ mod demo_site;
 
 use std::time::{Duration, Instant};
 
-use budde_core::run::Outcome;
+use budde_core::run::{Outcome, run_eager};
 use budde_core::sim::CrowdLevel;
 use criterion::{Criterion, criterion_group, criterion_main};
 
@@ -29,7 +30,7 @@ fn bench(c: &mut Criterion) {
             for _ in 0..iters {
                 let mut run = demo_site::dry_run(5, CrowdLevel::Nominal).unwrap();
                 let wall = Instant::now();
-                let summary = run.run(&mut []);
+                let summary = run_eager(|| run.run(&mut []));
                 let spent = wall.elapsed();
                 assert_eq!(summary.outcome, Outcome::Arrived, "seed 5 arrives");
                 eprintln!(

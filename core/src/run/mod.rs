@@ -3,6 +3,7 @@
 //! localization dry run (issue 5), driving the robot along a plan while the
 //! stack's localization front estimates its pose.
 
+pub mod eager;
 pub mod summary;
 pub mod track_score;
 
@@ -12,6 +13,7 @@ pub mod localize_report;
 pub mod pursuit;
 pub mod runner;
 
+pub use eager::run_eager;
 pub use localize::{DOOR_RADIUS_M, LocalizationRun, LocalizeConfig};
 pub use localize_report::{
     LocalizationBar, LocalizationReport, LocalizationTick, PositionErrorStats,

@@ -122,10 +122,9 @@ pub fn dry_run(
     )
     .map_err(|e| e.to_string())?;
     let start = Instant::now();
-    // The loop runs on one of rayon's threads, so the parallel stages of the
-    // simulator and the stack share the work with it instead of waking the
-    // pool from outside at every one (11 % of the wall time of a dry run).
-    rayon::scope(|_| {
+    // The loop runs on one of rayon's threads, the others polling for its
+    // parallel stages instead of falling asleep between them.
+    budde_core::run::run_eager(|| {
         while run.step(sinks) {
             if realtime {
                 let t = run.last_outputs().map_or(0.0, |o| o.t_s);
