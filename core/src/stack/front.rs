@@ -11,7 +11,8 @@ use crate::geom::{Pose2, Vec2};
 use crate::localization::{
     Datum, LikelihoodField, LocalizationInput, LocalizationOutput, Localizer, nmea,
 };
-use crate::perception::{Perception, PerceptionOutput};
+use crate::perception::pipeline::Stage;
+use crate::perception::{Perception, PerceptionOutput, RangeImage};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -30,8 +31,11 @@ pub struct LocalizationFront {
     pub(super) obstacle_local: Vec<Vec2>,
     slice: Vec<Vec2>,
     slice_bin_best: Vec<Option<(f64, Vec2)>>,
-    /// This tick's slice points in point order: (bin, range, deskewed point).
-    slice_candidates: Vec<(usize, f64, Vec2)>,
+    /// Per obstacle point: its slice bin, range and deskewed position, `None`
+    /// outside the slice's heights; computed while segmentation runs.
+    slice_geometry: Vec<Option<(usize, f64, Vec2)>>,
+    /// `slice_geometry` is this tick's.
+    geometry_ready: bool,
     humans: Vec<HumanBox>,
     datum: Option<Datum>,
     localizer: Localizer,
@@ -66,7 +70,8 @@ impl LocalizationFront {
             obstacle_local: Vec::new(),
             slice: Vec::new(),
             slice_bin_best: Vec::new(),
-            slice_candidates: Vec::new(),
+            slice_geometry: Vec::new(),
+            geometry_ready: false,
             humans: Vec::new(),
             datum,
             localizer: Localizer::new(params.localization, start_pose),
@@ -84,18 +89,16 @@ impl LocalizationFront {
     /// tick sanitised it).
     pub fn step(&mut self, inputs: &Inputs, dt_s: f64) -> FrontOutput {
         // Perception first: its non-ground slice feeds the scan matcher.
+        let motion = SweepMotion::from_inputs(inputs, dt_s);
         let have_scan = match &inputs.scan {
-            Some(scan) => {
-                self.perception.process_into(scan, &mut self.perceived);
-                self.perceived.input_error.is_none()
-            }
+            Some(scan) => self.perceive(scan, motion),
             None => false,
         };
         if !have_scan {
             self.perceived.obstacle_points.clear();
             self.perceived.clusters.clear();
+            self.geometry_ready = false;
         }
-        let motion = SweepMotion::from_inputs(inputs, dt_s);
         self.split_points(motion);
 
         // Localization.
@@ -120,6 +123,42 @@ impl LocalizationFront {
             have_scan,
             localization,
         }
+    }
+
+    /// Perception of `scan` (the stages of [`Perception::process_into`]), with
+    /// the slice's geometry computed beside segmentation and the boxes: a
+    /// point's deskew and bin do not depend on the clusters, only whether it
+    /// is kept does. `false` when perception refused the image.
+    fn perceive(&mut self, scan: &RangeImage, motion: SweepMotion) -> bool {
+        self.geometry_ready = false;
+        let (perception, perceived) = (&mut self.perception, &mut self.perceived);
+        if !perception.begin(scan, perceived) {
+            return false;
+        }
+        perception.run_stage(Stage::Repair, scan, perceived);
+        perception.run_stage(Stage::Ground, scan, perceived);
+        // Segmentation and the boxes read neither the obstacle points nor
+        // the geometry: lent out for the join.
+        let points = std::mem::take(&mut perceived.obstacle_points);
+        let geometry = &mut self.slice_geometry;
+        let slice_z = self.slice_min_z_m..=self.slice_max_z_m;
+        let bins = self.slice_bins.max(1);
+        rayon::join(
+            || {
+                perception.run_stage(Stage::Segment, scan, perceived);
+                perception.run_stage(Stage::Boxes, scan, perceived);
+            },
+            || {
+                points
+                    .par_iter()
+                    .with_min_len(PARALLEL_SPLIT_MIN_POINTS / 2)
+                    .map(|p| slice_geometry(p, &slice_z, bins, motion))
+                    .collect_into_vec(geometry)
+            },
+        );
+        perceived.obstacle_points = points;
+        self.geometry_ready = true;
+        perceived.input_error.is_none()
     }
 
     /// This tick's perception output.
@@ -158,67 +197,56 @@ impl LocalizationFront {
                 .map(|c| HumanBox::new(&c.obb, margin)),
         );
         // Each point's slice bin and deskewed position is its own work (the
-        // deskew's trigonometry is most of the split): on rayon's threads when
-        // there are enough points, kept in point order, so the reduction
+        // deskew's trigonometry is most of the split): computed beside
+        // segmentation by `perceive`, else here (on rayon's threads when
+        // there are enough points), kept in point order, so the reduction
         // below sees the same sequence as a serial loop.
-        let slice_z = self.slice_min_z_m..=self.slice_max_z_m;
-        let humans = &self.humans;
-        let candidate = |p: &[f32; 3]| -> Option<(usize, f64, Vec2)> {
-            let (x, y, z) = (f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
-            if !(x.is_finite() && y.is_finite() && z.is_finite()) {
-                return None;
-            }
-            // The height test first: it is cheaper than the boxes and decides
-            // alone for most points (the result is the same in either order).
-            if !slice_z.contains(&z) {
-                return None;
-            }
-            let q = Vec2::new(x, y);
-            if humans.iter().any(|b| b.contains(q)) {
-                return None;
-            }
-            let q = motion.deskew(q);
-            Some((slice_bin(q, bins), q.norm(), q))
-        };
-        let obstacle_z = self.obstacle_min_z_m..=self.obstacle_max_z_m;
-        let is_obstacle = |p: &[f32; 3]| {
-            let (x, y, z) = (f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
-            x.is_finite() && y.is_finite() && z.is_finite() && obstacle_z.contains(&z)
-        };
         let points = &self.perceived.obstacle_points;
-        let to_local = |p: &[f32; 3]| Vec2::new(f64::from(p[0]), f64::from(p[1]));
-        if points.len() >= PARALLEL_SPLIT_MIN_POINTS && rayon::current_num_threads() > 1 {
-            self.obstacle_local
-                .extend(points.iter().filter(|p| is_obstacle(p)).map(to_local));
-            self.slice_candidates.clear();
-            self.slice_candidates.par_extend(
-                points
-                    .par_iter()
-                    .with_min_len(PARALLEL_SPLIT_MIN_POINTS / 2)
-                    .filter_map(candidate),
-            );
-            // In point order: the first of equally near points keeps its bin.
-            for &(bin, r, q) in &self.slice_candidates {
-                if self.slice_bin_best[bin].is_none_or(|(best, _)| r < best) {
-                    self.slice_bin_best[bin] = Some((r, q));
-                }
+        if !(self.geometry_ready && self.slice_geometry.len() == points.len()) {
+            let slice_z = self.slice_min_z_m..=self.slice_max_z_m;
+            points
+                .par_iter()
+                .with_min_len(PARALLEL_SPLIT_MIN_POINTS / 2)
+                .map(|p| slice_geometry(p, &slice_z, bins, motion))
+                .collect_into_vec(&mut self.slice_geometry);
+        }
+        self.geometry_ready = false;
+        let obstacle_z = self.obstacle_min_z_m..=self.obstacle_max_z_m;
+        let humans = &self.humans;
+        for (p, geometry) in points.iter().zip(&self.slice_geometry) {
+            let (x, y, z) = (f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+            if x.is_finite() && y.is_finite() && z.is_finite() && obstacle_z.contains(&z) {
+                self.obstacle_local.push(Vec2::new(x, y));
             }
-        } else {
-            // One pass, no buffer of candidates (one thread, or few points).
-            for p in points {
-                if is_obstacle(p) {
-                    self.obstacle_local.push(to_local(p));
-                }
-                if let Some((bin, r, q)) = candidate(p)
-                    && self.slice_bin_best[bin].is_none_or(|(best, _)| r < best)
-                {
-                    self.slice_bin_best[bin] = Some((r, q));
-                }
+            // People's points are not part of the map the slice is matched to.
+            if let Some((bin, r, q)) = *geometry
+                && !humans.iter().any(|b| b.contains(Vec2::new(x, y)))
+                && self.slice_bin_best[bin].is_none_or(|(best, _)| r < best)
+            {
+                // In point order: the first of equally near points keeps its bin.
+                self.slice_bin_best[bin] = Some((r, q));
             }
         }
         self.slice
             .extend(self.slice_bin_best.iter().flatten().map(|(_, q)| *q));
     }
+}
+
+/// A point's slice bin, range and deskewed position (robot frame at the end
+/// of the sweep); `None` for a non-finite point or one outside the slice's
+/// heights.
+fn slice_geometry(
+    p: &[f32; 3],
+    slice_z: &std::ops::RangeInclusive<f64>,
+    bins: usize,
+    motion: SweepMotion,
+) -> Option<(usize, f64, Vec2)> {
+    let (x, y, z) = (f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+    if !(x.is_finite() && y.is_finite() && z.is_finite() && slice_z.contains(&z)) {
+        return None;
+    }
+    let q = motion.deskew(Vec2::new(x, y));
+    Some((slice_bin(q, bins), q.norm(), q))
 }
 
 #[cfg(test)]
@@ -375,6 +403,42 @@ mod tests {
                 assert_eq!(bits(&front.obstacle_local), bits(&obstacles), "{threads}");
                 assert_eq!(bits(front.slice()), bits(&slice), "{threads}");
             }
+        }
+    }
+
+    #[test]
+    fn the_slice_geometry_made_beside_segmentation_gives_the_serial_split() {
+        // `perceive` computes every point's deskew and bin while segmentation
+        // and the boxes run; the split then only keeps and reduces. Exact
+        // equality with the single loop, in 1- and 3-thread pools, with half
+        // the people counted as not human (their points reach the slice).
+        use crate::perception::testscene::Scene;
+        let scan = Scene::crowd(24, 9).render(9);
+        let motion = SweepMotion {
+            speed_mps: 0.9,
+            yaw_rate_rps: 0.4,
+            sweep_s: 0.1,
+        };
+        let bits = |v: &[Vec2]| -> Vec<(u64, u64)> {
+            v.iter().map(|q| (q.x.to_bits(), q.y.to_bits())).collect()
+        };
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool");
+            let mut front = test_front();
+            assert!(pool.install(|| front.perceive(&scan.image, motion)));
+            assert!(front.geometry_ready);
+            for c in front.perceived.clusters.iter_mut().skip(1).step_by(2) {
+                c.is_human = false;
+            }
+            let (obstacles, slice) = split_reference(&front, motion);
+            assert!(slice.len() > 30, "{}", slice.len());
+            pool.install(|| front.split_points(motion));
+            assert!(!front.geometry_ready, "used once");
+            assert_eq!(bits(&front.obstacle_local), bits(&obstacles), "{threads}");
+            assert_eq!(bits(front.slice()), bits(&slice), "{threads}");
         }
     }
 }
