@@ -23,6 +23,12 @@ use super::wedge::{Wedge, bounding_circle};
 use super::world::{DoorPanel, World};
 use rayon::prelude::*;
 
+thread_local! {
+    /// The column-major hits of the last scan cast on this thread (half a
+    /// megabyte at 16 × 1800: reused rather than allocated and zeroed).
+    static HITS: std::cell::RefCell<Vec<Option<Hit>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Where the LiDAR sits on the robot.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LidarMount {
@@ -118,7 +124,7 @@ pub struct SimScan {
     /// The robot's roll at each column.
     pub col_roll_rad: Vec<f64>,
     /// Ground truth per pixel (row-major): what the ray hit, before noise and
-    /// range gating.
+    /// range gating. Empty from [`Rs16Sim::scan_ranges`].
     pub truth: Vec<Option<HitKind>>,
 }
 
@@ -226,6 +232,29 @@ impl Rs16Sim {
         pose_at_column: impl Fn(usize) -> SensorPose + Sync,
         rng: &mut ChaCha8Rng,
     ) -> SimScan {
+        self.scan_into(world, people, pose_at_column, rng, true)
+    }
+
+    /// As [`Rs16Sim::scan`] with no ground truth (`truth` is left empty):
+    /// what the stack's sensor boundary needs, and the same ranges.
+    pub fn scan_ranges(
+        &self,
+        world: &World,
+        people: &[PersonShape],
+        pose_at_column: impl Fn(usize) -> SensorPose + Sync,
+        rng: &mut ChaCha8Rng,
+    ) -> SimScan {
+        self.scan_into(world, people, pose_at_column, rng, false)
+    }
+
+    fn scan_into(
+        &self,
+        world: &World,
+        people: &[PersonShape],
+        pose_at_column: impl Fn(usize) -> SensorPose + Sync,
+        rng: &mut ChaCha8Rng,
+        with_truth: bool,
+    ) -> SimScan {
         let rows = self.row_sin_cos.len();
         let cols = self.params.columns;
         let mount = &self.params.mount;
@@ -233,14 +262,17 @@ impl Rs16Sim {
         let prepared = world.prepare_people(people);
         let max_range = self.params.max_range_m;
         let mut ranges_m = vec![0.0f32; rows * cols];
-        let mut truth = vec![None; rows * cols];
         // Door panels culled per column as the people are, by bounding circle.
         let panels = &world.door_panels;
         let panel_circles: Vec<(Vec2, f64)> = panels.iter().map(bounding_circle).collect();
         // Columns are independent: cast them in parallel into a column-major
         // buffer; the noise goes to the returns in one fixed order (column by
         // column, laser by laser), so the scan does not depend on the thread count.
-        let mut hits: Vec<Option<Hit>> = vec![None; rows * cols];
+        // Every column writes all its rows below, so the buffer of the last
+        // scan on this thread is reused as it is (taken out, so a scan run
+        // inside this one's parallel stages gets a fresh one).
+        let mut hits = HITS.with_borrow_mut(std::mem::take);
+        hits.resize(rows * cols, None);
         let cast_column = |c: usize,
                            (column_people, column_doors, candidates): &mut (
             Vec<PreparedPerson>,
@@ -261,6 +293,7 @@ impl Rs16Sim {
             .iter()
             .all(|x| x.is_finite());
             if !finite {
+                column_hits.fill(None);
                 return (pose.pitch_rad, pose.roll_rad);
             }
             let body = rotation(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
@@ -386,12 +419,12 @@ impl Rs16Sim {
         // Row-major output in bands of rows, one per thread; each band reads
         // its rows of every column's hits.
         let band_rows = rows.div_ceil(rayon::current_num_threads().max(1)).max(1);
-        let hits = &hits;
+        let hits_ref = &hits;
         ranges_m
             .par_chunks_mut(band_rows * cols.max(1))
-            .zip(truth.par_chunks_mut(band_rows * cols.max(1)))
             .enumerate()
-            .for_each(|(band, (band_ranges, band_truth))| {
+            .for_each(|(band, band_ranges)| {
+                let hits = hits_ref;
                 let r0 = band * band_rows;
                 let r1 = (r0 + band_rows).min(rows);
                 for (c, &rank0) in first_rank.iter().enumerate() {
@@ -400,13 +433,25 @@ impl Rs16Sim {
                     for (r, hit) in column.iter().enumerate().take(r1).skip(r0) {
                         if let Some(h) = hit {
                             let k = (r - r0) * cols + c;
-                            band_truth[k] = Some(h.kind);
                             band_ranges[k] = self.measure(h.range_m, draws.as_ref(), rank);
                             rank += 1;
                         }
                     }
                 }
             });
+        let mut truth = Vec::new();
+        if with_truth {
+            truth.resize(rows * cols, None);
+            truth
+                .par_chunks_mut(cols.max(1))
+                .enumerate()
+                .for_each(|(r, row)| {
+                    for (c, t) in row.iter_mut().enumerate() {
+                        *t = hits[c * rows + r].map(|h| h.kind);
+                    }
+                });
+        }
+        HITS.with_borrow_mut(|h| *h = hits);
         let (col_pitch_rad, col_roll_rad): (Vec<f64>, Vec<f64>) =
             cast.into_iter().map(|(angles, _)| angles).unzip();
         SimScan {

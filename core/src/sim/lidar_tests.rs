@@ -16,7 +16,7 @@ use super::lidar::{mat_mul, mat_vec, rotation};
 use super::primitives::{Aabb2, Ray, cylinder_first_hit, prism_first_hit};
 use super::raycast::{Hit, HitKind, PersonShape};
 use super::world::World;
-use super::{Rs16Params, Rs16Sim, SensorPose, WorldConfig};
+use super::{Rs16Params, Rs16Sim, SensorPose, SimScan, WorldConfig};
 
 fn brute_force(w: &World, ray: &Ray, max_range_m: f64, people: &[PersonShape]) -> Option<Hit> {
     let mut best_t = max_range_m;
@@ -245,4 +245,57 @@ fn noise_goes_to_the_returns_in_column_order_whatever_the_thread_count() {
     assert!(per_scan[1] > 2 * per_scan[0] + 1000, "{per_scan:?}");
     assert!(returns > 25_000, "{returns}");
     assert_eq!(one.1, serial.random::<u64>(), "the stream after the scans");
+}
+
+#[test]
+fn scan_ranges_equals_scan_and_a_reused_buffer_keeps_no_stale_hits() {
+    let world = demo_world();
+    let sim = Rs16Sim::new(Rs16Params {
+        max_range_m: 30.0,
+        ..Rs16Params::default()
+    });
+    let centre = Vec2::new(45.0, 37.75);
+    let ground_z_m = world.ground_height_at(centre);
+    let pose = move |c: usize| SensorPose {
+        x_m: centre.x + 1e-4 * c as f64,
+        y_m: centre.y,
+        yaw_rad: 0.3,
+        pitch_rad: 0.02,
+        roll_rad: 0.0,
+        ground_z_m,
+    };
+    let (mut a, mut b) = (ChaCha8Rng::seed_from_u64(3), ChaCha8Rng::seed_from_u64(3));
+    let full = sim.scan(&world, &[], pose, &mut a);
+    let ranges = sim.scan_ranges(&world, &[], pose, &mut b);
+    assert!(ranges.truth.is_empty());
+    assert_eq!(
+        SimScan {
+            truth: full.truth.clone(),
+            ..ranges
+        },
+        full
+    );
+    assert_eq!(a.random::<u64>(), b.random::<u64>(), "the same draws");
+
+    // Columns from 900 on have no pose: no returns there, though the
+    // thread's buffer still holds the full scan's hits.
+    let half = move |c: usize| SensorPose {
+        x_m: if c >= 900 { f64::NAN } else { pose(c).x_m },
+        ..pose(c)
+    };
+    let cut = sim.scan(&world, &[], half, &mut a);
+    let cols = cut.cols;
+    for r in 0..cut.rows {
+        for c in 0..cols {
+            let k = r * cols + c;
+            if c >= 900 {
+                assert_eq!((cut.ranges_m[k], cut.truth[k]), (0.0, None), "({r}, {c})");
+            }
+        }
+    }
+    let returns = |s: &SimScan| s.truth.iter().filter(|t| t.is_some()).count();
+    assert!(
+        returns(&cut) > returns(&full) / 3,
+        "the first half still sees"
+    );
 }

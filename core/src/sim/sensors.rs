@@ -308,7 +308,7 @@ pub fn lidar_scan(
     let ground_z = samples
         .first()
         .map_or(0.0, |s| world.ground_height_at(s.pose.position()));
-    let scan = lidar.scan(
+    let scan = lidar.scan_ranges(
         world,
         people,
         |c| {
