@@ -122,19 +122,24 @@ pub fn dry_run(
     )
     .map_err(|e| e.to_string())?;
     let start = Instant::now();
-    // The loop runs on one of rayon's threads, the others polling for its
-    // parallel stages instead of falling asleep between them.
-    budde_core::run::run_eager(|| {
-        while run.step(sinks) {
-            if realtime {
+    if realtime {
+        // Paced: the loop sleeps between ticks, and so may the pool (on one
+        // of its threads, the parallel stages start without a wake-up from
+        // outside).
+        rayon::scope(|_| {
+            while run.step(sinks) {
                 let t = run.last_outputs().map_or(0.0, |o| o.t_s);
                 let ahead = t - start.elapsed().as_secs_f64();
                 if ahead > 0.0 {
                     std::thread::sleep(std::time::Duration::from_secs_f64(ahead));
                 }
             }
-        }
-    });
+        });
+    } else {
+        // As fast as it goes: the pool's other threads poll for the tick's
+        // parallel stages instead of falling asleep between them.
+        budde_core::run::run_eager(|| while run.step(sinks) {});
+    }
     Ok(run.summary(start.elapsed().as_secs_f64()))
 }
 
