@@ -369,7 +369,7 @@ impl Rs16Sim {
             (pose.pitch_rad, pose.roll_rad)
         };
         // Cast the columns while a copy of the generator draws the noise ahead
-        // (at most one value per pixel; see `lidar_noise`).
+        // (for the last scan's returns and an eighth more; see `lidar_noise`).
         let cast_all = |hits: &mut Vec<Option<Hit>>| -> Vec<((f64, f64), usize)> {
             if rows == 0 {
                 return (0..cols)
