@@ -148,13 +148,7 @@ impl LocalizationFront {
                 perception.run_stage(Stage::Segment, scan, perceived);
                 perception.run_stage(Stage::Boxes, scan, perceived);
             },
-            || {
-                points
-                    .par_iter()
-                    .with_min_len(PARALLEL_SPLIT_MIN_POINTS / 2)
-                    .map(|p| slice_geometry(p, &slice_z, bins, motion))
-                    .collect_into_vec(geometry)
-            },
+            || slice_geometries(&points, &slice_z, bins, motion, geometry),
         );
         perceived.obstacle_points = points;
         self.geometry_ready = true;
@@ -204,11 +198,7 @@ impl LocalizationFront {
         let points = &self.perceived.obstacle_points;
         if !(self.geometry_ready && self.slice_geometry.len() == points.len()) {
             let slice_z = self.slice_min_z_m..=self.slice_max_z_m;
-            points
-                .par_iter()
-                .with_min_len(PARALLEL_SPLIT_MIN_POINTS / 2)
-                .map(|p| slice_geometry(p, &slice_z, bins, motion))
-                .collect_into_vec(&mut self.slice_geometry);
+            slice_geometries(points, &slice_z, bins, motion, &mut self.slice_geometry);
         }
         self.geometry_ready = false;
         let obstacle_z = self.obstacle_min_z_m..=self.obstacle_max_z_m;
@@ -230,6 +220,22 @@ impl LocalizationFront {
         self.slice
             .extend(self.slice_bin_best.iter().flatten().map(|(_, q)| *q));
     }
+}
+
+/// [`slice_geometry`] of every point, in point order, on rayon's threads
+/// when there are enough points.
+fn slice_geometries(
+    points: &[[f32; 3]],
+    slice_z: &std::ops::RangeInclusive<f64>,
+    bins: usize,
+    motion: SweepMotion,
+    out: &mut Vec<Option<(usize, f64, Vec2)>>,
+) {
+    points
+        .par_iter()
+        .with_min_len(PARALLEL_SPLIT_MIN_POINTS / 2)
+        .map(|p| slice_geometry(p, slice_z, bins, motion))
+        .collect_into_vec(out);
 }
 
 /// A point's slice bin, range and deskewed position (robot frame at the end
