@@ -9,12 +9,9 @@ use std::path::PathBuf;
 use budde_core::map::{ImageFormat, load_map, save_map};
 use criterion::{Criterion, criterion_group, criterion_main};
 
+/// The Nav2 sample files kept in the repository (`tests/interop/nav2/`).
 fn nav2_dir() -> PathBuf {
-    let shared = std::env::var_os("BUDDE_SHARED_DIR").map_or_else(
-        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"),
-        PathBuf::from,
-    );
-    shared.join("interop/nav2")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/interop/nav2")
 }
 
 fn bench(c: &mut Criterion) {

@@ -64,12 +64,8 @@ fn grid() -> RouteGraph {
 }
 
 fn benches(c: &mut Criterion) {
-    let shared = std::env::var_os("BUDDE_SHARED_DIR").map_or_else(
-        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"),
-        PathBuf::from,
-    );
-    let warehouse =
-        std::fs::read_to_string(shared.join("interop/nav2/warehouse_graph.geojson")).unwrap();
+    let nav2 = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/interop/nav2");
+    let warehouse = std::fs::read_to_string(nav2.join("warehouse_graph.geojson")).unwrap();
     c.bench_function("routes/parse_nav2_warehouse_96n_172e", |b| {
         b.iter(|| RouteGraph::from_str(black_box(&warehouse), "warehouse").unwrap())
     });

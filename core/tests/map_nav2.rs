@@ -1,5 +1,5 @@
 //! Conformance of `core::map` with Nav2's map_server (SPEC §3 "Maps") on every
-//! file of `shared/interop/nav2/`. Expected values come from the files' own
+//! file of `tests/interop/nav2/`. Expected values come from the files' own
 //! bytes, read here independently of the decoder, and from Nav2's own test
 //! (nav2_map_server/test/test_constants.cpp).
 
@@ -11,12 +11,9 @@ use std::path::PathBuf;
 use budde_core::geom::Vec2;
 use budde_core::map::{ImageFormat, MapError, load_map, save_map};
 
+/// The Nav2 sample files kept in the repository (`tests/interop/nav2/`).
 fn nav2_dir() -> PathBuf {
-    let shared = std::env::var_os("BUDDE_SHARED_DIR").map_or_else(
-        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"),
-        PathBuf::from,
-    );
-    shared.join("interop/nav2")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/interop/nav2")
 }
 
 /// A minimal independent P5 reader: (width, height, top-first pixels).

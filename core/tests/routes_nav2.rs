@@ -18,15 +18,11 @@ const GRAPHS: [&str; 3] = [
     "sample_graph.geojson",
 ];
 
-fn shared_dir() -> PathBuf {
-    std::env::var_os("BUDDE_SHARED_DIR").map_or_else(
-        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"),
-        PathBuf::from,
-    )
-}
-
+/// A Nav2 sample file kept in the repository (`tests/interop/nav2/`).
 fn nav2(name: &str) -> PathBuf {
-    shared_dir().join("interop/nav2").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/interop/nav2")
+        .join(name)
 }
 
 fn raw(name: &str) -> Value {

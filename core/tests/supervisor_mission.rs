@@ -6,7 +6,7 @@
 use budde_core::config::profile::CueVerbosity;
 use budde_core::planning::routes::CueKind;
 use budde_core::supervisor::{
-    CueEngine, CueEventKind, CueParams, CueSink, DwaCommand, PlannedCueInput, StopCue, Supervisor,
+    CueEngine, CueEventKind, CueParams, CueSink, DwaCommand, Obstruction, PlannedCueInput, StopCue, Supervisor,
     SupervisorInput, SupervisorParams, SupervisorState, TextSink, Transition, UserObservation,
     select_velocity,
 };
@@ -82,7 +82,19 @@ fn entrance_to_cardiology_with_a_blockage_and_a_lagging_user() {
         let cmd = select_velocity(out.state, dwa, 0.8, V_MAX_MPS);
         speed_mps = cmd.speed_mps;
         station_m += speed_mps * DT_S;
-        for cue in cues.step(station_m, out.state, out.transition.as_ref(), t_s) {
+        // The blocker is a tracked person: the stack would say so.
+        let obstruction = if blocked {
+            Obstruction::Person
+        } else {
+            Obstruction::Static
+        };
+        for cue in cues.step(
+            station_m,
+            out.state,
+            out.transition.as_ref(),
+            obstruction,
+            t_s,
+        ) {
             sink.speak(&cue);
         }
         if cues.is_finished() && out.state == SupervisorState::StoppedHuman {

@@ -119,21 +119,44 @@ enum Command {
     },
     /// Record a route by driving along a teleop script (timed velocity commands).
     Record {
-        /// The teleop script (TOML, schemas/teleop.schema.json).
-        #[arg(long, required_unless_present = "undo")]
+        /// The site to record into (its folder or site.toml): its map, world
+        /// and the route graph its site.toml names.
+        #[arg(long)]
+        site: Option<PathBuf>,
+        /// The route graph to record into, when not the one the site names
+        /// (its site is the site.toml beside it).
+        #[arg(long)]
+        routes: Option<PathBuf>,
+        /// Drive a teleop script (TOML, schemas/teleop.schema.json).
+        #[arg(long, conflicts_with_all = ["from", "undo"])]
         script: Option<PathBuf>,
-        /// The route graph to record into.
-        #[arg(long, default_value = "maps/niguarda/routes.geojson")]
-        routes: PathBuf,
+        /// A guided drive from this POI (with --to): the built-in pilot
+        /// drives, closed loop on the localized pose, and stops on --to.
+        #[arg(long, requires = "to", conflicts_with = "undo")]
+        from: Option<String>,
+        /// The POI a guided drive ends on.
+        #[arg(long, requires = "from")]
+        to: Option<String>,
+        /// Waypoints of a guided drive, "X,Y;X,Y;…" in metres (e.g. the door
+        /// centres and the corners before them).
+        #[arg(long, requires = "from", allow_hyphen_values = true)]
+        via: Option<String>,
+        /// Record the guided drive as two edges, one each way.
+        #[arg(long, requires = "from")]
+        two_way: bool,
+        /// Indoor or outdoor, for the edges of a guided drive.
+        #[arg(long, requires = "from", default_value = "indoor")]
+        environment: cmd::record::EnvironmentArg,
         /// Replace existing edges between the same nodes (after seeing the diff).
         #[arg(long)]
         replace: bool,
+        /// What to do with the journal of a recording that was cut off:
+        /// `recover` saves what it holds as an edge, `discard` drops it.
+        #[arg(long)]
+        journal: Option<cmd::record::JournalChoice>,
         /// Undo the last recording instead.
         #[arg(long)]
         undo: bool,
-        /// The site whose world is simulated (default: the site.toml beside the routes).
-        #[arg(long)]
-        site: Option<PathBuf>,
         /// The robot driven in the simulator.
         #[arg(long, default_value = "missions/robots/yape.toml")]
         robot: PathBuf,
@@ -166,6 +189,67 @@ enum Command {
     Sim {
         #[command(subcommand)]
         command: SimCommand,
+    },
+    /// Set up a facility: a site from a SLAM map, and its POIs.
+    Site {
+        #[command(subcommand)]
+        command: SiteCommand,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum SiteCommand {
+    /// A new site folder from a SLAM map (map_server YAML + PGM/PNG), e.g.
+    /// `budde site new maps/clinic --map ~/slam/clinic.yaml`.
+    New {
+        /// The site folder to create, e.g. maps/clinic.
+        dir: PathBuf,
+        /// The SLAM map's map_server YAML; its image is copied beside it.
+        #[arg(long)]
+        map: PathBuf,
+        /// Where the map frame's origin is on the Earth, for GNSS: LAT,LON,H
+        /// (degrees, degrees, metres above the WGS-84 ellipsoid).
+        #[arg(long, allow_hyphen_values = true)]
+        datum: Option<String>,
+    },
+    /// Add, move, remove or list the POIs of a site.
+    Poi {
+        /// The site folder (or its site.toml), e.g. maps/clinic.
+        site: PathBuf,
+        #[command(subcommand)]
+        action: PoiCommand,
+        /// The robot whose footprint must fit at a POI.
+        #[arg(long, default_value = "missions/robots/yape.toml", global = true)]
+        robot: PathBuf,
+        /// The user's distance behind the robot to keep free (default: the
+        /// largest d0 of missions/profiles/).
+        #[arg(long, global = true)]
+        d0: Option<f64>,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum PoiCommand {
+    /// A new POI; checked: the robot's footprint free, room for the user d0 behind it.
+    Add {
+        name: String,
+        /// X,Y in metres in the map frame, or X,Y,YAW_DEG with the heading
+        /// the robot leaves along (the user stands behind it).
+        #[arg(long, allow_hyphen_values = true)]
+        at: String,
+    },
+    /// Move a POI that no edge uses yet.
+    Move {
+        name: String,
+        #[arg(long, allow_hyphen_values = true)]
+        at: String,
+    },
+    /// Remove a POI that no edge uses (names the edges that do).
+    Remove { name: String },
+    /// The POIs with their places and edges.
+    List {
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -207,7 +291,34 @@ enum SimCommand {
     },
 }
 
+/// Exit status of a command whose standard output was closed under it
+/// (`budde validate | head -1`): what a shell reports for a process ended
+/// by SIGPIPE, 128 + 13.
+const BROKEN_PIPE_EXIT: i32 = 141;
+
+/// The standard library ignores SIGPIPE, so a write to a closed pipe fails
+/// and `println!` panics. A closed pipe is the reader saying it has enough:
+/// end the whole process quietly from whichever thread wrote (a dry run's
+/// trace is printed from a worker thread, and a panic there would leave the
+/// others waiting), and keep the usual report for every other panic.
+fn install_broken_pipe_hook() {
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let text = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if text.starts_with("failed printing to std") && text.contains("Broken pipe") {
+            std::process::exit(BROKEN_PIPE_EXIT);
+        }
+        default_hook(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    install_broken_pipe_hook();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -221,6 +332,31 @@ fn main() -> ExitCode {
     };
     match cli.command {
         Command::Validate { paths, json } => cmd::validate::run(paths, json),
+        Command::Site {
+            command: SiteCommand::New { dir, map, datum },
+        } => cmd::site::new_site(&cmd::site::NewArgs { dir, map, datum }),
+        Command::Site {
+            command:
+                SiteCommand::Poi {
+                    site,
+                    action,
+                    robot,
+                    d0,
+                },
+        } => {
+            let action = match action {
+                PoiCommand::Add { name, at } => cmd::site::PoiAction::Add { name, at },
+                PoiCommand::Move { name, at } => cmd::site::PoiAction::Move { name, at },
+                PoiCommand::Remove { name } => cmd::site::PoiAction::Remove { name },
+                PoiCommand::List { json } => cmd::site::PoiAction::List { json },
+            };
+            cmd::site::poi(&cmd::site::PoiArgs {
+                site,
+                action,
+                robot,
+                d0_m: d0,
+            })
+        }
         Command::Plan {
             mission,
             profile,
@@ -251,27 +387,54 @@ fn main() -> ExitCode {
             max_time_s: max_time,
         }),
         Command::Record {
-            script,
-            routes,
-            replace,
-            undo,
             site,
+            routes,
+            script,
+            from,
+            to,
+            via,
+            two_way,
+            environment,
+            replace,
+            journal,
+            undo,
             robot,
             profile,
             seed,
-        } => match (undo, script) {
-            (true, _) => cmd::record::undo(&routes),
-            (false, Some(script)) => cmd::record::run(&cmd::record::RecordArgs {
-                site: site.unwrap_or_else(|| routes.with_file_name("site.toml")),
-                script,
-                routes,
+        } => {
+            let target = match cmd::record::Target::resolve(site, routes) {
+                Ok(t) => t,
+                Err(code) => return code,
+            };
+            let what = match (undo, script, from, to) {
+                (true, ..) => return cmd::record::undo(&target.routes),
+                (false, Some(script), ..) => cmd::record::What::Script(script),
+                (false, None, Some(from), Some(to)) => cmd::record::What::Guided {
+                    from,
+                    to,
+                    via,
+                    two_way,
+                    environment,
+                },
+                (false, None, ..) if journal == Some(cmd::record::JournalChoice::Recover) => {
+                    cmd::record::What::RecoverOnly
+                }
+                _ => {
+                    eprintln!("error: say what to record: --from A --to B, or --script FILE");
+                    eprintln!("  help: e.g. budde record --site maps/<site> --from entrance --to reception");
+                    return ExitCode::from(2);
+                }
+            };
+            cmd::record::run(&cmd::record::RecordArgs {
+                target,
+                what,
                 replace,
+                journal,
                 robot,
                 profile,
                 seed,
-            }),
-            (false, None) => ExitCode::from(2),
-        },
+            })
+        }
         Command::Tui { site, missions } => cmd::tui::run(&site, &missions),
         Command::Perceive {
             range_image,

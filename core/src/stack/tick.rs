@@ -12,7 +12,7 @@ use crate::control::{DistanceInput, TetherFault, TetherMode};
 use crate::geom::Vec2;
 use crate::planning::dwa::{DwaOutput, MovingObstacle};
 use crate::supervisor::{
-    DwaCommand, SupervisorInput, SupervisorState, UserObservation, select_velocity,
+    DwaCommand, Obstruction, SupervisorInput, SupervisorState, UserObservation, select_velocity,
 };
 use crate::tracking::Detection;
 
@@ -30,6 +30,10 @@ const MOVING_PERSON_MIN_MPS: f64 = 0.3;
 /// Clearance kept around a walking person's predicted centre, metres: a
 /// shoulder half-width (0.25) plus 0.15 of room.
 const MOVING_PERSON_RADIUS_M: f64 = 0.4;
+/// A tracked person (not the user) this far ahead of the robot's centre and
+/// this far to either side blocks the way "as a person" in the T6 cue, m.
+const PERSON_AHEAD_M: f64 = 3.0;
+const PERSON_AHEAD_HALF_WIDTH_M: f64 = 1.0;
 
 impl Stack {
     /// One tick. Pure: the same stack and inputs give the same outputs.
@@ -297,9 +301,25 @@ impl Stack {
 
         // Cues over the whole mission's stations.
         let mission_station = self.leg_offset_m + self.station_m;
-        let cues = self
-            .cues
-            .step(mission_station, sup.state, sup.transition.as_ref(), t_s);
+        let person_in_way = tracks
+            .iter()
+            .filter(|t| t.confirmed && Some(t.id) != user_track_id)
+            .any(|t| {
+                let p = pose.inverse_transform_point(t.position);
+                p.x > 0.0 && p.x <= PERSON_AHEAD_M && p.y.abs() <= PERSON_AHEAD_HALF_WIDTH_M
+            });
+        let obstruction = if person_in_way {
+            Obstruction::Person
+        } else {
+            Obstruction::Static
+        };
+        let cues = self.cues.step(
+            mission_station,
+            sup.state,
+            sup.transition.as_ref(),
+            obstruction,
+            t_s,
+        );
 
         let user_track = user.as_ref().map(|u| u.track_id);
         let telemetry = Telemetry {

@@ -3,18 +3,25 @@
 //! verbosity.
 //!
 //! - **Start** on the first T3 of each leg (the mission's first start, and the
-//!   restart after an intermediate stop), with the stop's `on_start` text if any.
+//!   restart after an intermediate stop): the stop's `on_start` text if the
+//!   mission gives one, otherwise the phrasebook's "Let's go to …" (never both).
 //! - **Arrival** when the station comes within `arrival_radius_m` of the next
-//!   stop, or on T5 "destination reached", whichever comes first.
+//!   stop, or on T5 "destination reached", whichever comes first; a T5 belongs
+//!   to the stop nearest the station where it fires, so an intermediate stop
+//!   never speaks a later stop's arrival.
 //! - **Approach** (a stop's `on_approach`), **Door / Stairs / Crossing** a
 //!   configurable distance ahead, and **Remaining** distance each time it crosses
 //!   a multiple of `remaining_every_m`: Normal and Verbose only, while moving.
 //! - **StopReason** from the stopping transitions (T1, T2, T5, T6), every verbosity.
+//!   T6 says what blocks the robot: "person ahead" only when the stack saw a
+//!   tracked person in the way ([`Obstruction::Person`]), otherwise that the
+//!   way is blocked.
 //! - **Resume** ("going on") on T7 and on a T3 that is not a leg start: Verbose only.
 //!
-//! Each planned event is spoken at most once; a stop reason is not repeated
-//! with the same text within `stop_reason_repeat_s` (a chattering T6/T7 would
-//! otherwise talk over the user). Simplified: remaining *time* and floor/surface
+//! Each planned event is spoken at most once. A stop reason is not repeated
+//! with the same text until the robot has moved on for `resume_clears_s`, or
+//! as a reminder after `stop_reason_repeat_s`: a T6/T7 chattering at a
+//! doorway would otherwise talk over the user. Simplified: remaining *time* and floor/surface
 //! cues are not produced (no source for them yet in the plan).
 
 use serde::{Deserialize, Serialize};
@@ -60,8 +67,20 @@ pub struct CueParams {
     pub landmark_ahead_m: f64,
     /// A stop counts as reached within this distance (m). Example: 1.0
     pub arrival_radius_m: f64,
-    /// The same stop reason is not repeated within this time (s). Example: 5.0
+    /// The same stop reason is repeated as a reminder after this time (s). Example: 30.0
     pub stop_reason_repeat_s: f64,
+    /// Moving this long (s) ends a stop: the next stop speaks its reason again. Example: 3.0
+    pub resume_clears_s: f64,
+}
+
+/// What keeps the robot from moving on when the local planner finds no way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Obstruction {
+    /// A tracked person (not the user) stands or walks in the robot's way.
+    Person,
+    /// Anything else: a wall, a door jamb, an object, an untracked cluster.
+    #[default]
+    Static,
 }
 
 impl CueParams {
@@ -76,7 +95,8 @@ impl CueParams {
             },
             landmark_ahead_m: 5.0,
             arrival_radius_m: 1.0,
-            stop_reason_repeat_s: 5.0,
+            stop_reason_repeat_s: 30.0,
+            resume_clears_s: 3.0,
         }
     }
 }
@@ -126,6 +146,9 @@ pub struct CueEngine {
     legs: Vec<Leg>,
     total_length_m: f64,
     last_stop_reason: Option<(String, f64)>,
+    /// How long the robot has been moving without a stop, s.
+    moving_for_s: f64,
+    last_step_t_s: Option<f64>,
 }
 
 impl CueEngine {
@@ -169,6 +192,8 @@ impl CueEngine {
                 0.0
             },
             last_stop_reason: None,
+            moving_for_s: 0.0,
+            last_step_t_s: None,
         }
     }
 
@@ -188,16 +213,30 @@ impl CueEngine {
 
     /// The cues of one tick, in speaking order. A non-finite `station_m` skips
     /// the station-driven cues this tick; transitions are still voiced.
+    /// `obstruction` says what blocks the robot when the transition is a T6.
     pub fn step(
         &mut self,
         station_m: f64,
         state: SupervisorState,
         transition: Option<&TransitionRecord>,
+        obstruction: Obstruction,
         t_s: f64,
     ) -> Vec<CueEvent> {
+        let dt_s = self
+            .last_step_t_s
+            .map_or(0.0, |last| (t_s - last).max(0.0));
+        self.last_step_t_s = Some(t_s);
+        if state.is_moving() {
+            self.moving_for_s += dt_s;
+            if self.moving_for_s >= self.params.resume_clears_s {
+                self.last_stop_reason = None;
+            }
+        } else {
+            self.moving_for_s = 0.0;
+        }
         let mut out = Vec::new();
         if let Some(record) = transition {
-            self.on_transition(record, t_s, &mut out);
+            self.on_transition(record, station_m, obstruction, t_s, &mut out);
         }
         if station_m.is_finite() {
             self.on_station(station_m, state, t_s, &mut out);
@@ -213,7 +252,14 @@ impl CueEngine {
         self.legs.iter_mut().find(|l| !l.arrived)
     }
 
-    fn on_transition(&mut self, record: &TransitionRecord, t_s: f64, out: &mut Vec<CueEvent>) {
+    fn on_transition(
+        &mut self,
+        record: &TransitionRecord,
+        station_m: f64,
+        obstruction: Obstruction,
+        t_s: f64,
+        out: &mut Vec<CueEvent>,
+    ) {
         let phrases = self.phrases;
         let verbose = self.params.verbosity == CueVerbosity::Verbose;
         match record.transition {
@@ -221,11 +267,10 @@ impl CueEngine {
                 let start = self.current_leg().and_then(|leg| {
                     (!leg.started).then(|| {
                         leg.started = true;
-                        let mut text = phrases.start(&leg.stop.name);
-                        if let Some(extra) = &leg.stop.on_start {
-                            text = format!("{text} {extra}");
-                        }
-                        text
+                        leg.stop
+                            .on_start
+                            .clone()
+                            .unwrap_or_else(|| phrases.start(&leg.stop.name))
                     })
                 });
                 match start {
@@ -250,11 +295,20 @@ impl CueEngine {
                 );
             }
             Transition::T5DestinationReached => {
-                if let Some(leg) = self.current_leg() {
+                if let Some(leg) = self.reached_leg(station_m)
+                    && !leg.arrived
+                {
                     leg.arrived = true;
                     let text = arrival_text(phrases, &leg.stop);
                     push(out, t_s, CueEventKind::Arrival, text);
                 }
+            }
+            Transition::T6NoViableTrajectory => {
+                let text = match obstruction {
+                    Obstruction::Person => phrases.person_ahead(),
+                    Obstruction::Static => phrases.way_blocked(),
+                };
+                self.push_stop_reason(text, t_s, out);
             }
             other => {
                 if let Some(text) = phrases.stop_reason(other) {
@@ -262,6 +316,20 @@ impl CueEngine {
                 }
             }
         }
+    }
+
+    /// The leg a "destination reached" at `station_m` completes: the stop
+    /// nearest that station (already announced or not), or the first one not
+    /// reached when the station is unknown.
+    fn reached_leg(&mut self, station_m: f64) -> Option<&mut Leg> {
+        if !station_m.is_finite() {
+            return self.current_leg();
+        }
+        self.legs.iter_mut().min_by(|a, b| {
+            let da = (a.stop.station_m - station_m).abs();
+            let db = (b.stop.station_m - station_m).abs();
+            da.total_cmp(&db)
+        })
     }
 
     fn push_stop_reason(&mut self, text: &str, t_s: f64, out: &mut Vec<CueEvent>) {

@@ -34,7 +34,7 @@ fn engine(verbosity: CueVerbosity) -> CueEngine {
         StopCue {
             station_m: 160.0,
             name: "cardiology".into(),
-            on_start: Some("About three minutes.".into()),
+            on_start: Some("Now to cardiology, about three minutes.".into()),
             on_approach: Some((10.0, "Cardiology is just ahead.".into())),
             on_arrival: Some("Cardiology, the desk is on your right.".into()),
         },
@@ -59,20 +59,20 @@ fn drive(engine: &mut CueEngine) -> Vec<CueEvent> {
     let mut all = engine.step(
         0.0,
         SupervisorState::StoppedHuman,
-        Some(&record(Transition::T3Acknowledged, 0.0)),
+        Some(&record(Transition::T3Acknowledged, 0.0)), Obstruction::Static,
         0.0,
     );
     for i in 1..=160 {
         let station_m = f64::from(i);
         let t_s = station_m;
-        let mut cues = engine.step(station_m, MOVING, None, t_s);
+        let mut cues = engine.step(station_m, MOVING, None, Obstruction::Static, t_s);
         let arrived_at_bar = cues
             .iter()
             .any(|c| c.kind == CueEventKind::Arrival && c.text.contains("bar"));
         all.append(&mut cues);
         if arrived_at_bar {
             let t3 = record(Transition::T3Acknowledged, t_s);
-            all.extend(engine.step(station_m, SupervisorState::StoppedHuman, Some(&t3), t_s));
+            all.extend(engine.step(station_m, SupervisorState::StoppedHuman, Some(&t3), Obstruction::Static, t_s));
         }
     }
     all
@@ -93,7 +93,7 @@ fn normal_verbosity_speaks_the_whole_route_once() {
         texts(&cues, CueEventKind::Start),
         [
             "Let's go to bar.",
-            "Let's go to cardiology. About three minutes."
+            "Now to cardiology, about three minutes."
         ]
     );
     assert_eq!(
@@ -156,7 +156,7 @@ fn minimal_speaks_start_arrival_and_stop_reasons_only() {
     cues.extend(e.step(
         160.0,
         SupervisorState::StoppedRobot,
-        Some(&record(Transition::T6NoViableTrajectory, 200.0)),
+        Some(&record(Transition::T6NoViableTrajectory, 200.0)), Obstruction::Static,
         200.0,
     ));
     let kinds: Vec<_> = cues.iter().map(|c| c.kind).collect();
@@ -178,7 +178,7 @@ fn stop_reasons_from_transitions() {
     let cases = [
         (
             Transition::T6NoViableTrajectory,
-            Some("Person ahead, waiting."),
+            Some("The way is blocked, waiting."),
         ),
         (Transition::T5UserLost, Some("Waiting for you.")),
         (
@@ -190,12 +190,12 @@ fn stop_reasons_from_transitions() {
         (Transition::T4PickedUpSpeed, None),
     ];
     for (i, (transition, expected)) in cases.into_iter().enumerate() {
-        // 10 s apart: no repeat suppression.
-        let t_s = 10.0 * i as f64;
+        // 40 s apart: past the reminder time, no repeat suppression.
+        let t_s = 40.0 * i as f64;
         let cues = e.step(
             f64::NAN,
             SupervisorState::StoppedHuman,
-            Some(&record(transition, t_s)),
+            Some(&record(transition, t_s)), Obstruction::Static,
             t_s,
         );
         assert_eq!(
@@ -213,7 +213,7 @@ fn verbose_says_going_on_after_t7() {
     let cues = e.step(
         5.0,
         SupervisorState::LowSpeed,
-        Some(&record(Transition::T7TrajectoryFound, 1.0)),
+        Some(&record(Transition::T7TrajectoryFound, 1.0)), Obstruction::Static,
         1.0,
     );
     assert_eq!(texts(&cues, CueEventKind::Resume), ["Going on."]);
@@ -222,7 +222,7 @@ fn verbose_says_going_on_after_t7() {
         n.step(
             5.0,
             SupervisorState::LowSpeed,
-            Some(&record(Transition::T7TrajectoryFound, 1.0)),
+            Some(&record(Transition::T7TrajectoryFound, 1.0)), Obstruction::Static,
             1.0
         )
         .is_empty()
@@ -230,24 +230,90 @@ fn verbose_says_going_on_after_t7() {
 }
 
 #[test]
-fn chattering_stop_reason_is_not_repeated_within_five_seconds() {
+fn chattering_stop_reason_is_said_once_per_stop() {
     let mut e = engine(CueVerbosity::Normal);
     let t6 = |t_s| record(Transition::T6NoViableTrajectory, t_s);
+    let t7 = |t_s| record(Transition::T7TrajectoryFound, t_s);
+    let stopped = SupervisorState::StoppedRobot;
+    let said = |cues: Vec<CueEvent>| texts(&cues, CueEventKind::StopReason);
     assert_eq!(
-        e.step(1.0, SupervisorState::StoppedRobot, Some(&t6(1.0)), 1.0)
-            .len(),
+        said(e.step(1.0, stopped, Some(&t6(1.0)), Obstruction::Static, 1.0)),
+        ["The way is blocked, waiting."]
+    );
+    // T7, a second of low speed, T6 again: the same stop, nothing new said.
+    e.step(1.0, SupervisorState::LowSpeed, Some(&t7(2.0)), Obstruction::Static, 2.0);
+    e.step(1.1, SupervisorState::LowSpeed, None, Obstruction::Static, 3.0);
+    assert!(said(e.step(1.1, stopped, Some(&t6(3.5)), Obstruction::Static, 3.5)).is_empty());
+    // Still blocked 30 s after it was said: a reminder.
+    assert_eq!(
+        said(e.step(1.1, stopped, Some(&t6(31.5)), Obstruction::Static, 31.5)).len(),
         1
     );
-    assert!(
-        e.step(1.0, SupervisorState::StoppedRobot, Some(&t6(3.0)), 3.0)
-            .is_empty()
-    );
+    // Moving on for 3 s ends the stop; the next block is announced at once.
+    for i in 0..=30 {
+        let t_s = 32.0 + 0.1 * f64::from(i);
+        e.step(2.0, SupervisorState::Cruise, None, Obstruction::Static, t_s);
+    }
     assert_eq!(
-        e.step(1.0, SupervisorState::StoppedRobot, Some(&t6(6.0)), 6.0)
-            .len(),
-        1,
-        "5 s later it may be said again"
+        said(e.step(5.0, stopped, Some(&t6(35.5)), Obstruction::Static, 35.5)).len(),
+        1
     );
+}
+
+#[test]
+fn a_blocked_robot_says_what_blocks_it() {
+    let t6 = record(Transition::T6NoViableTrajectory, 1.0);
+    let stopped = SupervisorState::StoppedRobot;
+    let mut e = engine(CueVerbosity::Minimal);
+    let cues = e.step(1.0, stopped, Some(&t6), Obstruction::Person, 1.0);
+    assert_eq!(
+        texts(&cues, CueEventKind::StopReason),
+        ["Person ahead, waiting."]
+    );
+    let mut e = engine(CueVerbosity::Minimal);
+    let cues = e.step(1.0, stopped, Some(&t6), Obstruction::Static, 1.0);
+    assert_eq!(
+        texts(&cues, CueEventKind::StopReason),
+        ["The way is blocked, waiting."]
+    );
+}
+
+#[test]
+fn an_intermediate_stop_speaks_its_own_arrival_and_the_next_legs_start() {
+    // As the stack drives it: the station reaches the bar's arrival radius
+    // first, then the supervisor's T5 fires at the bar's station, then the
+    // acknowledgement starts the next leg.
+    let mut e = engine(CueVerbosity::Minimal);
+    let mut all = e.step(
+        0.0,
+        SupervisorState::StoppedHuman,
+        Some(&record(Transition::T3Acknowledged, 0.0)),
+        Obstruction::Static,
+        0.0,
+    );
+    for i in 1..=39 {
+        all.extend(e.step(f64::from(i), MOVING, None, Obstruction::Static, f64::from(i)));
+    }
+    let t5 = record(Transition::T5DestinationReached, 40.0);
+    all.extend(e.step(40.0, SupervisorState::StoppedHuman, Some(&t5), Obstruction::Static, 40.0));
+    let t3 = record(Transition::T3Acknowledged, 45.0);
+    all.extend(e.step(40.0, SupervisorState::StoppedHuman, Some(&t3), Obstruction::Static, 45.0));
+    for i in 41..=160 {
+        all.extend(e.step(f64::from(i), MOVING, None, Obstruction::Static, f64::from(i) + 5.0));
+    }
+    let t5 = record(Transition::T5DestinationReached, 166.0);
+    all.extend(e.step(160.0, SupervisorState::StoppedHuman, Some(&t5), Obstruction::Static, 166.0));
+    let spoken: Vec<(CueEventKind, &str)> = all.iter().map(|c| (c.kind, c.text.as_str())).collect();
+    assert_eq!(
+        spoken,
+        [
+            (CueEventKind::Start, "Let's go to bar."),
+            (CueEventKind::Arrival, "We have arrived at bar."),
+            (CueEventKind::Start, "Now to cardiology, about three minutes."),
+            (CueEventKind::Arrival, "Cardiology, the desk is on your right."),
+        ]
+    );
+    assert!(e.is_finished());
 }
 
 #[test]
@@ -255,21 +321,21 @@ fn start_only_on_first_t3_of_a_leg_and_no_landmarks_while_stopped() {
     let mut e = engine(CueVerbosity::Normal);
     let t3 = record(Transition::T3Acknowledged, 0.0);
     assert_eq!(
-        e.step(0.0, SupervisorState::LowSpeed, Some(&t3), 0.0).len(),
+        e.step(0.0, SupervisorState::LowSpeed, Some(&t3), Obstruction::Static, 0.0).len(),
         1
     );
     assert!(
-        e.step(0.0, SupervisorState::LowSpeed, Some(&t3), 1.0)
+        e.step(0.0, SupervisorState::LowSpeed, Some(&t3), Obstruction::Static, 1.0)
             .is_empty(),
         "second T3 on the same leg: no new start"
     );
     assert!(
-        e.step(26.0, SupervisorState::StoppedRobot, None, 2.0)
+        e.step(26.0, SupervisorState::StoppedRobot, None, Obstruction::Static, 2.0)
             .is_empty(),
         "stopped: the door is not announced"
     );
     assert_eq!(
-        texts(&e.step(27.0, MOVING, None, 3.0), CueEventKind::Door),
+        texts(&e.step(27.0, MOVING, None, Obstruction::Static, 3.0), CueEventKind::Door),
         ["automatic door ahead, 3 metres."]
     );
 }
@@ -277,12 +343,12 @@ fn start_only_on_first_t3_of_a_leg_and_no_landmarks_while_stopped() {
 #[test]
 fn passed_landmarks_are_dropped_silently_and_nan_station_is_ignored() {
     let mut e = engine(CueVerbosity::Normal);
-    assert!(e.step(f64::NAN, MOVING, None, 0.0).is_empty());
+    assert!(e.step(f64::NAN, MOVING, None, Obstruction::Static, 0.0).is_empty());
     // Start beyond the door (e.g. a mission resumed mid-route): it is never announced.
-    let cues = e.step(35.0, MOVING, None, 1.0);
+    let cues = e.step(35.0, MOVING, None, Obstruction::Static, 1.0);
     assert!(texts(&cues, CueEventKind::Door).is_empty());
     let later: Vec<_> = (36..=45)
-        .flat_map(|s| e.step(f64::from(s), MOVING, None, 2.0))
+        .flat_map(|s| e.step(f64::from(s), MOVING, None, Obstruction::Static, 2.0))
         .collect();
     assert!(texts(&later, CueEventKind::Door).is_empty());
     assert_eq!(texts(&cues, CueEventKind::Arrival), Vec::<String>::new());
@@ -296,13 +362,13 @@ fn passed_landmarks_are_dropped_silently_and_nan_station_is_ignored() {
 fn destination_reached_transition_announces_arrival_once() {
     let mut e = engine(CueVerbosity::Minimal);
     let t5 = record(Transition::T5DestinationReached, 5.0);
-    let cues = e.step(38.5, SupervisorState::StoppedHuman, Some(&t5), 5.0);
+    let cues = e.step(38.5, SupervisorState::StoppedHuman, Some(&t5), Obstruction::Static, 5.0);
     assert_eq!(
         texts(&cues, CueEventKind::Arrival),
         ["We have arrived at bar."]
     );
     assert!(
-        e.step(40.0, MOVING, None, 6.0).is_empty(),
+        e.step(40.0, MOVING, None, Obstruction::Static, 6.0).is_empty(),
         "no second arrival at the bar"
     );
 }

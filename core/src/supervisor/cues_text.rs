@@ -18,6 +18,10 @@ pub(super) trait Phrasebook: std::fmt::Debug + Sync {
     /// The spoken reason for a stopping (or stop-related) transition, if any.
     fn stop_reason(&self, transition: Transition) -> Option<&'static str>;
     fn going_on(&self) -> &'static str;
+    /// T6 with a tracked person in the robot's way.
+    fn person_ahead(&self) -> &'static str;
+    /// T6 with anything else in the way.
+    fn way_blocked(&self) -> &'static str;
 }
 
 #[derive(Debug)]
@@ -54,7 +58,7 @@ impl Phrasebook for English {
             Transition::T5UserLost | Transition::T5UserTooFar => Some("Waiting for you."),
             Transition::T5ManualStop => Some("Stopping."),
             Transition::T5TetherFault => Some("Handle problem, stopping."),
-            Transition::T6NoViableTrajectory => Some("Person ahead, waiting."),
+            Transition::T6NoViableTrajectory => Some(self.way_blocked()),
             Transition::T3Acknowledged
             | Transition::T4PickedUpSpeed
             | Transition::T5DestinationReached
@@ -64,6 +68,14 @@ impl Phrasebook for English {
 
     fn going_on(&self) -> &'static str {
         "Going on."
+    }
+
+    fn person_ahead(&self) -> &'static str {
+        "Person ahead, waiting."
+    }
+
+    fn way_blocked(&self) -> &'static str {
+        "The way is blocked, waiting."
     }
 }
 

@@ -18,7 +18,9 @@ mod cues_tests;
 #[cfg(test)]
 mod fsm_tests;
 
-pub use cues::{CueEngine, CueEvent, CueEventKind, CueParams, PlannedCueInput, StopCue};
+pub use cues::{
+    CueEngine, CueEvent, CueEventKind, CueParams, Obstruction, PlannedCueInput, StopCue,
+};
 pub use fsm::{
     Supervisor, SupervisorInput, SupervisorOutput, SupervisorParams, SupervisorParamsError,
     TetherMode, Transition, TransitionRecord, UserObservation,

@@ -323,15 +323,13 @@ pub fn run(s: &Scenario<'_>) -> RunStats {
     st
 }
 
-/// `<project root>/../shared`, or `$BUDDE_SHARED_DIR`.
-pub fn shared_dir() -> std::path::PathBuf {
-    match std::env::var_os("BUDDE_SHARED_DIR") {
-        Some(d) => d.into(),
-        None => std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("..")
-            .join("..")
-            .join("shared"),
-    }
+/// The Nav2 sample files kept in the repository (`tests/interop/nav2/`).
+pub fn nav2_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("tests")
+        .join("interop")
+        .join("nav2")
 }
 
 /// Tiny binary-PGM (P5, maxval ≤ 255) reader: (width, height, pixels with row 0 at the top).
@@ -373,7 +371,7 @@ pub fn read_pgm(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
 
 /// The Nav2 depot map (0.05 m, origin [0, 0, 0]); pixel < 100 = occupied.
 pub fn depot_map() -> Grid {
-    let path = shared_dir().join("interop").join("nav2").join("depot.pgm");
+    let path = nav2_dir().join("depot.pgm");
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let (w, h, px) = read_pgm(&bytes).expect("valid depot.pgm");
     let mut occupied = vec![false; (w * h) as usize];

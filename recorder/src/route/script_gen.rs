@@ -48,14 +48,14 @@ impl Default for PursuitParams {
     }
 }
 
-/// A polyline with its stations.
-struct Path {
+/// A polyline with its stations (also the guided pilot's, `pilot.rs`).
+pub(crate) struct Path {
     points: Vec<Vec2>,
     stations_m: Vec<f64>,
 }
 
 impl Path {
-    fn new(points: &[Vec2]) -> Self {
+    pub(crate) fn new(points: &[Vec2]) -> Self {
         let mut stations_m = vec![0.0];
         for w in points.windows(2) {
             let last = stations_m.last().copied().unwrap_or(0.0);
@@ -67,11 +67,11 @@ impl Path {
         }
     }
 
-    fn length_m(&self) -> f64 {
+    pub(crate) fn length_m(&self) -> f64 {
         self.stations_m.last().copied().unwrap_or(0.0)
     }
 
-    fn point_at(&self, station_m: f64) -> Vec2 {
+    pub(crate) fn point_at(&self, station_m: f64) -> Vec2 {
         let s = station_m.clamp(0.0, self.length_m());
         for (i, w) in self.points.windows(2).enumerate() {
             let (s0, s1) = (self.stations_m[i], self.stations_m[i + 1]);
@@ -84,7 +84,7 @@ impl Path {
 
     /// Station of the closest point within [from − 1, from + 3] m (the drive
     /// only moves on, and a corridor's far side must not capture it).
-    fn project(&self, p: Vec2, from_m: f64) -> f64 {
+    pub(crate) fn project(&self, p: Vec2, from_m: f64) -> f64 {
         let mut best = (f64::INFINITY, from_m);
         for (i, w) in self.points.windows(2).enumerate() {
             let (s0, s1) = (self.stations_m[i], self.stations_m[i + 1]);

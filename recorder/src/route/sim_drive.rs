@@ -223,6 +223,26 @@ pub fn record_script(
     let mut teleop = SimTeleop::new(site, start, seed, 0.0)?;
     let mut session =
         RecordingSession::start(routes, RecorderParams::default(), script.start_point())?;
+    let driven = drive_script(&mut teleop, &mut session, script, start).and_then(|ticks| {
+        let route = session.finish(script.end_point(), script.two_way, recorded_at, map_sha256)?;
+        Ok((route, ticks))
+    });
+    // A drive that failed (a collision, a bad end) leaves nothing worth
+    // recovering: its journal would only block the next recording.
+    if driven.is_err()
+        && let Some(journal) = session.journal_path()
+    {
+        let _ = std::fs::remove_file(journal);
+    }
+    driven
+}
+
+fn drive_script(
+    teleop: &mut SimTeleop,
+    session: &mut RecordingSession,
+    script: &TeleopScript,
+    start: Pose2,
+) -> Result<Vec<DrivenPose>, RecorderError> {
     session.set_environment(script.environment())?;
     session.push_pose(0.0, start, 1.0)?;
     let mut ticks = vec![teleop.last()];
@@ -244,6 +264,5 @@ pub fn record_script(
             ticks.push(d);
         }
     }
-    let route = session.finish(script.end_point(), script.two_way, recorded_at, map_sha256)?;
-    Ok((route, ticks))
+    Ok(ticks)
 }

@@ -130,9 +130,36 @@ impl RunState {
     }
 }
 
+/// The index in `profiles` of the profile `mission` names (its default).
+fn mission_profile_index(
+    mission: &std::path::Path,
+    profiles: &[(String, std::path::PathBuf)],
+) -> Option<usize> {
+    let src = budde_core::config::Source::read(mission).ok()?;
+    let m: budde_core::config::Mission = src.parse().ok()?;
+    let named = mission.parent()?.join(&m.profile);
+    let named = std::fs::canonicalize(named).ok()?;
+    profiles
+        .iter()
+        .position(|(_, p)| std::fs::canonicalize(p).is_ok_and(|p| p == named))
+}
+
 impl App {
     pub(super) fn enter_run(&mut self) {
         self.mode = Mode::Run;
+        self.select_missions_profile();
+    }
+
+    /// Points the profile list at the selected mission's own profile.
+    fn select_missions_profile(&mut self) {
+        let missions = self.run_choices(EntryKind::Mission);
+        let profiles = self.run_choices(EntryKind::Profile);
+        if let Some(i) = missions
+            .get(self.run.mission_selected)
+            .and_then(|(_, m)| mission_profile_index(m, &profiles))
+        {
+            self.run.profile_selected = i;
+        }
     }
 
     fn run_choices(&self, kind: EntryKind) -> Vec<(String, std::path::PathBuf)> {
@@ -154,8 +181,16 @@ impl App {
             };
             match c {
                 Command::SwitchList => r.profiles_focused = !r.profiles_focused,
-                Command::Up => *sel = sel.saturating_sub(1),
-                Command::Down => *sel = (*sel + 1).min(n.saturating_sub(1)),
+                Command::Up | Command::Down => {
+                    *sel = if c == Command::Up {
+                        sel.saturating_sub(1)
+                    } else {
+                        (*sel + 1).min(n.saturating_sub(1))
+                    };
+                    if !r.profiles_focused {
+                        self.select_missions_profile();
+                    }
+                }
                 Command::Start => {
                     let (Some(m), Some(p)) = (
                         missions.get(r.mission_selected),

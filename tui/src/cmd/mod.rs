@@ -9,5 +9,6 @@ pub mod perceive;
 pub mod plan;
 pub mod record;
 pub mod run;
+pub mod site;
 pub mod tui;
 pub mod validate;

@@ -2,7 +2,9 @@
 //! allowed), 1 invalid, 2 usage or I/O.
 
 use crate::render::{render, shown, shown_message};
-use budde_core::config::validate::validate_paths;
+use budde_core::config::validate::validate_paths_with;
+use budde_core::config::{Diagnostic, Source};
+use budde_recorder::route::{RecorderError, TeleopScript};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,7 +34,7 @@ pub fn run(paths: Vec<PathBuf>, json: bool) -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let report = validate_paths(&paths);
+    let report = validate_paths_with(&paths, &mut teleop_script);
     if json {
         let list: Vec<JsonDiagnostic<'_>> = report
             .diagnostics
@@ -67,4 +69,31 @@ pub fn run(paths: Vec<PathBuf>, json: bool) -> ExitCode {
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// A teleop script (its `#:schema` line names `teleop.schema.json`) checked
+/// as what it is: the recorder's own parser and rules.
+fn teleop_script(src: &Source) -> Option<Vec<Diagnostic>> {
+    let schema_line = src
+        .text
+        .lines()
+        .find(|l| l.trim_start().starts_with("#:schema"))?;
+    if !schema_line.contains("teleop.schema.json") {
+        return None;
+    }
+    let found = match TeleopScript::parse(&src.text, &src.path.display().to_string()) {
+        Ok(_) => Vec::new(),
+        Err(RecorderError::Script {
+            line,
+            column,
+            message,
+            ..
+        }) => vec![
+            Diagnostic::error(&src.path, "teleop::invalid", message)
+                .at_line_col(&src.text, line, column)
+                .with_help("see schemas/teleop.schema.json for the script's fields"),
+        ],
+        Err(e) => vec![Diagnostic::error(&src.path, "teleop::invalid", e.to_string())],
+    };
+    Some(found)
 }

@@ -92,6 +92,33 @@ pub fn check_edge(
     None
 }
 
+/// The first bad cell under a `length × width` footprint grown by `margin_m`,
+/// standing at `at` with `heading_rad`: its centre and what it holds.
+pub fn check_pose(
+    map: &OccupancyGrid,
+    at: Vec2,
+    heading_rad: f64,
+    length_m: f64,
+    width_m: f64,
+    margin_m: f64,
+) -> Option<(Vec2, CellProblem)> {
+    check_rect(map, at, heading_rad, -(length_m / 2.0 + margin_m), length_m / 2.0 + margin_m, width_m / 2.0 + margin_m)
+}
+
+/// The first bad cell (along the heading) inside the rectangle
+/// `[u0_m, u1_m] × [−half_w_m, half_w_m]` of the frame at `at` with `heading_rad`.
+pub fn check_rect(
+    map: &OccupancyGrid,
+    at: Vec2,
+    heading_rad: f64,
+    u0_m: f64,
+    u1_m: f64,
+    half_w_m: f64,
+) -> Option<(Vec2, CellProblem)> {
+    first_bad_in_rect(map, at, heading_rad, u0_m, u1_m, half_w_m)
+        .map(|((x, y, problem), _)| (map.cell_center(x, y), problem))
+}
+
 fn violation(
     map: &OccupancyGrid,
     (cell, _): ((u32, u32, CellProblem), f64),

@@ -4,10 +4,11 @@
 
 mod clearance;
 pub mod limits;
+pub mod poi;
 mod robot;
 mod site;
 
-pub use clearance::{CellProblem, ClearanceViolation, check_edge};
+pub use clearance::{CellProblem, ClearanceViolation, check_edge, check_pose};
 pub use site::LoadedSite;
 
 use crate::config::diagnostic::{Diagnostic, nearest};
@@ -48,14 +49,24 @@ impl Report {
 
 /// Validates files and folders (folders: every `*.toml` below them, sorted).
 pub fn validate_paths(paths: &[PathBuf]) -> Report {
+    validate_paths_with(paths, &mut |_: &Source| None)
+}
+
+/// A checker for a kind of file this crate does not own (the recorder's
+/// teleop scripts): given a file whose `#:schema` line names another schema,
+/// it returns that file's diagnostics, or `None` when it is not its kind.
+pub type ExtraKind<'a> = dyn FnMut(&Source) -> Option<Vec<Diagnostic>> + 'a;
+
+/// [`validate_paths`] with a checker for the kinds another crate owns.
+pub fn validate_paths_with(paths: &[PathBuf], extra: &mut ExtraKind<'_>) -> Report {
     let mut v = Validator::default();
     for p in paths {
         if p.is_dir() {
             for f in toml_files(p) {
-                v.file(&f);
+                v.file_with(&f, extra);
             }
         } else {
-            v.file(p);
+            v.file_with(p, extra);
         }
     }
     v.finish()
@@ -144,7 +155,25 @@ impl Validator {
 
     /// Validates one file of any kind.
     pub fn file(&mut self, path: &Path) {
+        self.file_with(path, &mut |_: &Source| None);
+    }
+
+    /// Validates one file of any kind, asking `extra` about kinds another
+    /// crate owns. A map's YAML and a route graph named directly are checked
+    /// as what they are.
+    pub fn file_with(&mut self, path: &Path, extra: &mut ExtraKind<'_>) {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext.eq_ignore_ascii_case("yaml") || ext.eq_ignore_ascii_case("yml") {
+            return self.map_yaml(path);
+        }
+        if ext.eq_ignore_ascii_case("geojson") {
+            return self.routes_file(path);
+        }
         let Some(src) = self.read(path) else { return };
+        if let Some(found) = extra(&src) {
+            found.into_iter().for_each(|d| self.push(d));
+            return;
+        }
         match ConfigKind::detect(&src.path, &src.text) {
             Some(ConfigKind::Mission) => self.mission(src),
             Some(ConfigKind::Profile) => {
@@ -153,9 +182,7 @@ impl Validator {
             Some(ConfigKind::Robot) => {
                 self.robot(&src.path.clone());
             }
-            Some(ConfigKind::Site) => {
-                self.site(&src.path.clone());
-            }
+            Some(ConfigKind::Site) => self.site_alone(&src.path.clone()),
             Some(ConfigKind::World) => site::check_world_file(self, &src),
             None => self.push(
                 Diagnostic::error(&src.path, "config::unknown-kind", "cannot tell what kind of file this is")
@@ -220,6 +247,60 @@ impl Validator {
             .map(Arc::new);
         self.sites.insert(key, loaded.clone());
         loaded
+    }
+
+    /// A site named on its own: its files, and the clearance of every edge
+    /// for each robot of the project (`missions/robots/*.toml`), so a route
+    /// through a wall is found before a mission uses it.
+    fn site_alone(&mut self, path: &Path) {
+        let Some(site) = self.site(path) else { return };
+        let robots_dir = project_root_of(&site.src.path).join("missions").join("robots");
+        let robots = toml_files(&robots_dir);
+        if robots.is_empty() {
+            self.push(
+                Diagnostic::warning(
+                    &site.src.path,
+                    "site::no-robot",
+                    format!(
+                        "no robot file in {}: the route clearance was not checked",
+                        robots_dir.display()
+                    ),
+                )
+                .with_help("validate a mission of this site, or add the robot file under missions/robots/"),
+            );
+        }
+        for robot_path in robots {
+            if let Some(robot) = self.robot(&robot_path) {
+                self.clearance(&site, &robot, &robot_path);
+            }
+        }
+    }
+
+    /// A map's YAML named on its own: loaded as the map server would.
+    fn map_yaml(&mut self, path: &Path) {
+        let Some(src) = self.read(path) else { return };
+        if let Err(e) = crate::map::load_map(&src.path) {
+            self.push(site::map_error_alone(&e, &src));
+        }
+    }
+
+    /// A route graph named on its own: parsed with its warnings; its
+    /// clearance needs the site's map, so a `site.toml` beside it naming it
+    /// is validated too.
+    fn routes_file(&mut self, path: &Path) {
+        let Some(src) = self.read(path) else { return };
+        match crate::planning::routes::RouteGraph::from_str(&src.text, &src.path.display().to_string()) {
+            Ok(g) => {
+                for w in g.warnings() {
+                    self.push(site::route_error(w, &src));
+                }
+            }
+            Err(e) => return self.push(site::route_error(&e, &src)),
+        }
+        let site_toml = src.path.with_file_name("site.toml");
+        if site_toml.is_file() {
+            self.site_alone(&site_toml);
+        }
     }
 
     /// Resolves a path written at `key` of `src`, reporting what is wrong with it.
@@ -336,6 +417,9 @@ impl Validator {
             self.clearance(&site, r, rp);
         }
         self.stops_and_legs(&src, &m, &site);
+        if let (Some(r), Some((p, _))) = (&robot, &profile) {
+            self.start_room(&src, &m, &site, r, p);
+        }
         Some(MissionBundle {
             mission: m,
             mission_src: src,
@@ -411,6 +495,64 @@ impl Validator {
                 )),
             );
         }
+    }
+}
+
+impl Validator {
+    /// The mission's start: the robot's footprint free at the start POI and
+    /// room for the user d0 behind it, along the plan's first heading (where
+    /// the simulator and the robot's technician put the user).
+    fn start_room(
+        &mut self,
+        src: &Source,
+        m: &Mission,
+        site: &LoadedSite,
+        robot: &Robot,
+        profile: &Profile,
+    ) {
+        let stops: Vec<&str> = m.stops.iter().map(|s| s.poi.as_str()).collect();
+        let Ok(plan) = MissionPlan::build(&site.graph, &m.start, &stops) else {
+            return;
+        };
+        let rule = poi::PoiRule {
+            length_m: robot.footprint.length_m,
+            width_m: robot.footprint.width_m,
+            margin_m: site.site.route_margin_m,
+            d0_m: profile.d0_m,
+        };
+        let at = plan.point_at(0.0);
+        let heading = plan.heading_at(0.0);
+        let Err(problem) = poi::check_poi(&site.map, at, Some(heading), &rule) else {
+            return;
+        };
+        let site_dir = site
+            .src
+            .path
+            .parent()
+            .map_or_else(|| "maps/<site>".to_string(), |d| d.display().to_string());
+        let help = match poi::nearest_fit(&site.map, at, Some(heading), &rule, 3.0) {
+            Some((p, _)) => format!(
+                "move the POI to ({:.2}, {:.2}) m, {:.2} m away (`budde site poi {site_dir} move {} --at {:.2},{:.2}`), then re-record the edges that leave it",
+                p.x,
+                p.y,
+                (p - at).norm(),
+                m.start,
+                p.x,
+                p.y
+            ),
+            None => "place the start POI where the robot has open floor behind it for the user".to_string(),
+        };
+        self.push(
+            src.error_at(
+                "start",
+                "mission::start-room",
+                format!(
+                    "the mission cannot start at `{}` with d0 = {:.2} m: {problem}",
+                    m.start, profile.d0_m
+                ),
+            )
+            .with_help(help),
+        );
     }
 }
 

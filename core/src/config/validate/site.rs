@@ -123,21 +123,64 @@ fn map_error(e: &MapError, site: &Source, map_path: &Path) -> Diagnostic {
                 "map::missing-image" | "map::corrupt-image" | "map::unsupported-image"
             ) =>
         {
-            Diagnostic::error(map_path, e.code(), e.to_string()).at_line_col(&yaml_text, line, 1)
+            Diagnostic::error(map_path, e.code(), map_message(e)).at_line_col(&yaml_text, line, 1)
         }
         (loc, _) => match loc {
             Some((file, line, column)) => {
                 let text = std::fs::read_to_string(&file).unwrap_or_default();
-                Diagnostic::error(&file, e.code(), e.to_string()).at_line_col(&text, line, column)
+                Diagnostic::error(&file, e.code(), map_message(e)).at_line_col(&text, line, column)
             }
             None => site.error_at("map", e.code(), e.to_string()),
         },
     };
-    d.with_help(match e.code() {
+    d.with_help(map_help(e.code()))
+}
+
+/// A map error for a map YAML validated on its own: at the YAML's line, or
+/// at the file the error names.
+pub(super) fn map_error_alone(e: &MapError, yaml: &Source) -> Diagnostic {
+    let d = match e.location() {
+        Some((file, line, column)) => {
+            let text = if file == yaml.path {
+                yaml.text.clone()
+            } else {
+                std::fs::read_to_string(&file).unwrap_or_default()
+            };
+            Diagnostic::error(&file, e.code(), map_message(e)).at_line_col(&text, line, column)
+        }
+        None => {
+            let line = yaml
+                .text
+                .lines()
+                .position(|l| l.trim_start().starts_with("image"))
+                .map_or(1, |i| i + 1);
+            Diagnostic::error(&yaml.path, e.code(), map_message(e)).at_line_col(&yaml.text, line, 1)
+        }
+    };
+    d.with_help(map_help(e.code()))
+}
+
+/// The map error's text without the `file[:line:col]: ` it starts with: the
+/// diagnostic prints its own location, once.
+fn map_message(e: &MapError) -> String {
+    let text = e.to_string();
+    if let Some((file, line, column)) = e.location()
+        && let Some(rest) = text.strip_prefix(&format!("{}:{line}:{column}: ", file.display()))
+    {
+        return rest.to_string();
+    }
+    match text.split_once(": ") {
+        Some((head, rest)) if std::path::Path::new(head).extension().is_some() => rest.to_string(),
+        _ => text,
+    }
+}
+
+fn map_help(code: &str) -> String {
+    match code {
         "map::missing-image" => "the image path is relative to the map's YAML".to_string(),
         "map::corrupt-image" => "re-export the image named by the YAML's `image:` key".to_string(),
-        _ => "see the ROS map_server format (SPEC §3)".to_string(),
-    })
+        _ => "see the ROS map_server map format (image, resolution, origin, thresholds)".to_string(),
+    }
 }
 
 pub(super) fn route_error(e: &RouteError, src: &Source) -> Diagnostic {
