@@ -46,6 +46,7 @@ mod lidar_tests;
 mod raycast_tests;
 pub use truth::{GroundTruth, PersonTruth};
 
+pub mod floorgen;
 pub mod geodetic;
 pub mod people;
 pub mod robot;
