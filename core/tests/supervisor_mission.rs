@@ -6,9 +6,9 @@
 use budde_core::config::profile::CueVerbosity;
 use budde_core::planning::routes::CueKind;
 use budde_core::supervisor::{
-    CueEngine, CueEventKind, CueParams, CueSink, DwaCommand, Obstruction, PlannedCueInput, StopCue, Supervisor,
-    SupervisorInput, SupervisorParams, SupervisorState, TextSink, Transition, UserObservation,
-    select_velocity,
+    CueEngine, CueEventKind, CueParams, CueSink, DwaCommand, Obstruction, PlannedCueInput, StopCue,
+    Supervisor, SupervisorInput, SupervisorParams, SupervisorState, TextSink, Transition,
+    UserObservation, select_velocity,
 };
 
 const DT_S: f64 = 0.1;

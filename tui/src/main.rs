@@ -421,7 +421,9 @@ fn main() -> ExitCode {
                 }
                 _ => {
                     eprintln!("error: say what to record: --from A --to B, or --script FILE");
-                    eprintln!("  help: e.g. budde record --site maps/<site> --from entrance --to reception");
+                    eprintln!(
+                        "  help: e.g. budde record --site maps/<site> --from entrance --to reception"
+                    );
                     return ExitCode::from(2);
                 }
             };

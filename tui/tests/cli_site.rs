@@ -57,7 +57,8 @@ fn write_slam_map(dir: &Path) {
     fill(0.0, 0.0, 20.0, 3.0, 254);
     fill(10.0, 3.1, 15.0, 8.1, 254);
     fill(12.0, 2.9, 13.0, 3.2, 254); // the door
-    let mut bytes = format!("P5\n# CREATOR: map_saver {RES_M:.3} m/pix\n{w} {h}\n255\n").into_bytes();
+    let mut bytes =
+        format!("P5\n# CREATOR: map_saver {RES_M:.3} m/pix\n{w} {h}\n255\n").into_bytes();
     bytes.extend_from_slice(&px);
     std::fs::create_dir_all(dir).expect("mkdir");
     std::fs::write(dir.join("clinic.pgm"), bytes).expect("pgm");
@@ -76,7 +77,10 @@ fn project() -> tempfile::TempDir {
     for sub in ["robots", "profiles"] {
         let to = tmp.path().join("missions").join(sub);
         std::fs::create_dir_all(&to).expect("mkdir");
-        for e in std::fs::read_dir(root().join("missions").join(sub)).expect("read").flatten() {
+        for e in std::fs::read_dir(root().join("missions").join(sub))
+            .expect("read")
+            .flatten()
+        {
             std::fs::copy(e.path(), to.join(e.file_name())).expect("copy");
         }
     }
@@ -90,10 +94,32 @@ fn project() -> tempfile::TempDir {
 fn a_new_facility_from_a_slam_map_with_the_commands_alone() {
     let tmp = project();
     let p = tmp.path();
-    let (code, out, err) = budde(p, &["site", "new", "maps/clinic", "--map", "slam/clinic.yaml", "--datum", "45.0,9.0,120"]);
+    let (code, out, err) = budde(
+        p,
+        &[
+            "site",
+            "new",
+            "maps/clinic",
+            "--map",
+            "slam/clinic.yaml",
+            "--datum",
+            "45.0,9.0,120",
+        ],
+    );
     assert_eq!(code, 0, "{out}{err}");
-    for f in ["clinic.yaml", "clinic.pgm", "localization.yaml", "localization.pgm", "routes.geojson", "world.toml", "site.toml"] {
-        assert!(p.join("maps/clinic").join(f).is_file(), "{f} missing: {out}");
+    for f in [
+        "clinic.yaml",
+        "clinic.pgm",
+        "localization.yaml",
+        "localization.pgm",
+        "routes.geojson",
+        "world.toml",
+        "site.toml",
+    ] {
+        assert!(
+            p.join("maps/clinic").join(f).is_file(),
+            "{f} missing: {out}"
+        );
     }
     // The map as it came: the image byte for byte, the YAML's values kept.
     assert_eq!(
@@ -101,34 +127,94 @@ fn a_new_facility_from_a_slam_map_with_the_commands_alone() {
         std::fs::read(p.join("slam/clinic.pgm")).expect("orig")
     );
     let yaml = std::fs::read_to_string(p.join("maps/clinic/clinic.yaml")).expect("yaml");
-    assert!(yaml.contains("origin: [-2, -3, 0]") && yaml.contains("free_thresh: 0.25"), "{yaml}");
+    assert!(
+        yaml.contains("origin: [-2, -3, 0]") && yaml.contains("free_thresh: 0.25"),
+        "{yaml}"
+    );
     // A second `site new` into the same folder is refused, and changes nothing.
-    let (code, _, err) = budde(p, &["site", "new", "maps/clinic", "--map", "slam/clinic.yaml"]);
+    let (code, _, err) = budde(
+        p,
+        &["site", "new", "maps/clinic", "--map", "slam/clinic.yaml"],
+    );
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("exists already"), "{err}");
 
     // POIs: the entrance at the corridor's west end facing east; a POI on the
     // wall is refused with the nearest place that fits.
-    let (code, out, err) = budde(p, &["site", "poi", "maps/clinic", "add", "entrance", "--at", "2.5,1.5,0"]);
+    let (code, out, err) = budde(
+        p,
+        &[
+            "site",
+            "poi",
+            "maps/clinic",
+            "add",
+            "entrance",
+            "--at",
+            "2.5,1.5,0",
+        ],
+    );
     assert_eq!(code, 0, "{out}{err}");
-    let (code, _, err) = budde(p, &["site", "poi", "maps/clinic", "add", "lab", "--at", "18,0.1,180"]);
+    let (code, _, err) = budde(
+        p,
+        &[
+            "site",
+            "poi",
+            "maps/clinic",
+            "add",
+            "lab",
+            "--at",
+            "18,0.1,180",
+        ],
+    );
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("footprint") && err.contains("nearest place that fits"), "{err}");
-    let (code, out, err) = budde(p, &["site", "poi", "maps/clinic", "add", "radiology", "--at", "12.5,6.0,-90"]);
+    assert!(
+        err.contains("footprint") && err.contains("nearest place that fits"),
+        "{err}"
+    );
+    let (code, out, err) = budde(
+        p,
+        &[
+            "site",
+            "poi",
+            "maps/clinic",
+            "add",
+            "radiology",
+            "--at",
+            "12.5,6.0,-90",
+        ],
+    );
     assert_eq!(code, 0, "{out}{err}");
     let (code, out, _) = budde(p, &["site", "poi", "maps/clinic", "list", "--json"]);
     assert_eq!(code, 0);
     let list: serde_json::Value = serde_json::from_str(&out).expect("json");
-    let names: Vec<&str> = list.as_array().expect("list").iter().filter_map(|x| x["name"].as_str()).collect();
+    let names: Vec<&str> = list
+        .as_array()
+        .expect("list")
+        .iter()
+        .filter_map(|x| x["name"].as_str())
+        .collect();
     assert_eq!(names, ["entrance", "radiology"]);
 
     // A guided recording through the door, both ways.
     let (code, out, err) = budde(
         p,
-        &["record", "--site", "maps/clinic", "--from", "entrance", "--to", "radiology", "--via", "12.5,1.5", "--two-way"],
+        &[
+            "record",
+            "--site",
+            "maps/clinic",
+            "--from",
+            "entrance",
+            "--to",
+            "radiology",
+            "--via",
+            "12.5,1.5",
+            "--two-way",
+        ],
     );
     assert_eq!(code, 0, "{out}{err}");
-    let graph = budde_core::planning::routes::RouteGraph::load(p.join("maps/clinic/routes.geojson")).expect("graph");
+    let graph =
+        budde_core::planning::routes::RouteGraph::load(p.join("maps/clinic/routes.geojson"))
+            .expect("graph");
     assert_eq!(graph.edge_count(), 2, "{out}");
     assert!(!p.join("maps/clinic/routes.geojson.journal").exists());
     // The recorded edge ends on its node.
@@ -148,12 +234,42 @@ fn a_new_facility_from_a_slam_map_with_the_commands_alone() {
     // A cut-off recording's journal blocks nothing: the next record names the
     // choice, `--journal discard` drops it and records.
     std::fs::write(p.join("maps/clinic/routes.geojson.journal"), "{}\n").expect("journal");
-    let (code, _, err) = budde(p, &["record", "--site", "maps/clinic", "--from", "radiology", "--to", "entrance", "--via", "12.5,1.5", "--replace"]);
+    let (code, _, err) = budde(
+        p,
+        &[
+            "record",
+            "--site",
+            "maps/clinic",
+            "--from",
+            "radiology",
+            "--to",
+            "entrance",
+            "--via",
+            "12.5,1.5",
+            "--replace",
+        ],
+    );
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("--journal recover") && err.contains("--journal discard"), "{err}");
+    assert!(
+        err.contains("--journal recover") && err.contains("--journal discard"),
+        "{err}"
+    );
     let (code, out, err) = budde(
         p,
-        &["record", "--site", "maps/clinic", "--from", "radiology", "--to", "entrance", "--via", "12.5,1.5", "--replace", "--journal", "discard"],
+        &[
+            "record",
+            "--site",
+            "maps/clinic",
+            "--from",
+            "radiology",
+            "--to",
+            "entrance",
+            "--via",
+            "12.5,1.5",
+            "--replace",
+            "--journal",
+            "discard",
+        ],
     );
     assert_eq!(code, 0, "{out}{err}");
     assert!(!p.join("maps/clinic/routes.geojson.journal").exists());

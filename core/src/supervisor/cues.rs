@@ -222,9 +222,7 @@ impl CueEngine {
         obstruction: Obstruction,
         t_s: f64,
     ) -> Vec<CueEvent> {
-        let dt_s = self
-            .last_step_t_s
-            .map_or(0.0, |last| (t_s - last).max(0.0));
+        let dt_s = self.last_step_t_s.map_or(0.0, |last| (t_s - last).max(0.0));
         self.last_step_t_s = Some(t_s);
         if state.is_moving() {
             self.moving_for_s += dt_s;

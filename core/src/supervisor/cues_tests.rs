@@ -59,7 +59,8 @@ fn drive(engine: &mut CueEngine) -> Vec<CueEvent> {
     let mut all = engine.step(
         0.0,
         SupervisorState::StoppedHuman,
-        Some(&record(Transition::T3Acknowledged, 0.0)), Obstruction::Static,
+        Some(&record(Transition::T3Acknowledged, 0.0)),
+        Obstruction::Static,
         0.0,
     );
     for i in 1..=160 {
@@ -72,7 +73,13 @@ fn drive(engine: &mut CueEngine) -> Vec<CueEvent> {
         all.append(&mut cues);
         if arrived_at_bar {
             let t3 = record(Transition::T3Acknowledged, t_s);
-            all.extend(engine.step(station_m, SupervisorState::StoppedHuman, Some(&t3), Obstruction::Static, t_s));
+            all.extend(engine.step(
+                station_m,
+                SupervisorState::StoppedHuman,
+                Some(&t3),
+                Obstruction::Static,
+                t_s,
+            ));
         }
     }
     all
@@ -156,7 +163,8 @@ fn minimal_speaks_start_arrival_and_stop_reasons_only() {
     cues.extend(e.step(
         160.0,
         SupervisorState::StoppedRobot,
-        Some(&record(Transition::T6NoViableTrajectory, 200.0)), Obstruction::Static,
+        Some(&record(Transition::T6NoViableTrajectory, 200.0)),
+        Obstruction::Static,
         200.0,
     ));
     let kinds: Vec<_> = cues.iter().map(|c| c.kind).collect();
@@ -195,7 +203,8 @@ fn stop_reasons_from_transitions() {
         let cues = e.step(
             f64::NAN,
             SupervisorState::StoppedHuman,
-            Some(&record(transition, t_s)), Obstruction::Static,
+            Some(&record(transition, t_s)),
+            Obstruction::Static,
             t_s,
         );
         assert_eq!(
@@ -213,7 +222,8 @@ fn verbose_says_going_on_after_t7() {
     let cues = e.step(
         5.0,
         SupervisorState::LowSpeed,
-        Some(&record(Transition::T7TrajectoryFound, 1.0)), Obstruction::Static,
+        Some(&record(Transition::T7TrajectoryFound, 1.0)),
+        Obstruction::Static,
         1.0,
     );
     assert_eq!(texts(&cues, CueEventKind::Resume), ["Going on."]);
@@ -222,7 +232,8 @@ fn verbose_says_going_on_after_t7() {
         n.step(
             5.0,
             SupervisorState::LowSpeed,
-            Some(&record(Transition::T7TrajectoryFound, 1.0)), Obstruction::Static,
+            Some(&record(Transition::T7TrajectoryFound, 1.0)),
+            Obstruction::Static,
             1.0
         )
         .is_empty()
@@ -241,8 +252,20 @@ fn chattering_stop_reason_is_said_once_per_stop() {
         ["The way is blocked, waiting."]
     );
     // T7, a second of low speed, T6 again: the same stop, nothing new said.
-    e.step(1.0, SupervisorState::LowSpeed, Some(&t7(2.0)), Obstruction::Static, 2.0);
-    e.step(1.1, SupervisorState::LowSpeed, None, Obstruction::Static, 3.0);
+    e.step(
+        1.0,
+        SupervisorState::LowSpeed,
+        Some(&t7(2.0)),
+        Obstruction::Static,
+        2.0,
+    );
+    e.step(
+        1.1,
+        SupervisorState::LowSpeed,
+        None,
+        Obstruction::Static,
+        3.0,
+    );
     assert!(said(e.step(1.1, stopped, Some(&t6(3.5)), Obstruction::Static, 3.5)).is_empty());
     // Still blocked 30 s after it was said: a reminder.
     assert_eq!(
@@ -292,25 +315,61 @@ fn an_intermediate_stop_speaks_its_own_arrival_and_the_next_legs_start() {
         0.0,
     );
     for i in 1..=39 {
-        all.extend(e.step(f64::from(i), MOVING, None, Obstruction::Static, f64::from(i)));
+        all.extend(e.step(
+            f64::from(i),
+            MOVING,
+            None,
+            Obstruction::Static,
+            f64::from(i),
+        ));
     }
     let t5 = record(Transition::T5DestinationReached, 40.0);
-    all.extend(e.step(40.0, SupervisorState::StoppedHuman, Some(&t5), Obstruction::Static, 40.0));
+    all.extend(e.step(
+        40.0,
+        SupervisorState::StoppedHuman,
+        Some(&t5),
+        Obstruction::Static,
+        40.0,
+    ));
     let t3 = record(Transition::T3Acknowledged, 45.0);
-    all.extend(e.step(40.0, SupervisorState::StoppedHuman, Some(&t3), Obstruction::Static, 45.0));
+    all.extend(e.step(
+        40.0,
+        SupervisorState::StoppedHuman,
+        Some(&t3),
+        Obstruction::Static,
+        45.0,
+    ));
     for i in 41..=160 {
-        all.extend(e.step(f64::from(i), MOVING, None, Obstruction::Static, f64::from(i) + 5.0));
+        all.extend(e.step(
+            f64::from(i),
+            MOVING,
+            None,
+            Obstruction::Static,
+            f64::from(i) + 5.0,
+        ));
     }
     let t5 = record(Transition::T5DestinationReached, 166.0);
-    all.extend(e.step(160.0, SupervisorState::StoppedHuman, Some(&t5), Obstruction::Static, 166.0));
+    all.extend(e.step(
+        160.0,
+        SupervisorState::StoppedHuman,
+        Some(&t5),
+        Obstruction::Static,
+        166.0,
+    ));
     let spoken: Vec<(CueEventKind, &str)> = all.iter().map(|c| (c.kind, c.text.as_str())).collect();
     assert_eq!(
         spoken,
         [
             (CueEventKind::Start, "Let's go to bar."),
             (CueEventKind::Arrival, "We have arrived at bar."),
-            (CueEventKind::Start, "Now to cardiology, about three minutes."),
-            (CueEventKind::Arrival, "Cardiology, the desk is on your right."),
+            (
+                CueEventKind::Start,
+                "Now to cardiology, about three minutes."
+            ),
+            (
+                CueEventKind::Arrival,
+                "Cardiology, the desk is on your right."
+            ),
         ]
     );
     assert!(e.is_finished());
@@ -321,21 +380,43 @@ fn start_only_on_first_t3_of_a_leg_and_no_landmarks_while_stopped() {
     let mut e = engine(CueVerbosity::Normal);
     let t3 = record(Transition::T3Acknowledged, 0.0);
     assert_eq!(
-        e.step(0.0, SupervisorState::LowSpeed, Some(&t3), Obstruction::Static, 0.0).len(),
+        e.step(
+            0.0,
+            SupervisorState::LowSpeed,
+            Some(&t3),
+            Obstruction::Static,
+            0.0
+        )
+        .len(),
         1
     );
     assert!(
-        e.step(0.0, SupervisorState::LowSpeed, Some(&t3), Obstruction::Static, 1.0)
-            .is_empty(),
+        e.step(
+            0.0,
+            SupervisorState::LowSpeed,
+            Some(&t3),
+            Obstruction::Static,
+            1.0
+        )
+        .is_empty(),
         "second T3 on the same leg: no new start"
     );
     assert!(
-        e.step(26.0, SupervisorState::StoppedRobot, None, Obstruction::Static, 2.0)
-            .is_empty(),
+        e.step(
+            26.0,
+            SupervisorState::StoppedRobot,
+            None,
+            Obstruction::Static,
+            2.0
+        )
+        .is_empty(),
         "stopped: the door is not announced"
     );
     assert_eq!(
-        texts(&e.step(27.0, MOVING, None, Obstruction::Static, 3.0), CueEventKind::Door),
+        texts(
+            &e.step(27.0, MOVING, None, Obstruction::Static, 3.0),
+            CueEventKind::Door
+        ),
         ["automatic door ahead, 3 metres."]
     );
 }
@@ -343,7 +424,10 @@ fn start_only_on_first_t3_of_a_leg_and_no_landmarks_while_stopped() {
 #[test]
 fn passed_landmarks_are_dropped_silently_and_nan_station_is_ignored() {
     let mut e = engine(CueVerbosity::Normal);
-    assert!(e.step(f64::NAN, MOVING, None, Obstruction::Static, 0.0).is_empty());
+    assert!(
+        e.step(f64::NAN, MOVING, None, Obstruction::Static, 0.0)
+            .is_empty()
+    );
     // Start beyond the door (e.g. a mission resumed mid-route): it is never announced.
     let cues = e.step(35.0, MOVING, None, Obstruction::Static, 1.0);
     assert!(texts(&cues, CueEventKind::Door).is_empty());
@@ -362,13 +446,20 @@ fn passed_landmarks_are_dropped_silently_and_nan_station_is_ignored() {
 fn destination_reached_transition_announces_arrival_once() {
     let mut e = engine(CueVerbosity::Minimal);
     let t5 = record(Transition::T5DestinationReached, 5.0);
-    let cues = e.step(38.5, SupervisorState::StoppedHuman, Some(&t5), Obstruction::Static, 5.0);
+    let cues = e.step(
+        38.5,
+        SupervisorState::StoppedHuman,
+        Some(&t5),
+        Obstruction::Static,
+        5.0,
+    );
     assert_eq!(
         texts(&cues, CueEventKind::Arrival),
         ["We have arrived at bar."]
     );
     assert!(
-        e.step(40.0, MOVING, None, Obstruction::Static, 6.0).is_empty(),
+        e.step(40.0, MOVING, None, Obstruction::Static, 6.0)
+            .is_empty(),
         "no second arrival at the bar"
     );
 }

@@ -70,9 +70,11 @@ pub struct GuidedRoute {
 
 /// The POI's position and its `yaw_deg`, if the technician gave one.
 fn poi(graph: &RouteGraph, name: &str) -> Result<(u64, Vec2, Option<f64>), RecorderError> {
-    let node = graph.node_by_name(name).ok_or_else(|| RecorderError::UnknownPoi {
-        name: name.to_string(),
-    })?;
+    let node = graph
+        .node_by_name(name)
+        .ok_or_else(|| RecorderError::UnknownPoi {
+            name: name.to_string(),
+        })?;
     let yaw = node
         .properties
         .get("metadata")
@@ -265,7 +267,16 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(err.contains("(5.03, "), "{err}");
-        assert!(check_legs(&g, &[Vec2::new(1.0, 2.0), Vec2::new(4.6, 2.0)], 0.6, 0.6, 0.05).is_ok());
+        assert!(
+            check_legs(
+                &g,
+                &[Vec2::new(1.0, 2.0), Vec2::new(4.6, 2.0)],
+                0.6,
+                0.6,
+                0.05
+            )
+            .is_ok()
+        );
     }
 
     #[test]

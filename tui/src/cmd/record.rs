@@ -16,8 +16,8 @@ use budde_core::config::{Site, Source};
 use budde_core::geom::Vec2;
 use budde_core::planning::routes::Environment;
 use budde_recorder::route::{
-    CommitOutcome, EndPoint, GuidedRoute, PilotParams, RecordedRoute, RecordingSession,
-    RouteStore, SimSite, TeleopScript, journal_path_for, record_guided, record_script,
+    CommitOutcome, EndPoint, GuidedRoute, PilotParams, RecordedRoute, RecordingSession, RouteStore,
+    SimSite, TeleopScript, journal_path_for, record_guided, record_script,
 };
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
@@ -82,7 +82,13 @@ impl Target {
         })?;
         let parsed: Site = src.parse().map_err(|d| {
             fail_with_help(
-                format!("{}:{}:{}: {}", site_toml.display(), d.line, d.column, d.message),
+                format!(
+                    "{}:{}:{}: {}",
+                    site_toml.display(),
+                    d.line,
+                    d.column,
+                    d.message
+                ),
                 "run `budde validate` on the site",
             )
         })?;
@@ -170,13 +176,21 @@ fn now_rfc3339() -> String {
 fn map_sha256(target: &Target) -> Result<String, ExitCode> {
     let Some(image) = &target.map_image else {
         return Err(fail_with_help(
-            format!("the map YAML of {} names no image", target.site_toml.display()),
+            format!(
+                "the map YAML of {} names no image",
+                target.site_toml.display()
+            ),
             "run `budde validate` on the site",
         ));
     };
     std::fs::read(image)
         .map(|bytes| format!("{:x}", Sha256::digest(&bytes)))
-        .map_err(|e| fail(format!("cannot read the site's map image {}: {e}", image.display())))
+        .map_err(|e| {
+            fail(format!(
+                "cannot read the site's map image {}: {e}",
+                image.display()
+            ))
+        })
 }
 
 /// What to drive, read and checked before anything is simulated.
@@ -196,11 +210,10 @@ fn read_drive(what: &What) -> Result<Drive, ExitCode> {
             two_way,
             environment,
         } => {
-            let via = via
-                .as_deref()
-                .map(parse_via)
-                .transpose()
-                .map_err(|e| fail_with_help(e, "write the waypoints as \"X,Y;X,Y\" in metres"))?;
+            let via =
+                via.as_deref().map(parse_via).transpose().map_err(|e| {
+                    fail_with_help(e, "write the waypoints as \"X,Y;X,Y\" in metres")
+                })?;
             Ok(Drive::Guided(GuidedRoute {
                 from: from.clone(),
                 to: to.clone(),
@@ -249,11 +262,19 @@ pub fn run(args: &RecordArgs) -> ExitCode {
             Some(JournalChoice::Recover) => {
                 let route = match RecordingSession::recover(&journal) {
                     Ok(Some(mut session)) => {
-                        match session.finish(EndPoint::Junction, false, now_rfc3339(), map_sha256.clone()) {
+                        match session.finish(
+                            EndPoint::Junction,
+                            false,
+                            now_rfc3339(),
+                            map_sha256.clone(),
+                        ) {
                             Ok(r) => r,
                             Err(e) => {
                                 return fail_with_help(
-                                    format!("the journal {} cannot be made into an edge: {e}", journal.display()),
+                                    format!(
+                                        "the journal {} cannot be made into an edge: {e}",
+                                        journal.display()
+                                    ),
                                     "drop it with --journal discard",
                                 );
                             }
@@ -274,7 +295,10 @@ pub fn run(args: &RecordArgs) -> ExitCode {
             }
         }
     } else if matches!(args.what, What::RecoverOnly) {
-        return fail(format!("there is no cut-off recording to recover ({} does not exist)", journal.display()));
+        return fail(format!(
+            "there is no cut-off recording to recover ({} does not exist)",
+            journal.display()
+        ));
     }
     let site = match SimSite::load(&args.target.site_toml, &args.robot, &args.profile) {
         Ok(s) => s,

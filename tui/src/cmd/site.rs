@@ -123,23 +123,6 @@ fn with_image(yaml_text: &str, file: &str) -> String {
     out
 }
 
-/// The localization map of a SLAM map: what the LiDAR saw is what it can
-/// match against. Occupied cells stay occupied; free and unknown cells are
-/// free (the scan matcher scores returns against the nearest occupied cell,
-/// and unknown space beyond the walls holds nothing to match).
-pub fn localization_grid(map: &OccupancyGrid) -> OccupancyGrid {
-    let mut out = map.clone();
-    for v in &mut out.cells {
-        *v = if *v >= 65 { 100 } else { 0 };
-    }
-    out
-}
-
-// PENDING MERGE: replaced by the floor generator's world extrusion.
-fn world_toml_pending(_grid: &OccupancyGrid, name: &str) -> String {
-    format!("#:schema ../../schemas/world.schema.json\nname = \"{name}\"\n")
-}
-
 fn site_toml(name: &str, map_yaml: &str, datum: Option<&Datum>) -> String {
     let mut s = format!(
         "#:schema ../../schemas/site.schema.json\n\
@@ -212,7 +195,12 @@ fn build_site(args: &NewArgs) -> Result<String, SiteError> {
     let image_file = Path::new(&image_written)
         .file_name()
         .and_then(|n| n.to_str())
-        .ok_or_else(|| err("the map's image has no file name", "check the YAML's `image:`"))?
+        .ok_or_else(|| {
+            err(
+                "the map's image has no file name",
+                "check the YAML's `image:`",
+            )
+        })?
         .to_string();
     let yaml_file = args
         .map
@@ -220,20 +208,32 @@ fn build_site(args: &NewArgs) -> Result<String, SiteError> {
         .and_then(|n| n.to_str())
         .unwrap_or("map.yaml")
         .to_string();
-    let reserved = ["localization.yaml", "localization.pgm", "site.toml", "world.toml", "routes.geojson"];
+    let reserved = [
+        "localization.yaml",
+        "localization.pgm",
+        "site.toml",
+        "world.toml",
+        "routes.geojson",
+    ];
     if reserved.contains(&yaml_file.as_str()) || reserved.contains(&image_file.as_str()) {
         return Err(err(
-            format!("the map's files ({yaml_file}, {image_file}) clash with the site's own file names"),
+            format!(
+                "the map's files ({yaml_file}, {image_file}) clash with the site's own file names"
+            ),
             "rename the map's YAML and image (and its `image:` key) first",
         ));
     }
 
     // Built beside the final folder, then renamed into place.
-    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = dir
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent).map_err(|e| io_err("create", parent, &e))?;
     let staging = parent.join(format!(".{name}.new"));
     if staging.exists() {
-        std::fs::remove_dir_all(&staging).map_err(|e| io_err("remove the leftover", &staging, &e))?;
+        std::fs::remove_dir_all(&staging)
+            .map_err(|e| io_err("remove the leftover", &staging, &e))?;
     }
     std::fs::create_dir(&staging).map_err(|e| io_err("create", &staging, &e))?;
     let written = (|| -> Result<(), SiteError> {
@@ -243,7 +243,7 @@ fn build_site(args: &NewArgs) -> Result<String, SiteError> {
         std::fs::write(&yaml_out, with_image(&yaml_text, &image_file))
             .map_err(|e| io_err("write", &yaml_out, &e))?;
         save_map(
-            &localization_grid(&grid),
+            &budde_core::sim::floorgen::localization_grid_from_map(&grid),
             &staging.join("localization.yaml"),
             ImageFormat::Pgm,
         )
@@ -251,7 +251,7 @@ fn build_site(args: &NewArgs) -> Result<String, SiteError> {
         RouteGraph::new(&name)
             .save(staging.join("routes.geojson"))
             .map_err(|e| err(e.to_string(), "check the folder's permissions"))?;
-        let world = world_toml_pending(&grid, &name);
+        let world = budde_core::sim::floorgen::world_toml_from_map(&grid, &name);
         let world_out = staging.join("world.toml");
         std::fs::write(&world_out, world).map_err(|e| io_err("write", &world_out, &e))?;
         let site_out = staging.join("site.toml");
@@ -282,20 +282,10 @@ fn build_site(args: &NewArgs) -> Result<String, SiteError> {
 /// `budde site poi` actions.
 #[derive(Debug, Clone)]
 pub enum PoiAction {
-    Add {
-        name: String,
-        at: String,
-    },
-    Move {
-        name: String,
-        at: String,
-    },
-    Remove {
-        name: String,
-    },
-    List {
-        json: bool,
-    },
+    Add { name: String, at: String },
+    Move { name: String, at: String },
+    Remove { name: String },
+    List { json: bool },
 }
 
 /// What `budde site poi` was asked.
@@ -334,21 +324,35 @@ fn load_site(site: &Path) -> Result<SiteFiles, SiteError> {
     })?;
     let parsed: Site = src.parse().map_err(|d| {
         err(
-            format!("{}:{}:{}: {}", toml_path.display(), d.line, d.column, d.message),
+            format!(
+                "{}:{}:{}: {}",
+                toml_path.display(),
+                d.line,
+                d.column,
+                d.message
+            ),
             d.help.unwrap_or_else(|| "fix site.toml".into()),
         )
     })?;
     let dir = toml_path.parent().unwrap_or(Path::new("."));
     let map_path = dir.join(&parsed.map);
-    let map = load_map(&map_path).map_err(|e| err(e.to_string(), "check the map named by site.toml"))?;
+    let map =
+        load_map(&map_path).map_err(|e| err(e.to_string(), "check the map named by site.toml"))?;
     let routes_path = dir.join(&parsed.routes);
     let routes_text = match std::fs::read_to_string(&routes_path) {
         Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => RouteGraph::new(&parsed.name).to_string(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            RouteGraph::new(&parsed.name).to_string()
+        }
         Err(e) => return Err(io_err("read", &routes_path, &e)),
     };
-    let graph = RouteGraph::from_str(&routes_text, &routes_path.display().to_string())
-        .map_err(|e| err(e.to_string(), "fix the route graph, or undo the last recording"))?;
+    let graph =
+        RouteGraph::from_str(&routes_text, &routes_path.display().to_string()).map_err(|e| {
+            err(
+                e.to_string(),
+                "fix the route graph, or undo the last recording",
+            )
+        })?;
     Ok(SiteFiles {
         site: parsed,
         map,
@@ -360,14 +364,20 @@ fn load_site(site: &Path) -> Result<SiteFiles, SiteError> {
 
 /// `X,Y` or `X,Y,YAW_DEG`.
 fn parse_at(text: &str) -> Result<(Vec2, Option<f64>), SiteError> {
-    let numbers: Option<Vec<f64>> = text.split(',').map(|p| p.trim().parse::<f64>().ok()).collect();
+    let numbers: Option<Vec<f64>> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>().ok())
+        .collect();
     let hint = "write the place as X,Y in metres in the map frame, or X,Y,YAW_DEG with the heading the robot leaves along";
     match numbers.as_deref() {
         Some([x, y]) if x.is_finite() && y.is_finite() => Ok((Vec2::new(*x, *y), None)),
         Some([x, y, yaw]) if x.is_finite() && y.is_finite() && yaw.is_finite() => {
             Ok((Vec2::new(*x, *y), Some(yaw.to_radians())))
         }
-        _ => Err(err(format!("`--at {text}` is not X,Y or X,Y,YAW_DEG"), hint)),
+        _ => Err(err(
+            format!("`--at {text}` is not X,Y or X,Y,YAW_DEG"),
+            hint,
+        )),
     }
 }
 
@@ -452,8 +462,13 @@ fn check_place(
 /// graph's own reader first, then saved atomically.
 fn save_features(files: &SiteFiles, root: Value) -> Result<(), SiteError> {
     let text = serde_json::to_string(&root).map_err(|e| err(e.to_string(), "report this"))?;
-    let graph = RouteGraph::from_str(&text, &files.routes_path.display().to_string())
-        .map_err(|e| err(e.to_string(), "the edit would break the route graph; nothing was written"))?;
+    let graph =
+        RouteGraph::from_str(&text, &files.routes_path.display().to_string()).map_err(|e| {
+            err(
+                e.to_string(),
+                "the edit would break the route graph; nothing was written",
+            )
+        })?;
     graph
         .save(&files.routes_path)
         .map_err(|e| err(e.to_string(), "check the folder's permissions"))
@@ -462,7 +477,12 @@ fn save_features(files: &SiteFiles, root: Value) -> Result<(), SiteError> {
 fn features_mut(root: &mut Value) -> Result<&mut Vec<Value>, SiteError> {
     root.get_mut("features")
         .and_then(Value::as_array_mut)
-        .ok_or_else(|| err("the route graph has no `features` list", "fix the route graph"))
+        .ok_or_else(|| {
+            err(
+                "the route graph has no `features` list",
+                "fix the route graph",
+            )
+        })
 }
 
 fn is_point(feature: &Value) -> bool {
@@ -505,7 +525,10 @@ fn poi_inner(args: &PoiArgs) -> Result<String, SiteError> {
             if files.graph.node_by_name(name).is_some() {
                 return Err(err(
                     format!("POI `{name}` exists already"),
-                    format!("move it with `budde site poi {} move {name} --at X,Y`", args.site.display()),
+                    format!(
+                        "move it with `budde site poi {} move {name} --at X,Y`",
+                        args.site.display()
+                    ),
                 ));
             }
             let rule = poi_rule(args, &files)?;
@@ -524,7 +547,10 @@ fn poi_inner(args: &PoiArgs) -> Result<String, SiteError> {
             });
             // Nodes before edges, as the writer orders them.
             let features = features_mut(&mut root)?;
-            let first_edge = features.iter().position(|f| !is_point(f)).unwrap_or(features.len());
+            let first_edge = features
+                .iter()
+                .position(|f| !is_point(f))
+                .unwrap_or(features.len());
             features.insert(first_edge, feature);
             save_features(&files, root)?;
             Ok(format!(
@@ -538,7 +564,10 @@ fn poi_inner(args: &PoiArgs) -> Result<String, SiteError> {
         }
         PoiAction::Move { name, at } => {
             let (at, yaw) = parse_at(at)?;
-            let node = files.graph.node_by_name(name).ok_or_else(|| unknown_poi(&files, name))?;
+            let node = files
+                .graph
+                .node_by_name(name)
+                .ok_or_else(|| unknown_poi(&files, name))?;
             let edges = edges_of(&files.graph, node.id);
             if !edges.is_empty() {
                 return Err(err(
@@ -555,15 +584,22 @@ fn poi_inner(args: &PoiArgs) -> Result<String, SiteError> {
                 if is_point(f) && f.pointer("/properties/id").and_then(Value::as_u64) == Some(id) {
                     f["geometry"]["coordinates"] = serde_json::json!([at.x, at.y]);
                     if let Some(y) = yaw {
-                        f["properties"]["metadata"]["yaw_deg"] = serde_json::json!(round3(y.to_degrees()));
+                        f["properties"]["metadata"]["yaw_deg"] =
+                            serde_json::json!(round3(y.to_degrees()));
                     }
                 }
             }
             save_features(&files, root)?;
-            Ok(format!("moved POI `{name}` to ({:.2}, {:.2}) m\n", at.x, at.y))
+            Ok(format!(
+                "moved POI `{name}` to ({:.2}, {:.2}) m\n",
+                at.x, at.y
+            ))
         }
         PoiAction::Remove { name } => {
-            let node = files.graph.node_by_name(name).ok_or_else(|| unknown_poi(&files, name))?;
+            let node = files
+                .graph
+                .node_by_name(name)
+                .ok_or_else(|| unknown_poi(&files, name))?;
             let edges = edges_of(&files.graph, node.id);
             if !edges.is_empty() {
                 return Err(err(
@@ -621,7 +657,10 @@ fn list(files: &SiteFiles, json: bool) -> String {
                 serde_json::json!({ "name": name, "id": id, "x_m": p.x, "y_m": p.y, "yaw_deg": yaw, "edges": edges })
             })
             .collect();
-        return format!("{}\n", serde_json::to_string_pretty(&list).unwrap_or_else(|_| "[]".into()));
+        return format!(
+            "{}\n",
+            serde_json::to_string_pretty(&list).unwrap_or_else(|_| "[]".into())
+        );
     }
     let mut out = format!("POIs of site `{}` ({}):\n", files.site.name, rows.len());
     for (name, id, p, yaw, edges) in rows {
@@ -663,14 +702,5 @@ mod tests {
         assert!(parse_datum("45.5,9.2,140").is_ok());
         assert!(parse_datum("1000,9.2,140").is_err());
         assert!(parse_datum("45,9").is_err());
-    }
-
-    #[test]
-    fn the_localization_grid_keeps_only_what_the_lidar_saw() {
-        use budde_core::geom::Pose2;
-        let mut g = OccupancyGrid::filled(3, 1, 0.05, Pose2::new(0.0, 0.0, 0.0), -1);
-        g.set(1, 0, 100);
-        g.set(2, 0, 0);
-        assert_eq!(localization_grid(&g).cells, [0, 100, 0]);
     }
 }

@@ -93,7 +93,11 @@ fn teleop_script(src: &Source) -> Option<Vec<Diagnostic>> {
                 .at_line_col(&src.text, line, column)
                 .with_help("see schemas/teleop.schema.json for the script's fields"),
         ],
-        Err(e) => vec![Diagnostic::error(&src.path, "teleop::invalid", e.to_string())],
+        Err(e) => vec![Diagnostic::error(
+            &src.path,
+            "teleop::invalid",
+            e.to_string(),
+        )],
     };
     Some(found)
 }

@@ -102,7 +102,14 @@ pub fn check_pose(
     width_m: f64,
     margin_m: f64,
 ) -> Option<(Vec2, CellProblem)> {
-    check_rect(map, at, heading_rad, -(length_m / 2.0 + margin_m), length_m / 2.0 + margin_m, width_m / 2.0 + margin_m)
+    check_rect(
+        map,
+        at,
+        heading_rad,
+        -(length_m / 2.0 + margin_m),
+        length_m / 2.0 + margin_m,
+        width_m / 2.0 + margin_m,
+    )
 }
 
 /// The first bad cell (along the heading) inside the rectangle

@@ -254,7 +254,9 @@ impl Validator {
     /// through a wall is found before a mission uses it.
     fn site_alone(&mut self, path: &Path) {
         let Some(site) = self.site(path) else { return };
-        let robots_dir = project_root_of(&site.src.path).join("missions").join("robots");
+        let robots_dir = project_root_of(&site.src.path)
+            .join("missions")
+            .join("robots");
         let robots = toml_files(&robots_dir);
         if robots.is_empty() {
             self.push(
@@ -266,7 +268,9 @@ impl Validator {
                         robots_dir.display()
                     ),
                 )
-                .with_help("validate a mission of this site, or add the robot file under missions/robots/"),
+                .with_help(
+                    "validate a mission of this site, or add the robot file under missions/robots/",
+                ),
             );
         }
         for robot_path in robots {
@@ -289,7 +293,10 @@ impl Validator {
     /// is validated too.
     fn routes_file(&mut self, path: &Path) {
         let Some(src) = self.read(path) else { return };
-        match crate::planning::routes::RouteGraph::from_str(&src.text, &src.path.display().to_string()) {
+        match crate::planning::routes::RouteGraph::from_str(
+            &src.text,
+            &src.path.display().to_string(),
+        ) {
             Ok(g) => {
                 for w in g.warnings() {
                     self.push(site::route_error(w, &src));
@@ -540,7 +547,8 @@ impl Validator {
                 p.x,
                 p.y
             ),
-            None => "place the start POI where the robot has open floor behind it for the user".to_string(),
+            None => "place the start POI where the robot has open floor behind it for the user"
+                .to_string(),
         };
         self.push(
             src.error_at(

@@ -179,7 +179,9 @@ fn map_help(code: &str) -> String {
     match code {
         "map::missing-image" => "the image path is relative to the map's YAML".to_string(),
         "map::corrupt-image" => "re-export the image named by the YAML's `image:` key".to_string(),
-        _ => "see the ROS map_server map format (image, resolution, origin, thresholds)".to_string(),
+        _ => {
+            "see the ROS map_server map format (image, resolution, origin, thresholds)".to_string()
+        }
     }
 }
 
