@@ -205,6 +205,17 @@ enum SimCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Generate a hospital floor: SLAM-style map, POIs, route hints and world.
+    Floor {
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The folder to write into (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// The map's file name stem: NAME.yaml, NAME.pgm.
+        #[arg(long, default_value = "floor")]
+        name: String,
+    },
 }
 
 fn main() -> ExitCode {
@@ -299,6 +310,9 @@ fn main() -> ExitCode {
                     json,
                 },
         } => cmd::localize::run(&mission, seed, crowd, max_distance, json),
+        Command::Sim {
+            command: SimCommand::Floor { seed, out, name },
+        } => cmd::floor::run(seed, &out, &name),
         Command::Run {
             mission,
             profile,

@@ -2,6 +2,7 @@
 
 pub mod batch;
 pub mod design;
+pub mod floor;
 pub mod live;
 pub mod localize;
 pub mod logs;

@@ -114,10 +114,22 @@ pub fn world_toml_from_map(grid: &OccupancyGrid, site_name: &str) -> String {
             );
             let _ = writeln!(
                 out,
-                "[[walls]]\npolyline = [[{:?}, {:?}], [{:?}, {:?}]]\nheight_m = {WORLD_WALL_HEIGHT_M:?}\nthickness_m = {t:?}\n",
-                a.x, a.y, b.x, b.y
+                "[[walls]]\npolyline = [[{:?}, {:?}], [{:?}, {:?}]]\nheight_m = {WORLD_WALL_HEIGHT_M:?}\nthickness_m = {:?}\n",
+                clean(a.x),
+                clean(a.y),
+                clean(b.x),
+                clean(b.y),
+                clean(t)
             );
         }
     }
     out
+}
+
+/// `x` rounded to 1e-9 m: drops the float dust of `origin + i · resolution`
+/// (`-5.924999999999999` → `-5.925`) and moves no wall face by more than
+/// 0.5 nm.
+fn clean(x: f64) -> f64 {
+    let r = (x * 1e9).round() / 1e9;
+    if r == 0.0 { 0.0 } else { r }
 }
