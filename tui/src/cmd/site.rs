@@ -635,8 +635,11 @@ fn unknown_poi(files: &SiteFiles, name: &str) -> SiteError {
     )
 }
 
+/// A POI as listed: name, node id, place, heading and the edges using it.
+type PoiRow = (String, u64, Vec2, Option<f64>, Vec<String>);
+
 fn list(files: &SiteFiles, json: bool) -> String {
-    let mut rows: Vec<(String, u64, Vec2, Option<f64>, Vec<String>)> = files
+    let mut rows: Vec<PoiRow> = files
         .graph
         .nodes()
         .filter_map(|n| {
