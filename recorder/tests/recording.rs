@@ -124,13 +124,13 @@ fn metadata_comes_from_the_recording() {
     assert!((m["localization_quality"]["mean"].as_f64().expect("mean") - q_mean).abs() < 1e-12);
     // The door was annotated at x = 10 on the first straight: the station is
     // bar→(0,0) (√(0.2² + 0.1²) = 0.2236 m) plus 10 m, within 5 cm (noise, 3σ).
-    let station_m = m["cues"][0]["station_m"].as_f64().expect("station");
+    let station_m = m["cues"]["station_m"][0].as_f64().expect("station");
     assert!(
         (station_m - (0.05f64.sqrt() + 10.0)).abs() < 0.05,
         "{station_m}"
     );
-    assert_eq!(m["cues"][0]["kind"], "door");
-    assert_eq!(m["cues"][0]["text"], "automatic door");
+    assert_eq!(m["cues"]["kind"][0], "door");
+    assert_eq!(m["cues"]["text"][0], "automatic door");
 }
 
 #[test]
@@ -215,8 +215,8 @@ fn two_way_gives_two_edges_with_reversed_geometry_and_mirrored_cues() {
     let reversed: Vec<Vec2> = fwd.polyline.iter().rev().copied().collect();
     assert_eq!(back.polyline, reversed);
     let l = fwd.length_m();
-    let s_fwd = fwd.metadata["cues"][0]["station_m"].as_f64().expect("fwd");
-    let s_back = back.metadata["cues"][0]["station_m"]
+    let s_fwd = fwd.metadata["cues"]["station_m"][0].as_f64().expect("fwd");
+    let s_back = back.metadata["cues"]["station_m"][0]
         .as_f64()
         .expect("back");
     assert!(
@@ -412,7 +412,7 @@ fn a_cue_on_the_way_back_along_the_same_corridor_gets_the_later_station() {
         .expect("route");
     let edge = &route.edges[0];
     assert!((edge.length_m() - 18.0).abs() < 1e-9, "{}", edge.length_m());
-    let station_m = edge.metadata["cues"][0]["station_m"]
+    let station_m = edge.metadata["cues"]["station_m"][0]
         .as_f64()
         .expect("station");
     assert!((station_m - 15.0).abs() < 1e-9, "{station_m}");

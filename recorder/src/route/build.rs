@@ -2,7 +2,7 @@
 //! snapping the ends, cue stations and metadata (SPEC §3 "Route graph", §4.8).
 
 use budde_core::geom::Vec2;
-use budde_core::planning::routes::{CueAnnotation, LocalizationQuality};
+use budde_core::planning::routes::{CueAnnotation, LocalizationQuality, cues_value};
 use serde_json::{Map, Value, json};
 
 use super::decimate::decimate;
@@ -172,7 +172,7 @@ pub(crate) fn build_route(
         let mut m = Map::new();
         m.insert("environment".into(), json!(session.environment));
         if !cues.is_empty() {
-            m.insert("cues".into(), json!(cues));
+            m.insert("cues".into(), cues_value(cues));
         }
         m.insert("provenance".into(), PROVENANCE.into());
         m.insert("recorded_at".into(), recorded_at.clone().into());

@@ -4,8 +4,10 @@
 //! - Nodes are Point features with `properties.id`; edges are LineString (or
 //!   MultiLineString, as Nav2 writes) features with `id`, `startid`, `endid`.
 //!   Everything else in `properties` (Nav2's `frame`, `cost`, `overridable`,
-//!   `operations`, any `metadata`) is kept verbatim for round trip; our own
-//!   metadata is described and typed in [`metadata`].
+//!   `operations`, any `metadata`) is kept verbatim for round trip, except
+//!   our cues in the older array shape, rewritten to the shape Nav2's loader
+//!   accepts; our own metadata is described and typed in [`metadata`], the
+//!   file format in `docs/route-graph-format.md`.
 //! - Coordinates are map-frame metres (Nav2 files say EPSG:3857 but mean the
 //!   map frame); a third coordinate (z) is dropped.
 //! - Edges are directional: a two-way corridor is two edges.
@@ -28,7 +30,7 @@ use serde_json::{Map, Value};
 use crate::geom::Vec2;
 
 pub use error::{EdgeEnd, ElementKind, Location, RouteError};
-pub use metadata::{CueAnnotation, CueKind, Environment, LocalizationQuality};
+pub use metadata::{CueAnnotation, CueKind, Environment, LocalizationQuality, cues_value};
 pub use search::Route;
 
 /// Polyline ends farther than this from their nodes are reported (warning).
@@ -218,7 +220,7 @@ impl RouteGraph {
     /// repeated id is accepted: the id map keeps pointing at the first edge.
     pub(crate) fn insert_edge(
         &mut self,
-        edge: RouteEdge,
+        mut edge: RouteEdge,
         allow_duplicate_id: bool,
     ) -> Result<EdgeIndex, RouteError> {
         let id = edge.id;
@@ -268,6 +270,7 @@ impl RouteGraph {
                 location: None,
             },
         )?;
+        metadata::normalize_edge_metadata(&mut edge.properties);
         let index = self.graph.add_edge(start, end, edge);
         self.edge_index.entry(id).or_insert(index);
         Ok(index)
