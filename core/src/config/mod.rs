@@ -9,6 +9,7 @@ pub mod parse;
 pub mod paths;
 pub mod profile;
 pub mod robot;
+pub mod rules;
 pub mod schema;
 
 pub use diagnostic::{Diagnostic, Severity};

@@ -242,32 +242,36 @@ impl WorldConfig {
     }
 
     /// Checks every value's domain; returns all issues, each naming its field.
+    /// The single-field bounds come from `config::rules::WORLD` (the table the
+    /// JSON Schema is written from, docs/config-value-rules.md); what ties
+    /// fields together, and the finiteness of coordinates, is checked here.
     pub fn validate(&self) -> Result<(), Vec<FieldIssue>> {
+        use crate::config::rules;
         let mut v = Validator::default();
-        v.finite("ground.height_m", self.ground.height_m);
+        match rules::as_toml(self) {
+            Some(file) => {
+                for broken in rules::violations(rules::WORLD, &file) {
+                    v.issue(&broken.bracketed(), &rule_reason(&broken));
+                }
+            }
+            None => v.issue("", "the world's values could not be checked"),
+        }
         for (i, r) in self.ground.regions.iter().enumerate() {
-            let f = format!("ground.regions[{i}]");
-            v.polygon(&format!("{f}.polygon"), &r.polygon);
-            v.finite(&format!("{f}.height_m"), r.height_m);
+            v.polygon_shape(&format!("ground.regions[{i}].polygon"), &r.polygon);
         }
         for (i, w) in self.walls.iter().enumerate() {
-            let f = format!("walls[{i}]");
-            v.points(&format!("{f}.polyline"), &w.polyline, 2);
-            v.positive(&format!("{f}.height_m"), w.height_m);
-            v.positive(&format!("{f}.thickness_m"), w.thickness_m);
+            v.finite_points(&format!("walls[{i}].polyline"), &w.polyline);
         }
         for (i, o) in self.objects.iter().enumerate() {
             let f = format!("objects[{i}]");
-            v.positive(&format!("{f}.height_m"), o.height_m);
             match o.shape {
                 ObjectShape::Circle => {
                     match o.center {
-                        Some(c) => v.points(&format!("{f}.center"), &[c], 1),
+                        Some(c) => v.finite_points(&format!("{f}.center"), &[c]),
                         None => v.issue(&format!("{f}.center"), "a circle needs `center = [x, y]`"),
                     }
-                    match o.radius_m {
-                        Some(r) => v.positive(&format!("{f}.radius_m"), r),
-                        None => v.issue(&format!("{f}.radius_m"), "a circle needs `radius_m`"),
+                    if o.radius_m.is_none() {
+                        v.issue(&format!("{f}.radius_m"), "a circle needs `radius_m`");
                     }
                     if !o.polygon.is_empty() {
                         v.issue(
@@ -277,7 +281,9 @@ impl WorldConfig {
                     }
                 }
                 ObjectShape::Polygon => {
-                    v.polygon(&format!("{f}.polygon"), &o.polygon);
+                    // Only a polygon object needs a polygon: a rule on the shape, not one field.
+                    v.points(&format!("{f}.polygon"), &o.polygon, 3);
+                    v.polygon_shape(&format!("{f}.polygon"), &o.polygon);
                     if o.center.is_some() || o.radius_m.is_some() {
                         v.issue(
                             &format!("{f}.center"),
@@ -289,27 +295,22 @@ impl WorldConfig {
         }
         for (i, d) in self.doors.iter().enumerate() {
             let f = format!("doors[{i}]");
-            v.points(&format!("{f}.a"), &[d.a], 1);
-            v.points(&format!("{f}.b"), &[d.b], 1);
+            v.finite_points(&format!("{f}.a"), &[d.a]);
+            v.finite_points(&format!("{f}.b"), &[d.b]);
             let len = (d.b[0] - d.a[0]).hypot(d.b[1] - d.a[1]);
             if len.is_finite() && len < 1e-3 {
                 v.issue(&format!("{f}.b"), "door ends a and b must differ");
             }
-            v.positive(&format!("{f}.height_m"), d.height_m);
-            v.positive(&format!("{f}.trigger_radius_m"), d.trigger_radius_m);
-            v.positive(&format!("{f}.open_time_s"), d.open_time_s);
-            v.non_negative(&format!("{f}.hold_open_s"), d.hold_open_s);
         }
         for (i, fl) in self.crowd.flows.iter().enumerate() {
             let f = format!("crowd.flows[{i}]");
-            v.points(&format!("{f}.from"), &fl.from, 2);
-            v.points(&format!("{f}.to"), &fl.to, 2);
-            v.non_negative(&format!("{f}.rate_per_min"), fl.rate_per_min);
+            v.finite_points(&format!("{f}.from"), &fl.from);
+            v.finite_points(&format!("{f}.to"), &fl.to);
             v.speed_range(&format!("{f}.speed_mps"), fl.speed_mps);
         }
         for (i, w) in self.crowd.wanderers.iter().enumerate() {
             let f = format!("crowd.wanderers[{i}]");
-            v.points(&format!("{f}.area"), &w.area, 2);
+            v.finite_points(&format!("{f}.area"), &w.area);
             v.speed_range(&format!("{f}.speed_mps"), w.speed_mps);
         }
         if v.issues.is_empty() {
@@ -317,6 +318,21 @@ impl WorldConfig {
         } else {
             Err(v.issues)
         }
+    }
+}
+
+/// How the simulator words a broken single-field rule.
+fn rule_reason(v: &crate::config::rules::Violation) -> String {
+    use crate::config::rules::{Bound, Broken};
+    let x = v.value;
+    match (v.rule.bound, v.broken) {
+        (Bound::Finite, _) => "expected a finite number".to_string(),
+        (Bound::Positive, _) => format!("expected a finite number > 0, got {x}"),
+        (Bound::NonNegative, _) => format!("expected a finite number ≥ 0, got {x}"),
+        (Bound::MinItems(n), Broken::TooFew { len }) => {
+            format!("expected at least {n} points, got {len}")
+        }
+        (bound, _) => format!("expected a value within {bound:?}, got {x}"),
     }
 }
 
@@ -334,24 +350,6 @@ impl Validator {
         });
     }
 
-    fn finite(&mut self, field: &str, x: f64) {
-        if !x.is_finite() {
-            self.issue(field, "expected a finite number");
-        }
-    }
-
-    fn positive(&mut self, field: &str, x: f64) {
-        if !(x.is_finite() && x > 0.0) {
-            self.issue(field, &format!("expected a finite number > 0, got {x}"));
-        }
-    }
-
-    fn non_negative(&mut self, field: &str, x: f64) {
-        if !(x.is_finite() && x >= 0.0) {
-            self.issue(field, &format!("expected a finite number ≥ 0, got {x}"));
-        }
-    }
-
     fn points(&mut self, field: &str, pts: &[Point2], min_len: usize) {
         if pts.len() < min_len {
             self.issue(
@@ -359,13 +357,17 @@ impl Validator {
                 &format!("expected at least {min_len} points, got {}", pts.len()),
             );
         }
+    }
+
+    fn finite_points(&mut self, field: &str, pts: &[Point2]) {
         if pts.iter().flatten().any(|c| !c.is_finite()) {
             self.issue(field, "expected finite coordinates");
         }
     }
 
-    fn polygon(&mut self, field: &str, pts: &[Point2]) {
-        self.points(field, pts, 3);
+    /// Finite corners, and an area when there are enough of them to have one.
+    fn polygon_shape(&mut self, field: &str, pts: &[Point2]) {
+        self.finite_points(field, pts);
         if pts.len() >= 3 && polygon_area(pts).abs() < 1e-9 {
             self.issue(
                 field,

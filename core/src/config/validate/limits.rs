@@ -2,94 +2,152 @@
 //! will guide with it (SPEC §4.14 limits, issue 2 item 6).
 
 use crate::config::diagnostic::Diagnostic;
-use crate::config::{Profile, Robot, Source};
+use crate::config::rules::{self, Bound, Broken, Violation};
+use crate::config::{ConfigKind, Profile, Robot, Source};
 
-/// The guiding speed cap of the product (paper): no profile may exceed it.
-pub const GUIDING_SPEED_CAP_MPS: f64 = 1.5;
-/// The paper's bound on the handle force in normal guiding: 1 kgf.
-pub const HANDLE_FORCE_MAX_N: f64 = 9.81;
-/// The lowest reference force that still reads as a pull.
-pub const HANDLE_FORCE_MIN_N: f64 = 1.0;
+pub use crate::config::rules::{GUIDING_SPEED_CAP_MPS, HANDLE_FORCE_MAX_N, HANDLE_FORCE_MIN_N};
 
-/// A number that must be finite and strictly positive.
-pub(super) fn positive(src: &Source, key: &str, value: f64, out: &mut Vec<Diagnostic>) {
-    if !value.is_finite() {
-        out.push(
-            src.error_at(
-                key,
+/// Checks the single-field rules of `kind` (declared in `config::rules`, the
+/// same table the JSON Schemas are written from) on a parsed file.
+pub(crate) fn check_rules<T: serde::Serialize>(
+    src: &Source,
+    kind: ConfigKind,
+    typed: &T,
+    out: &mut Vec<Diagnostic>,
+) {
+    let Some(file) = rules::as_toml(typed) else {
+        out.push(Diagnostic::error(
+            &src.path,
+            "config::unchecked",
+            "the file's values could not be checked against their bounds",
+        ));
+        return;
+    };
+    for v in rules::violations(rules::rules_of(kind), &file) {
+        out.push(rule_diagnostic(src, &v));
+    }
+}
+
+/// How `validate` words a broken rule: the domain's own code and message
+/// where a field has one, else the bound's usual wording.
+fn rule_diagnostic(src: &Source, v: &Violation) -> Diagnostic {
+    let key = v.dotted();
+    let value = v.value;
+    let (min, max) = match v.rule.bound {
+        Bound::Within(min, max) => (min, max),
+        Bound::AtLeast(min) => (min, f64::INFINITY),
+        Bound::AtMost(max) | Bound::Below(max) => (f64::NEG_INFINITY, max),
+        _ => (0.0, f64::INFINITY),
+    };
+    match (v.rule.path, v.broken) {
+        ("speed_cap_mps", Broken::AboveMaximum) => src
+            .error_at(
+                &key,
+                "profile::speed-above-cap",
+                format!("speed cap {value} m/s is above the guiding cap of {max} m/s"),
+            )
+            .with_help(format!("use at most {max}")),
+        ("force_ref_n", Broken::OutOfRange) => src
+            .error_at(
+                &key,
+                "profile::force-out-of-range",
+                format!("reference handle force {value} N is outside {min}–{max} N"),
+            )
+            .with_help("the paper keeps the handle force under 1 kgf (9.81 N); 5 N is the default"),
+        ("lidar.range_noise_m" | "route_margin_m", Broken::Negative) => src.error_at(
+            &key,
+            "value::negative",
+            format!("`{}` must be zero or more", v.leaf()),
+        ),
+        ("lidar.lasers" | "lidar.columns", Broken::BelowMinimum) => src.error_at(
+            &key,
+            "robot::lidar-shape",
+            format!("a LiDAR needs at least {min} lasers and {min} columns"),
+        ),
+        ("controller.kind", Broken::OutOfRange) => src
+            .error_at(
+                &key,
+                "robot::controller-kind",
+                format!("controller {value} does not exist"),
+            )
+            .with_help("use 1 (no integrator) or 2 (with the anti-windup integrator)"),
+        ("controller.q_diag.*", Broken::Negative) => src.error_at(
+            &key,
+            "robot::weights",
+            format!(
+                "Q must be positive semidefinite: q_diag[{}] = {value}",
+                v.last_index().unwrap_or_default()
+            ),
+        ),
+        ("controller.k5", Broken::NotBelow) => src
+            .error_at(&key, "robot::k5-sign", format!("k5 must be negative, found {value}"))
+            .with_help("k5 has the sign of k2 (SPEC §4.3): a positive k5 makes the integrator destabilising"),
+        ("stops", Broken::TooFew { .. }) => src
+            .error_at(&key, "mission::empty-stops", "a mission needs at least one stop")
+            .with_help("add a `[[stops]]` table with `poi = \"…\"`"),
+        (_, Broken::NotFinite) if v.rule.bound == Bound::Positive => src
+            .error_at(
+                &key,
                 "value::not-finite",
                 format!("`{key}` must be a finite number, found {value}"),
             )
             .with_help("write a plain decimal number, e.g. 1.5"),
-        );
-    } else if value <= 0.0 {
-        out.push(
-            src.error_at(
-                key,
+        (_, Broken::NotFinite) => src.error_at(
+            &key,
+            "value::not-finite",
+            format!("`{key}` must be a finite number, found {value}"),
+        ),
+        (_, Broken::NotPositive) => src
+            .error_at(
+                &key,
                 "value::not-positive",
                 format!("`{key}` must be greater than zero, found {value}"),
             )
             .with_help("distances, times and gains of this kind are positive"),
-        );
-    }
-}
-
-/// A number that must be finite (any sign).
-pub(super) fn finite(src: &Source, key: &str, value: f64, out: &mut Vec<Diagnostic>) {
-    if !value.is_finite() {
-        out.push(src.error_at(
-            key,
-            "value::not-finite",
-            format!("`{key}` must be a finite number, found {value}"),
-        ));
-    }
-}
-
-/// Checks a profile on its own.
-pub fn check_profile(src: &Source, p: &Profile, out: &mut Vec<Diagnostic>) {
-    positive(src, "d0_m", p.d0_m, out);
-    positive(src, "force_ref_n", p.force_ref_n, out);
-    positive(src, "speed_cap_mps", p.speed_cap_mps, out);
-    finite(src, "curve_force_change_n", p.curve_force_change_n, out);
-    if p.low_speed_start_s.is_nan() || p.low_speed_start_s < 0.0 {
-        out.push(src.error_at(
-            "low_speed_start_s",
+        (_, Broken::Negative) => src.error_at(
+            &key,
             "value::negative",
-            format!(
-                "`low_speed_start_s` must be zero or more, found {}",
-                p.low_speed_start_s
-            ),
-        ));
+            format!("`{key}` must be zero or more, found {value}"),
+        ),
+        (_, Broken::BelowMinimum) => src.error_at(
+            &key,
+            "value::below-minimum",
+            format!("`{key}` must be at least {min}, found {value}"),
+        ),
+        (_, Broken::AboveMaximum) => src.error_at(
+            &key,
+            "value::above-maximum",
+            format!("`{key}` must be at most {max}, found {value}"),
+        ),
+        (_, Broken::NotBelow) => src.error_at(
+            &key,
+            "value::not-below",
+            format!("`{key}` must be below {max}, found {value}"),
+        ),
+        (_, Broken::OutOfRange) => src.error_at(
+            &key,
+            "value::out-of-range",
+            format!("`{key}` must be within {min}–{max}, found {value}"),
+        ),
+        (_, Broken::TooFew { len }) => src.error_at(
+            &key,
+            "value::too-few",
+            format!("`{key}` needs at least {} entries, has {len}", min_items(v)),
+        ),
     }
-    if p.speed_cap_mps.is_finite() && p.speed_cap_mps > GUIDING_SPEED_CAP_MPS {
-        out.push(
-            src.error_at(
-                "speed_cap_mps",
-                "profile::speed-above-cap",
-                format!(
-                    "speed cap {} m/s is above the guiding cap of {GUIDING_SPEED_CAP_MPS} m/s",
-                    p.speed_cap_mps
-                ),
-            )
-            .with_help(format!("use at most {GUIDING_SPEED_CAP_MPS}")),
-        );
+}
+
+fn min_items(v: &Violation) -> usize {
+    match v.rule.bound {
+        Bound::MinItems(n) => n,
+        _ => 0,
     }
-    if p.force_ref_n.is_finite()
-        && p.force_ref_n > 0.0
-        && !(HANDLE_FORCE_MIN_N..=HANDLE_FORCE_MAX_N).contains(&p.force_ref_n)
-    {
-        out.push(
-            src.error_at(
-                "force_ref_n",
-                "profile::force-out-of-range",
-                format!(
-                    "reference handle force {} N is outside {HANDLE_FORCE_MIN_N}–{HANDLE_FORCE_MAX_N} N",
-                    p.force_ref_n
-                ),
-            )
-            .with_help("the paper keeps the handle force under 1 kgf (9.81 N); 5 N is the default"),
-        );
-    }
+}
+
+/// Checks a profile on its own: the rules of `config::rules::PROFILE`, then
+/// the warnings about values that are allowed but unusual.
+pub fn check_profile(src: &Source, p: &Profile, out: &mut Vec<Diagnostic>) {
+    check_rules(src, ConfigKind::Profile, p, out);
     let curved = p.force_ref_n + p.curve_force_change_n;
     if p.force_ref_n.is_finite()
         && p.curve_force_change_n.is_finite()

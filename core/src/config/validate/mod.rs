@@ -266,16 +266,9 @@ impl Validator {
                 return None;
             }
         };
-        if m.stops.is_empty() {
-            self.push(
-                src.error_at(
-                    "stops",
-                    "mission::empty-stops",
-                    "a mission needs at least one stop",
-                )
-                .with_help("add a `[[stops]]` table with `poi = \"…\"`"),
-            );
-        }
+        let mut found = Vec::new();
+        limits::check_rules(&src, ConfigKind::Mission, &m, &mut found);
+        found.into_iter().for_each(|d| self.push(d));
         for (i, stop) in m.stops.iter().enumerate() {
             for (j, cue) in stop.cues.iter().enumerate() {
                 let at = format!("stops.{i}.cues.{j}");

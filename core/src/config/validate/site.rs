@@ -31,13 +31,9 @@ pub(super) fn load_site(v: &mut Validator, src: Source) -> Option<LoadedSite> {
             return None;
         }
     };
-    if !(site.route_margin_m.is_finite() && site.route_margin_m >= 0.0) {
-        v.push(src.error_at(
-            "route_margin_m",
-            "value::negative",
-            "`route_margin_m` must be zero or more",
-        ));
-    }
+    let mut found = Vec::new();
+    super::limits::check_rules(&src, crate::config::ConfigKind::Site, &site, &mut found);
+    found.into_iter().for_each(|d| v.push(d));
     let map_path = v.reference(&src, "map", &site.map);
     let routes_path = v.reference(&src, "routes", &site.routes);
     let world_path = site
