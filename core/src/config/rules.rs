@@ -164,7 +164,7 @@ impl Bound {
             NonNegative => (!(v.is_finite() && v >= 0.0)).then_some(Broken::Negative),
             AtLeast(min) => (v < min).then_some(Broken::BelowMinimum),
             AtMost(max) => (v > max).then_some(Broken::AboveMaximum),
-            Below(max) => (!(v < max)).then_some(Broken::NotBelow),
+            Below(max) => (v.is_nan() || v >= max).then_some(Broken::NotBelow),
             Within(min, max) => (v < min || v > max).then_some(Broken::OutOfRange),
             MinItems(_) => None,
         }
