@@ -90,11 +90,12 @@ fn fully_blocked_corridor_has_no_viable_trajectory() {
         dwa.plan(pose, 1.0, 0.0, &cm, &plan, 0.0),
         DwaOutput::NoViableTrajectory
     );
-    // At rest with the footprint's margin touching the wall: no progress possible.
-    let near = Pose2::new(1.38, 0.0, 0.0);
+    // At rest with the footprint's front 0.06 m from the wall's face: the
+    // wall margin (0.05 m, docs/clearance.md) leaves no progress possible.
+    let near = Pose2::new(1.64, 0.0, 0.0);
     cm.update(near, &map, &[], near.position());
     assert_eq!(
-        dwa.plan(near, 0.0, 0.0, &cm, &plan, 1.38),
+        dwa.plan(near, 0.0, 0.0, &cm, &plan, 1.64),
         DwaOutput::NoViableTrajectory
     );
     // Control: with the wall gone the same states move.

@@ -66,7 +66,10 @@ impl SiteMaps {
 }
 
 /// The whole mission's plan (start POI through every stop) and the start
-/// pose on it (the start POI, heading along the route), as the stack drives it.
+/// pose on it, as the stack drives it: the start POI, heading as the POI says
+/// (`yaw_deg`, where a technician stands the robot and the user behind it),
+/// else along the route. A route leaving the other way starts with a turn
+/// in place (`docs/stops.md`).
 pub fn mission_plan(
     mission: &Mission,
     graph: &RouteGraph,
@@ -74,8 +77,11 @@ pub fn mission_plan(
     let stops: Vec<&str> = mission.stops.iter().map(|s| s.poi.as_str()).collect();
     let whole = MissionPlan::build(graph, &mission.start, &stops)?;
     let p = whole.point_at(0.0);
-    let start_pose = Pose2::new(p.x, p.y, whole.heading_at(0.0));
-    Ok((whole, start_pose))
+    let yaw = graph
+        .node_by_name(&mission.start)
+        .and_then(|n| n.yaw_rad())
+        .unwrap_or_else(|| whole.heading_at(0.0));
+    Ok((whole, Pose2::new(p.x, p.y, yaw)))
 }
 
 impl Stack {
@@ -168,6 +174,9 @@ impl Stack {
             cues,
             mission_complete: false,
             start_pose,
+            departure_pending: true,
+            departure: None,
+            last_user_obs: None,
             params,
         })
     }

@@ -5,6 +5,7 @@
 //! gives bit-identical outputs.
 
 mod build;
+mod departure;
 pub mod front;
 pub mod io;
 pub mod params;
@@ -60,6 +61,12 @@ pub struct Stack {
     cues: CueEngine,
     mission_complete: bool,
     start_pose: Pose2,
+    /// A leg has begun (or the mission): check, when it moves, whether it
+    /// starts with a turn in place (`departure.rs`).
+    departure_pending: bool,
+    departure: Option<departure::Departure>,
+    /// The user's last observation, given to the supervisor during a departure turn.
+    last_user_obs: Option<crate::supervisor::UserObservation>,
 }
 
 impl Stack {

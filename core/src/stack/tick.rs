@@ -1,12 +1,14 @@
 //! `Stack::tick`: one 0.1 s step of the whole onboard pipeline (SPEC §2).
 //!
 //! Order inside a tick: localization → perception → tracking → user
-//! selection → costmap → DWA → distance controller → supervisor → velocity
-//! selector → tether setpoint → cues. The supervisor runs before the selector
+//! selection → costmap → DWA (or a departure turn, `departure.rs`) →
+//! distance controller → supervisor → velocity selector → tether setpoint →
+//! cues. The supervisor runs before the selector
 //! (SPEC lists it after) so that a stop decided this tick also stops the
 //! command of this tick, not the next one.
 
 use super::Stack;
+use super::departure::{self, Departure};
 use super::io::{Inputs, Outputs, Telemetry, TetherSetpoint, TrackView};
 use crate::control::{DistanceInput, TetherFault, TetherMode};
 use crate::geom::Vec2;
@@ -163,7 +165,7 @@ impl Stack {
             self.station_m,
             &self.moving,
         );
-        let (dwa_cmd, dwa_viable, at_goal, local_plan) = match dwa_out {
+        let (mut dwa_cmd, mut dwa_viable, mut at_goal, mut local_plan) = match dwa_out {
             DwaOutput::Cmd {
                 v_mps,
                 omega_rps,
@@ -189,6 +191,39 @@ impl Stack {
                 Vec::new(),
             ),
         };
+
+        // A leg that leaves the way the robot came starts with a turn in
+        // place and a wait for the user (departure.rs): it replaces the
+        // planner's command while it lasts.
+        if self.departure_pending && state_before.is_moving() {
+            self.departure_pending = false;
+            let heading = departure::leg_start_heading(leg);
+            if departure::needs_turn(pose, heading) {
+                self.departure = Some(Departure::Turning {
+                    yaw_rad: heading,
+                    since_s: t_s,
+                });
+            }
+        }
+        let turn = if state_before.is_moving() {
+            departure::step(
+                &mut self.departure,
+                pose,
+                t_s,
+                user_seen,
+                self.last_user_obs,
+                dwa,
+                &self.costmap,
+            )
+        } else {
+            None
+        };
+        if let Some(step) = &turn {
+            dwa_cmd = Some(step.command);
+            dwa_viable = step.viable;
+            at_goal = false;
+            local_plan = Vec::new();
+        }
 
         // Distance controller: keep the robot d0 ahead of the user.
         let moving = state_before.is_moving();
@@ -219,6 +254,15 @@ impl Stack {
                 distance_m: u.distance_m,
                 speed_mps: u.speed_along_mps,
             });
+        let user_obs = match &turn {
+            Some(step) => step.user,
+            None => {
+                if user_obs.is_some() {
+                    self.last_user_obs = user_obs;
+                }
+                user_obs
+            }
+        };
         let arrived = at_goal
             || (leg_length - self.station_m < 0.3 && inputs.odometry.v_mps.abs() < 0.05 && moving);
         let sup = self.supervisor.step(
@@ -255,6 +299,7 @@ impl Stack {
                 self.leg_offset_m += leg_length;
                 self.leg += 1;
                 self.station_m = 0.0;
+                self.departure_pending = true;
             } else {
                 mission_complete = true;
             }
@@ -313,13 +358,16 @@ impl Stack {
         } else {
             Obstruction::Static
         };
-        let cues = self.cues.step(
+        let mut cues = self.cues.step(
             mission_station,
             sup.state,
             sup.transition.as_ref(),
             obstruction,
             t_s,
         );
+        if turn.is_some_and(|step| step.began) {
+            cues.push(self.cues.turn_around(t_s));
+        }
 
         let user_track = user.as_ref().map(|u| u.track_id);
         let telemetry = Telemetry {

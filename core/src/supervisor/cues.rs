@@ -45,6 +45,9 @@ pub enum CueEventKind {
     StopReason,
     /// "Going on" after a stop (Verbose only); our addition to the listed kinds.
     Resume,
+    /// The robot turns round at a stop to leave the way it came, every
+    /// verbosity (the user must come round to the handle); ours too.
+    TurnAround,
 }
 
 /// One cue to speak or show.
@@ -209,6 +212,15 @@ impl CueEngine {
     /// Whether every stop has been announced as reached.
     pub fn is_finished(&self) -> bool {
         self.legs.iter().all(|l| l.arrived)
+    }
+
+    /// The cue of a turn in place at a stop (the stack decides when).
+    pub fn turn_around(&self, t_s: f64) -> CueEvent {
+        CueEvent {
+            t_s,
+            kind: CueEventKind::TurnAround,
+            text: self.phrases.turn_around().to_owned(),
+        }
     }
 
     /// The cues of one tick, in speaking order. A non-finite `station_m` skips

@@ -22,6 +22,8 @@ pub(super) trait Phrasebook: std::fmt::Debug + Sync {
     fn person_ahead(&self) -> &'static str;
     /// T6 with anything else in the way.
     fn way_blocked(&self) -> &'static str;
+    /// The robot turns round at a stop; the user comes round to the handle.
+    fn turn_around(&self) -> &'static str;
 }
 
 #[derive(Debug)]
@@ -76,6 +78,10 @@ impl Phrasebook for English {
 
     fn way_blocked(&self) -> &'static str {
         "The way is blocked, waiting."
+    }
+
+    fn turn_around(&self) -> &'static str {
+        "Turning round. Follow the handle round behind me."
     }
 }
 

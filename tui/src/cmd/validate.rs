@@ -57,6 +57,7 @@ pub fn run(paths: Vec<PathBuf>, json: bool) -> ExitCode {
         for d in &report.diagnostics {
             eprintln!("{}", render(d));
         }
+        print_gaps(&report.gaps);
         println!(
             "validated {} files: {} errors, {} warnings",
             report.files.len(),
@@ -68,6 +69,37 @@ pub fn run(paths: Vec<PathBuf>, json: bool) -> ExitCode {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
+    }
+}
+
+/// Each edge's narrowest gap (the clearance rule of `docs/clearance.md`:
+/// a gap under the site's margin is an error, reported above).
+fn print_gaps(gaps: &[budde_core::config::validate::EdgeGapRow]) {
+    let mut last: Option<&std::path::Path> = None;
+    for g in gaps {
+        if last != Some(g.routes.as_path()) {
+            println!(
+                "narrowest gap of each edge in {} (footprint {:.2} × {:.2} m; the rule: ≥ {:.2} m):",
+                shown(&g.routes).display(),
+                g.footprint_m.0,
+                g.footprint_m.1,
+                g.margin_m
+            );
+            last = Some(g.routes.as_path());
+        }
+        let what = match (g.gap.gap_m, g.gap.robot_at) {
+            (None, _) => "the footprint touches a wall (see the error)".to_string(),
+            (Some(m), None) => format!("≥ {m:.2} m"),
+            (Some(m), Some(at)) => {
+                let flag = if m < g.margin_m {
+                    " (under the rule)"
+                } else {
+                    ""
+                };
+                format!("{m:.2} m{flag}, robot at ({:.2}, {:.2}) m", at.x, at.y)
+            }
+        };
+        println!("  edge {} ({} → {}): {what}", g.edge_id, g.from, g.to);
     }
 }
 

@@ -41,7 +41,7 @@ impl std::fmt::Display for CellProblem {
 /// swept area is one oriented rectangle (from half a footprint before the
 /// segment's start to half a footprint after its end); at each vertex the
 /// footprint also turns from the incoming to the outgoing heading, checked
-/// every 5°. A cell counts as touched when its centre lies inside.
+/// every 5°. A cell counts as touched when the rectangle reaches its face.
 pub fn check_edge(
     map: &OccupancyGrid,
     edge: &RouteEdge,
@@ -92,6 +92,61 @@ pub fn check_edge(
     None
 }
 
+/// An edge's narrowest gap: how far the swept footprint could grow on every
+/// side before it touched a cell that is not free.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EdgeGap {
+    /// The largest margin found clear, metres (to [`GAP_STEP_M`]); `None`
+    /// when the footprint itself touches a bad cell (the edge breaks the rule).
+    pub gap_m: Option<f64>,
+    /// Where the robot's centre is when the gap is narrowest (the first
+    /// touch of the next larger margin); `None` when it is wider than the search.
+    pub robot_at: Option<Vec2>,
+}
+
+/// Resolution of [`narrowest_gap`], metres.
+pub const GAP_STEP_M: f64 = 0.01;
+
+/// The narrowest gap along `edge` for a `length × width` footprint, searched
+/// by bisection on the margin of [`check_edge`] up to `max_m` (a clear edge
+/// at 0 stays clear at every smaller margin, so the bisection is exact to
+/// [`GAP_STEP_M`]).
+pub fn narrowest_gap(
+    map: &OccupancyGrid,
+    edge: &RouteEdge,
+    length_m: f64,
+    width_m: f64,
+    max_m: f64,
+) -> EdgeGap {
+    if check_edge(map, edge, length_m, width_m, 0.0).is_some() {
+        return EdgeGap {
+            gap_m: None,
+            robot_at: None,
+        };
+    }
+    let Some(mut bad) = check_edge(map, edge, length_m, width_m, max_m) else {
+        return EdgeGap {
+            gap_m: Some(max_m),
+            robot_at: None,
+        };
+    };
+    let (mut lo, mut hi) = (0.0, max_m);
+    while hi - lo > GAP_STEP_M {
+        let mid = 0.5 * (lo + hi);
+        match check_edge(map, edge, length_m, width_m, mid) {
+            Some(v) => {
+                hi = mid;
+                bad = v;
+            }
+            None => lo = mid,
+        }
+    }
+    EdgeGap {
+        gap_m: Some(lo),
+        robot_at: Some(bad.robot_at),
+    }
+}
+
 /// The first bad cell under a `length × width` footprint grown by `margin_m`,
 /// standing at `at` with `heading_rad`: its centre and what it holds.
 pub fn check_pose(
@@ -140,10 +195,13 @@ fn violation(
     }
 }
 
-/// The bad cell inside the rectangle `[u0, u1] × [−half_w, half_w]` (in the
-/// frame at `origin` with `heading`) whose centre comes first along the
-/// heading, with that distance along. Rows are scanned over the rectangle's
-/// exact x-interval, so the cost is the rectangle's area, not its bounding box.
+/// The bad cell the rectangle `[u0, u1] × [−half_w, half_w]` (in the frame
+/// at `origin` with `heading`) reaches, first along the heading, with that
+/// distance along. A cell is reached when the rectangle grown by half a cell
+/// holds its centre: the rectangle crosses the cell's face (exactly so for a
+/// rectangle along the map's axes; the local planner's samples land in the
+/// cell, `docs/clearance.md`). Rows are scanned over the rectangle's exact
+/// x-interval, so the cost is the rectangle's area, not its bounding box.
 fn first_bad_in_rect(
     map: &OccupancyGrid,
     origin: Vec2,
@@ -152,6 +210,8 @@ fn first_bad_in_rect(
     u1: f64,
     half_w: f64,
 ) -> Option<((u32, u32, CellProblem), f64)> {
+    let face = 0.5 * map.resolution_m;
+    let (u0, u1, half_w) = (u0 - face, u1 + face, half_w + face);
     let (s, c) = heading.sin_cos();
     let along = Vec2::new(c, s);
     let across = Vec2::new(-s, c);
@@ -274,7 +334,7 @@ mod tests {
     fn matches_a_dense_point_sampling() {
         // Second method: sample the swept footprint densely, compare hit/no-hit.
         let m = map();
-        for dy in [0.30, 0.34, 0.36, 0.40, 0.6] {
+        for dy in [0.30, 0.34, 0.36, 0.37, 0.38, 0.40, 0.6] {
             let e = edge(&[(8.0, 5.525 - dy), (16.0, 5.525 - dy)]);
             let fast = check_edge(&m, &e, 0.6, 0.6, 0.05).is_some();
             let mut dense = false;
@@ -283,12 +343,12 @@ mod tests {
                 let mut y = -0.35;
                 while y <= 0.35 {
                     let p = Vec2::new(x, 5.525 - dy + y);
-                    if let Some((cx, cy)) = m.world_to_cell(p) {
-                        let c = m.cell_center(cx, cy);
-                        // The same rule: the cell counts when its centre is inside.
-                        if m.get(cx, cy) == Some(100) && (c.y - (5.525 - dy)).abs() <= 0.35 + 1e-9 {
-                            dense = true;
-                        }
+                    // The same rule: a cell counts when the swept footprint
+                    // reaches into its square (a sample of it lands there).
+                    if let Some((cx, cy)) = m.world_to_cell(p)
+                        && m.get(cx, cy) == Some(100)
+                    {
+                        dense = true;
                     }
                     y += 0.005;
                 }

@@ -8,7 +8,10 @@ pub mod poi;
 mod robot;
 mod site;
 
-pub use clearance::{CellProblem, ClearanceViolation, check_edge, check_pose};
+pub use clearance::{
+    CellProblem, ClearanceViolation, EdgeGap, GAP_STEP_M, check_edge, check_pose, narrowest_gap,
+};
+pub use site::EdgeGapRow;
 pub use site::LoadedSite;
 
 use crate::config::diagnostic::{Diagnostic, nearest};
@@ -35,6 +38,8 @@ pub struct Report {
     pub diagnostics: Vec<Diagnostic>,
     /// Every file read, in the order first read.
     pub files: Vec<PathBuf>,
+    /// Each checked edge's narrowest gap, by route graph and edge id.
+    pub gaps: Vec<EdgeGapRow>,
 }
 
 impl Report {
@@ -104,6 +109,7 @@ pub struct Validator {
     profiles: BTreeMap<PathBuf, Option<Arc<Profile>>>,
     sites: BTreeMap<PathBuf, Option<Arc<LoadedSite>>>,
     clearance_done: BTreeSet<(PathBuf, PathBuf)>,
+    gaps: Vec<EdgeGapRow>,
 }
 
 impl std::fmt::Debug for Validator {
@@ -120,9 +126,13 @@ impl Validator {
         diagnostics.sort_by(|a, b| {
             (&a.file, a.line, a.column, &a.code).cmp(&(&b.file, b.line, b.column, &b.code))
         });
+        let mut gaps = self.gaps;
+        gaps.sort_by(|a, b| (&a.routes, a.edge_id).cmp(&(&b.routes, b.edge_id)));
+        gaps.dedup_by(|a, b| a.routes == b.routes && a.edge_id == b.edge_id);
         Report {
             diagnostics,
             files: self.files,
+            gaps,
         }
     }
 
@@ -437,7 +447,7 @@ impl Validator {
             return;
         }
         let mut out = Vec::new();
-        site::check_clearance(site, robot, &mut out);
+        site::check_clearance(site, robot, &mut out, &mut self.gaps);
         out.into_iter().for_each(|d| self.push(d));
     }
 
@@ -500,8 +510,9 @@ impl Validator {
 
 impl Validator {
     /// The mission's start: the robot's footprint free at the start POI and
-    /// room for the user d0 behind it, along the plan's first heading (where
-    /// the simulator and the robot's technician put the user).
+    /// room for the user d0 behind it, along the start pose's heading (the
+    /// POI's own, else the plan's first: where the simulator and the robot's
+    /// technician put the user).
     fn start_room(
         &mut self,
         src: &Source,
@@ -510,8 +521,7 @@ impl Validator {
         robot: &Robot,
         profile: &Profile,
     ) {
-        let stops: Vec<&str> = m.stops.iter().map(|s| s.poi.as_str()).collect();
-        let Ok(plan) = MissionPlan::build(&site.graph, &m.start, &stops) else {
+        let Ok((_, start)) = crate::stack::mission_plan(m, &site.graph) else {
             return;
         };
         let rule = poi::PoiRule {
@@ -520,8 +530,7 @@ impl Validator {
             margin_m: site.site.route_margin_m,
             d0_m: profile.d0_m,
         };
-        let at = plan.point_at(0.0);
-        let heading = plan.heading_at(0.0);
+        let (at, heading) = (start.position(), start.yaw_rad);
         let Err(problem) = poi::check_poi(&site.map, at, Some(heading), &rule) else {
             return;
         };

@@ -216,8 +216,51 @@ pub(super) fn check_world_file(v: &mut Validator, src: &Source) {
     }
 }
 
-/// Sweeps every edge with the robot's footprint plus the site's margin.
-pub(super) fn check_clearance(site: &LoadedSite, robot: &Robot, out: &mut Vec<Diagnostic>) {
+/// One edge's narrowest gap, for the validator's report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EdgeGapRow {
+    pub routes: std::path::PathBuf,
+    pub edge_id: u64,
+    /// The edge's end node names (or `node <id>`).
+    pub from: String,
+    pub to: String,
+    /// The footprint it was swept with, length × width, metres.
+    pub footprint_m: (f64, f64),
+    /// The site's margin: a gap under it breaks the rule.
+    pub margin_m: f64,
+    pub gap: super::EdgeGap,
+}
+
+/// Gaps wider than this are reported as "≥" it, metres.
+const GAP_SEARCH_M: f64 = 1.0;
+
+/// Sweeps every edge with the robot's footprint plus the site's margin
+/// (errors for the edges that break the rule) and measures each edge's
+/// narrowest gap.
+pub(super) fn check_clearance(
+    site: &LoadedSite,
+    robot: &Robot,
+    out: &mut Vec<Diagnostic>,
+    gaps: &mut Vec<EdgeGapRow>,
+) {
+    let name = |id: u64| {
+        site.graph
+            .node_by_id(id)
+            .and_then(|n| n.name().map(str::to_string))
+            .unwrap_or_else(|| format!("node {id}"))
+    };
+    let (length_m, width_m) = (robot.footprint.length_m, robot.footprint.width_m);
+    for edge in site.graph.edges() {
+        gaps.push(EdgeGapRow {
+            routes: site.routes_src.path.clone(),
+            edge_id: edge.id,
+            from: name(edge.start_id),
+            to: name(edge.end_id),
+            footprint_m: (length_m, width_m),
+            margin_m: site.site.route_margin_m,
+            gap: super::narrowest_gap(&site.map, edge, length_m, width_m, GAP_SEARCH_M),
+        });
+    }
     for edge in site.graph.edges() {
         let Some(v) = check_edge(
             &site.map,
@@ -227,12 +270,6 @@ pub(super) fn check_clearance(site: &LoadedSite, robot: &Robot, out: &mut Vec<Di
             site.site.route_margin_m,
         ) else {
             continue;
-        };
-        let name = |id: u64| {
-            site.graph
-                .node_by_id(id)
-                .and_then(|n| n.name().map(str::to_string))
-                .unwrap_or_else(|| format!("node {id}"))
         };
         let msg = format!(
             "edge {} ({} → {}) sweeps {} at ({:.2}, {:.2}) m, {:.2} m along the edge (robot at ({:.2}, {:.2}) m)",

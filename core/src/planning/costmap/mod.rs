@@ -14,6 +14,12 @@
 //!   `⌊252 · exp(−factor · (d − inscribed))⌋` out to the inflation radius, with
 //!   `d` the distance between cell centres, from an exact distance transform.
 //!
+//! - **keep-out** (ours, `docs/clearance.md`): the cells the footprint may
+//!   not touch, [`Costmap::blocked`]: every LETHAL or NO_INFORMATION cell,
+//!   the cells within `wall_margin_m` of a wall of the map, and every cell within `sensed_keepout_m` of a LiDAR mark that is not on
+//!   a wall of the map (farther than `on_map_tolerance_m` from it). The
+//!   inflation is a cost the planner scores, never a wall.
+//!
 //! The window is axis-aligned with the map frame (like Nav2's rolling window)
 //! and its origin snaps to multiples of the resolution, so rolling is a whole-cell
 //! shift. All buffers are allocated in [`Costmap::new`]; an update allocates nothing.
@@ -68,6 +74,14 @@ pub struct Costmap {
     costs: Vec<u8>,
     is_source: Vec<bool>,
     dist2_cells: Vec<f64>,
+    /// Cells the footprint may not touch (the keep-out layer).
+    blocked: Vec<bool>,
+    /// Cell offsets within `sensed_keepout_m` of a cell centre (a disk).
+    keepout_disk: Vec<(i64, i64)>,
+    /// Cell offsets within `wall_margin_m` of a cell centre (a disk).
+    wall_disk: Vec<(i64, i64)>,
+    /// Cells within `on_map_tolerance_m` of a mark, as a square's half side.
+    on_map_cells: i64,
     edt: edt::Edt,
     /// Inflated cost by squared centre distance in cells (beyond the end: FREE).
     cost_by_dist2: Vec<u8>,
@@ -89,6 +103,10 @@ impl Costmap {
         let n = params.cells_per_side();
         let cells = n * n;
         let cost_by_dist2 = inflation_table(&params);
+        let keepout_disk = disk_offsets(params.sensed_keepout_m / params.resolution_m);
+        let wall_disk = disk_offsets(params.wall_margin_m / params.resolution_m);
+        let on_map_cells =
+            (params.on_map_tolerance_m / params.resolution_m + DISTANCE_SLACK_M).floor() as i64;
         Ok(Costmap {
             n,
             origin_cells: None,
@@ -101,6 +119,10 @@ impl Costmap {
             // source: the distance field agrees with the costs (the DWA's
             // distance bounds rely on it).
             dist2_cells: vec![0.0; cells],
+            blocked: vec![true; cells],
+            keepout_disk,
+            wall_disk,
+            on_map_cells,
             edt: edt::Edt::default(),
             cost_by_dist2,
             ray_end_pass: vec![0; cells],
@@ -140,6 +162,7 @@ impl Costmap {
         if !(robot.x_m.is_finite() && robot.y_m.is_finite()) {
             self.costs.fill(NO_INFORMATION);
             self.dist2_cells.fill(0.0); // every cell a source, as the costs say
+            self.blocked.fill(true);
             return;
         }
         self.roll_to(robot.position());
@@ -157,6 +180,7 @@ impl Costmap {
             self.mark(obstacle_points, sensor_origin);
         }
         self.combine_and_inflate();
+        self.keep_out();
     }
 
     /// Cost under map-frame point `p`; NO_INFORMATION outside the window.
@@ -229,6 +253,41 @@ impl Costmap {
     /// All costs, row-major `[iy * size + ix]`, iy = 0 the bottom row.
     pub fn costs(&self) -> &[u8] {
         &self.costs
+    }
+
+    /// The keep-out layer, row-major like [`Costmap::costs`]: the cells the
+    /// footprint may not touch. Every blocked cell lies within
+    /// `sensed_keepout_m` of a LETHAL or NO_INFORMATION cell, so the distance
+    /// field bounds it ([`Costmap::distance2_cells`]).
+    pub fn blocked(&self) -> &[bool] {
+        &self.blocked
+    }
+
+    /// Whether a wall of the static layer (a LETHAL or NO_INFORMATION cell
+    /// of the map) has its centre within `radius_m` of `p`; the window's
+    /// outside counts as a wall.
+    pub fn static_wall_within(&self, p: Vec2, radius_m: f64) -> bool {
+        let Some((ix, iy)) = self.world_to_cell(p) else {
+            return true;
+        };
+        let res = self.params.resolution_m;
+        let r = (radius_m / res).ceil() as i64 + 1;
+        let n = self.n as i64;
+        let r2 = radius_m * radius_m;
+        let (ix, iy) = (ix as i64, iy as i64);
+        for y in iy - r..=iy + r {
+            for x in ix - r..=ix + r {
+                if !((0..n).contains(&x) && (0..n).contains(&y)) {
+                    return true;
+                }
+                if self.static_layer[(y * n + x) as usize] >= LETHAL_OBSTACLE
+                    && (self.cell_center(x as usize, y as usize) - p).norm_squared() <= r2
+                {
+                    return true;
+                }
+            }
+        }
+        false
     }
 
     /// Whether cell (ix, iy) holds a mark of the obstacle layer.
@@ -337,6 +396,78 @@ impl Costmap {
             },
         );
     }
+}
+
+impl Costmap {
+    /// The keep-out layer from this update's costs and layers: the walls
+    /// (LETHAL, NO_INFORMATION), the cells within `wall_margin_m` of a wall
+    /// of the map, and a disk of `sensed_keepout_m` around each
+    /// mark with no LETHAL or NO_INFORMATION cell of the static layer within
+    /// `on_map_tolerance_m` (a square of that half side, so a little more).
+    fn keep_out(&mut self) {
+        let n = self.n as i64;
+        for (b, &c) in self.blocked.iter_mut().zip(&self.costs) {
+            *b = c >= LETHAL_OBSTACLE;
+        }
+        // The map's walls grown by the wall margin (a LiDAR mark on a wall's
+        // face already stands a part of a cell off it).
+        for iy in 0..n {
+            for ix in 0..n {
+                if self.static_layer[(iy * n + ix) as usize] < LETHAL_OBSTACLE {
+                    continue;
+                }
+                for &(dx, dy) in &self.wall_disk {
+                    let (x, y) = (ix + dx, iy + dy);
+                    if (0..n).contains(&x) && (0..n).contains(&y) {
+                        self.blocked[(y * n + x) as usize] = true;
+                    }
+                }
+            }
+        }
+        let t = self.on_map_cells;
+        for iy in 0..n {
+            for ix in 0..n {
+                let k = (iy * n + ix) as usize;
+                if self.obstacle_layer[k] != LETHAL_OBSTACLE
+                    || self.static_layer[k] >= LETHAL_OBSTACLE
+                {
+                    continue;
+                }
+                let (x0, x1) = ((ix - t).max(0), (ix + t).min(n - 1));
+                let (y0, y1) = ((iy - t).max(0), (iy + t).min(n - 1));
+                let on_map = (y0..=y1).any(|y| {
+                    let row = (y * n) as usize;
+                    self.static_layer[row + x0 as usize..=row + x1 as usize]
+                        .iter()
+                        .any(|&c| c >= LETHAL_OBSTACLE)
+                });
+                if on_map {
+                    continue;
+                }
+                for &(dx, dy) in &self.keepout_disk {
+                    let (x, y) = (ix + dx, iy + dy);
+                    if (0..n).contains(&x) && (0..n).contains(&y) {
+                        self.blocked[(y * n + x) as usize] = true;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Offsets of the cells whose centres lie within `radius_cells` of a cell's centre.
+fn disk_offsets(radius_cells: f64) -> Vec<(i64, i64)> {
+    let r2 = radius_cells * radius_cells + DISTANCE_SLACK_M;
+    let r = radius_cells.floor() as i64;
+    let mut out = Vec::new();
+    for dy in -r..=r {
+        for dx in -r..=r {
+            if ((dx * dx + dy * dy) as f64) <= r2 {
+                out.push((dx, dy));
+            }
+        }
+    }
+    out
 }
 
 /// Rows of the window per rayon job in the per-row loops: a 200-cell row is

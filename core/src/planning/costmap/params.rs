@@ -9,9 +9,10 @@ pub struct CostmapParams {
     pub resolution_m: f64,
     /// Distance from an obstacle over which cost decays to 0, metres. Example: 0.5
     pub inflation_radius_m: f64,
-    /// Cells this close to an obstacle are INSCRIBED (253): half the
-    /// footprint's width, so a lethal cell inside the footprint always shows
-    /// as ≥ 253 on the footprint's outline. Example: 0.3
+    /// Cells this close to an obstacle are INSCRIBED (253), Nav2's cost
+    /// value: half the footprint's width. A cost only, as all inflation:
+    /// the footprint test reads [`Costmap::blocked`](super::Costmap::blocked)
+    /// (`docs/clearance.md`). Example: 0.3
     pub inscribed_radius_m: f64,
     /// Exponential decay rate of the inflation, 1/m (Nav2's default 3.0). Example: 3.0
     pub cost_scaling_factor: f64,
@@ -25,6 +26,21 @@ pub struct CostmapParams {
     /// are inflated around (Nav2's `inflate_around_unknown`), since an unknown
     /// cell of a navigability map is not navigable. Example: true
     pub unknown_is_lethal: bool,
+    /// The footprint keeps this far from a sensed obstacle that is not on the
+    /// map (a person standing, a cart): the cells within it are blocked for
+    /// the planner's footprint test (`docs/clearance.md`). Walls of the map
+    /// need only that the footprint does not touch them. Example: 0.3
+    pub sensed_keepout_m: f64,
+    /// The footprint keeps this far from the map's walls too: the robot's
+    /// tracking error, as the validator's `route_margin_m` (cell centres
+    /// within it of a LETHAL or NO_INFORMATION cell of the map are blocked;
+    /// a LiDAR mark on a wall's face already stands part of a cell off it),
+    /// metres. At most `sensed_keepout_m`. Example: 0.05
+    pub wall_margin_m: f64,
+    /// A LiDAR mark this close to a LETHAL or unknown cell of the map is that
+    /// wall (localization and range error put returns off a wall's face), not
+    /// a sensed obstacle of its own, metres. Example: 0.15
+    pub on_map_tolerance_m: f64,
 }
 
 impl Default for CostmapParams {
@@ -45,6 +61,9 @@ impl CostmapParams {
             obstacle_max_range_m: 5.0,
             clear_along_rays: true,
             unknown_is_lethal: true,
+            sensed_keepout_m: 0.3,
+            wall_margin_m: 0.05,
+            on_map_tolerance_m: 0.15,
         }
     }
 
@@ -78,6 +97,16 @@ impl CostmapParams {
         non_negative("inflation_radius_m", self.inflation_radius_m)?;
         non_negative("inscribed_radius_m", self.inscribed_radius_m)?;
         non_negative("cost_scaling_factor", self.cost_scaling_factor)?;
+        non_negative("sensed_keepout_m", self.sensed_keepout_m)?;
+        non_negative("wall_margin_m", self.wall_margin_m)?;
+        if self.wall_margin_m > self.sensed_keepout_m {
+            return Err(CostmapError::InvalidParameter {
+                name: "wall_margin_m",
+                value: self.wall_margin_m,
+                expected: "at most sensed_keepout_m",
+            });
+        }
+        non_negative("on_map_tolerance_m", self.on_map_tolerance_m)?;
         let cells = (self.size_m / self.resolution_m).round();
         if !(1.0..=MAX_CELLS_PER_SIDE as f64).contains(&cells) {
             return Err(CostmapError::InvalidParameter {

@@ -1,28 +1,28 @@
-//! Collision check of the rectangular footprint against the costmap (SPEC
-//! §4.10): a pose is rejected when any footprint sample lands on a cell of cost
-//! ≥ INSCRIBED (253) or outside the window (NO_INFORMATION).
+//! Collision check of the rectangular footprint against the costmap under
+//! the clearance rule of `docs/clearance.md`: a pose is rejected when any
+//! footprint sample lands on a blocked cell of the keep-out layer
+//! ([`Costmap::blocked`]: a wall, unknown, or within the keep-out of a sensed
+//! obstacle off the map) or outside the window. Inflation is only a cost.
 //!
-//! Samples run along the outline at ≤ one cell (a ≥ 253 cell the outline only
-//! clips at a corner may be missed: the inscribed band still keeps lethal cells
-//! ≥ inscribed − one cell diagonal away); the interior is sampled too
-//! only when the inscribed radius is under half the footprint's smaller side,
-//! because otherwise a lethal cell inside the footprint already puts a ≥ 253
-//! cell on the outline. A distance bound from the costmap's distance field
-//! skips poses that are provably clear (the circumscribed circle plus the
-//! inscribed band is free), which is most poses in open space.
-
+//! Samples cover the outline and the interior at ≤ one cell (a blocked cell
+//! that the outline only clips at a corner may be missed: a cell's corner
+//! reaches at most half a diagonal, 0.035 m at 0.05 m cells, past the
+//! samples). A distance bound from the costmap's distance field skips poses
+//! that are provably clear (the circumscribed circle plus the keep-out
+//! radius is free of LETHAL and NO_INFORMATION cells), which is most poses
+//! in open space.
 //!
 //! The planner's pose check, [`Footprint::free_margin_m`], gives the same
 //! answer as the sample test [`Footprint::is_free`] with less work: the
 //! samples are grouped in tiles of the robot frame, and one distance lookup
-//! at a tile's centre proves all its samples free when the nearest ≥ 253
-//! cell is farther than the tile's radius (plus the cell rounding); only the
-//! tiles it cannot prove are sampled. What is left of the proven distance
-//! tells the planner how far the footprint may sweep before it needs the
-//! next check.
+//! at a tile's centre proves all its samples free when the nearest LETHAL
+//! cell is farther than the tile's radius plus the keep-out (plus the cell
+//! rounding); only the tiles it cannot prove are sampled. What is left of
+//! the proven distance tells the planner how far the footprint may sweep
+//! before it needs the next check.
 
 use crate::geom::Vec2;
-use crate::planning::costmap::{Costmap, INSCRIBED_INFLATED_OBSTACLE};
+use crate::planning::costmap::Costmap;
 
 /// Slack on the skip bound, metres.
 const SKIP_SLACK_M: f64 = 1e-6;
@@ -42,8 +42,8 @@ struct Tile {
     /// The tile's samples: `points[start..end]`.
     start: usize,
     end: usize,
-    /// Distance, metres, the nearest ≥ 253 cell must lie beyond, from the
-    /// centre's cell: inscribed radius + tile radius + two half cell
+    /// Distance, metres, the nearest LETHAL cell must lie beyond, from the
+    /// centre's cell: keep-out radius + tile radius + two half cell
     /// diagonals (the centre and each sample round to a cell) + slack.
     reach_m: f64,
     /// `reach_m²` in cells², for the lookup without a square root.
@@ -73,7 +73,7 @@ pub struct Footprint {
     /// inside its `border_cells`.
     window_border_cells: f64,
     /// Distance from the pose's cell that proves the footprint free at any
-    /// heading: circumscribed + inscribed radius + two half diagonals + slack.
+    /// heading: circumscribed + keep-out radius + two half diagonals + slack.
     clear_reach_m: f64,
     /// Half-diagonal, metres.
     pub circumscribed_radius_m: f64,
@@ -90,7 +90,6 @@ impl Footprint {
         let (hl, hw) = (0.5 * length_m.max(0.0), 0.5 * width_m.max(0.0));
         let steps = |extent: f64| ((2.0 * extent / spacing).ceil() as usize).max(1);
         let (nl, nw) = (steps(hl), steps(hw));
-        let interior = costmap.params().inscribed_radius_m < hl.min(hw);
         // Tiles per side, and the tile of sample index i of 0..=n.
         let tiles_along = |extent: f64| ((2.0 * extent / TILE_M).ceil() as usize).max(1);
         let (tl, tw) = (tiles_along(hl), tiles_along(hw));
@@ -101,15 +100,12 @@ impl Footprint {
         for i in 0..=nl {
             let x = -hl + 2.0 * hl * i as f64 / nl as f64;
             for j in 0..=nw {
-                let on_outline = i == 0 || i == nl || j == 0 || j == nw;
-                if on_outline || interior {
-                    let key = (i * tl / (nl + 1), j * tw / (nw + 1));
-                    keyed.push((key, Vec2::new(x, -hw + 2.0 * hw * j as f64 / nw as f64)));
-                }
+                let key = (i * tl / (nl + 1), j * tw / (nw + 1));
+                keyed.push((key, Vec2::new(x, -hw + 2.0 * hw * j as f64 / nw as f64)));
             }
         }
-        let inscribed_m = costmap.params().inscribed_radius_m;
-        let (points, tiles, classes) = tiled(keyed, res, inscribed_m);
+        let keepout_m = costmap.params().sensed_keepout_m;
+        let (points, tiles, classes) = tiled(keyed, res, keepout_m);
         let circumscribed_radius_m = hl.hypot(hw);
         let max_border_cells = tiles.iter().map(|t| t.border_cells).fold(0.0, f64::max);
         let half_diag = res * std::f64::consts::FRAC_1_SQRT_2;
@@ -118,20 +114,20 @@ impl Footprint {
             tiles,
             classes,
             window_border_cells: circumscribed_radius_m / res + max_border_cells + 1.0,
-            clear_reach_m: circumscribed_radius_m + inscribed_m + 2.0 * half_diag + SKIP_SLACK_M,
+            clear_reach_m: circumscribed_radius_m + keepout_m + 2.0 * half_diag + SKIP_SLACK_M,
             circumscribed_radius_m,
             #[cfg(test)]
             exhaustive: false,
         }
     }
 
-    /// Whether the footprint at (x, y) with heading (cos, sin) touches no cell ≥ 253.
+    /// Whether the footprint at (x, y) with heading (cos, sin) touches no blocked cell.
     pub fn is_free(&self, costmap: &Costmap, x: f64, y: f64, c: f64, s: f64) -> bool {
         samples_free(&self.points, costmap, x, y, c, s)
     }
 
     /// [`Footprint::is_free`] answered tile by tile: `None` when the footprint
-    /// touches a cell ≥ 253 or leaves the window, else how far any point of
+    /// touches a blocked cell or leaves the window, else how far any point of
     /// the footprint may move before it could (0 when a tile was sampled).
     pub fn free_margin_m(&self, costmap: &Costmap, x: f64, y: f64, c: f64, s: f64) -> Option<f64> {
         #[cfg(test)]
@@ -212,7 +208,7 @@ impl Footprint {
     }
 
     /// How far the centre can move from (x, y), in any direction and with any
-    /// heading, before the footprint could touch a cell ≥ 253 or leave the
+    /// heading, before the footprint could touch a blocked cell or leave the
     /// window; ≤ 0 when a full check is needed.
     #[inline]
     pub fn clear_distance_m(&self, costmap: &Costmap, x: f64, y: f64) -> f64 {
@@ -243,12 +239,12 @@ impl Footprint {
 
 /// Groups samples by tile key (samples in their order within a tile): the
 /// samples reordered tile by tile, the tiles with their bounds for cells of
-/// `res` and an inscribed radius `inscribed_m` (ordered by reach), and the
+/// `res` and a keep-out radius `keepout_m` (ordered by reach), and the
 /// classes of tiles within [`CLASS_WIDTH_M`] of the same reach.
 fn tiled(
     mut keyed: Vec<((usize, usize), Vec2)>,
     res: f64,
-    inscribed_m: f64,
+    keepout_m: f64,
 ) -> (Vec<Vec2>, Vec<Tile>, Vec<ReachClass>) {
     keyed.sort_by_key(|(k, _)| *k); // stable
     let half_diag = res * std::f64::consts::FRAC_1_SQRT_2;
@@ -268,7 +264,7 @@ fn tiled(
             .iter()
             .map(|p| (p - centre).norm())
             .fold(0.0, f64::max);
-        let reach_m = inscribed_m + radius_m + 2.0 * half_diag + SKIP_SLACK_M;
+        let reach_m = keepout_m + radius_m + 2.0 * half_diag + SKIP_SLACK_M;
         tiles.push(Tile {
             centre_cells: centre / res,
             start,
@@ -297,22 +293,18 @@ fn tiled(
 }
 
 /// The sample test: every point of `points` (robot frame) at pose (x, y,
-/// cos, sin) lands in the window on a cell < 253.
+/// cos, sin) lands in the window on a cell that is not blocked.
 fn samples_free(points: &[Vec2], costmap: &Costmap, x: f64, y: f64, c: f64, s: f64) -> bool {
     let o = costmap.origin();
     let inv_res = 1.0 / costmap.resolution_m();
     let n = costmap.size_cells();
     let nf = n as f64;
-    let costs = costmap.costs();
+    let blocked = costmap.blocked();
     points.iter().all(|p| {
         let fx = (x + c * p.x - s * p.y - o.x) * inv_res;
         let fy = (y + s * p.x + c * p.y - o.y) * inv_res;
         // NaN or off the window: NO_INFORMATION, rejected. On [0, n) the
         // cast truncates as `floor` would (and needs no libm call).
-        fx >= 0.0
-            && fy >= 0.0
-            && fx < nf
-            && fy < nf
-            && costs[fy as usize * n + fx as usize] < INSCRIBED_INFLATED_OBSTACLE
+        fx >= 0.0 && fy >= 0.0 && fx < nf && fy < nf && !blocked[fy as usize * n + fx as usize]
     })
 }

@@ -1,10 +1,14 @@
 //! The modified Dynamic Window Approach local planner (SPEC §4.10, defaults
 //! §4.14). Samples (v, ω) in the dynamic window, forward-simulates each at
 //! constant (v, ω) over the horizon (exact arcs), rejects trajectories whose
-//! footprint touches a cell ≥ INSCRIBED (253) or leaves the window, checked at
+//! footprint touches a blocked cell (`docs/clearance.md`: a wall, or the
+//! keep-out of a sensed obstacle off the map) or leaves the window, checked at
 //! ≤ one cell of travel (of the centre and of the footprint's corners), and
 //! scores the rest with one cost field of the end point,
-//! `w_path · lateral² − w_goal · (station_end − station_now)`,
+//! `w_path · (lateral_end² + lateral_mid²) − w_goal · (station_end − station_now)`
+//! (the lateral offset at the horizon's end, and near a narrow place at its
+//! middle too: ours, so an arc cannot cut a doorway's corner and end on the
+//! path),
 //! plus `w_clearance ·` the mean normalised cost under the centre, plus
 //! `w_people ·` the cost of the closest predicted approach to a walking person
 //! (our addition: the costmap's inflation only surrounds where people are now).
@@ -22,6 +26,8 @@
 //!   (`stop_time_s`): a self-balancing robot brakes late (its deceleration
 //!   response has a non-minimum-phase zero), and the window's speed is the
 //!   command, not what the wheels do;
+//! - through narrow places of the plan (a doorway) the speed is capped at
+//!   `narrow_speed_mps`, with a braking profile before them;
 //! - people the tracker sees moving are checked where they will be at each
 //!   step ([`MovingObstacle`]), since the costmap only holds where they are.
 
@@ -168,9 +174,11 @@ impl Dwa {
         if to_stop_m <= 0.0 && v_mps.abs() <= p.stopped_speed_mps {
             return DwaOutput::GoalReached;
         }
+        let narrow_cap = narrow_cap_mps(p, costmap, plan, pose, now.station_m);
         let window = self
             .dynamic_window(v_mps, omega_rps)
-            .with_v_cap((2.0 * p.goal_decel_mps2 * to_stop_m).sqrt());
+            .with_v_cap((2.0 * p.goal_decel_mps2 * to_stop_m).sqrt())
+            .with_v_cap(narrow_cap);
         let min_travel_m = p.min_travel_m.min(to_stop_m);
         self.ensure_footprint(costmap);
         let Some((_, footprint)) = &self.footprint else {
@@ -202,6 +210,7 @@ impl Dwa {
             people: &self.near,
             half_length_m: 0.5 * p.footprint_length_m,
             half_width_m: 0.5 * p.footprint_width_m,
+            mid_lateral: narrow_cap.is_finite(),
         };
         let (s0, c0) = pose.yaw_rad.sin_cos();
         if !footprint.is_free(costmap, pose.x_m, pose.y_m, c0, s0) {
@@ -279,15 +288,57 @@ impl Dwa {
         }
     }
 
+    /// Whether the footprint at `pose` touches no blocked cell of `costmap`
+    /// (the planner's own pose test, for a turn in place).
+    pub fn pose_free(&mut self, costmap: &Costmap, pose: Pose2) -> bool {
+        self.ensure_footprint(costmap);
+        let (s, c) = pose.yaw_rad.sin_cos();
+        self.footprint
+            .as_ref()
+            .is_some_and(|(_, f)| f.is_free(costmap, pose.x_m, pose.y_m, c, s))
+    }
+
     /// Builds the footprint samples for this costmap's cells (again if they change).
     fn ensure_footprint(&mut self, costmap: &Costmap) {
-        let key = (costmap.resolution_m(), costmap.params().inscribed_radius_m);
+        let key = (costmap.resolution_m(), costmap.params().sensed_keepout_m);
         if self.footprint.as_ref().is_none_or(|(k, _)| *k != key) {
             let p = &self.params;
             let f = Footprint::new(p.footprint_length_m, p.footprint_width_m, costmap);
             self.footprint = Some((key, f));
         }
     }
+}
+
+/// Spacing of the plan points checked for narrow places, metres.
+const NARROW_STEP_M: f64 = 0.1;
+
+/// The speed cap from the narrow places ahead on the plan (and the robot's
+/// own place), where a wall of the map comes within half the footprint's
+/// width plus `narrow_gap_m` of the plan: `√(narrow² + 2 · goal_decel · d)` for the nearest narrow
+/// place `d` metres ahead, as far as that cap binds (∞ when none).
+fn narrow_cap_mps(
+    p: &DwaParams,
+    costmap: &Costmap,
+    plan: &MissionPlan,
+    pose: Pose2,
+    station_m: f64,
+) -> f64 {
+    let vn = p.narrow_speed_mps;
+    let look_m = ((p.v_max_mps.powi(2) - vn * vn) / (2.0 * p.goal_decel_mps2)).max(0.0);
+    // Walls of the map only: beside a person the planner's people terms act.
+    let reach_m = 0.5 * p.footprint_width_m + p.narrow_gap_m;
+    let narrow = |q: crate::geom::Vec2| costmap.static_wall_within(q, reach_m);
+    if narrow(pose.position()) {
+        return vn;
+    }
+    let end_m = plan.length_m().min(station_m + look_m);
+    let steps = ((end_m - station_m) / NARROW_STEP_M).ceil().max(0.0) as usize;
+    (0..=steps)
+        .map(|k| (k as f64 * NARROW_STEP_M).min(end_m - station_m))
+        .find(|&d| narrow(plan.point_at(station_m + d)))
+        .map_or(f64::INFINITY, |d| {
+            (vn * vn + 2.0 * p.goal_decel_mps2 * d).sqrt()
+        })
 }
 
 /// What a trajectory is checked against besides the costmap.
@@ -299,6 +350,9 @@ struct Check<'a> {
     people: &'a [NearPerson],
     half_length_m: f64,
     half_width_m: f64,
+    /// Score the lateral offset at the horizon's middle too: a narrow place
+    /// is near, where an arc must not cut the corner of a doorway.
+    mid_lateral: bool,
 }
 
 /// Bound on the relative rounding of an arc's positions, per metre of its
@@ -310,7 +364,7 @@ const ARC_ROUNDING: f64 = 1e-12;
 /// many horizons (a creeping candidate would otherwise run for minutes).
 const MAX_CHECK_HORIZONS: usize = 4;
 
-/// Simulates (v, ω) from `pose`; `None` if the footprint hits a cell ≥ 253
+/// Simulates (v, ω) from `pose`; `None` if the footprint hits a blocked cell
 /// (within the horizon or the stopping distance) or a moving person (within
 /// the horizon), else the score. With `out`, records the poses every step of
 /// the horizon (start included).
@@ -338,6 +392,10 @@ fn evaluate(
         steps
     };
     let (mut end_x, mut end_y) = (pose.x_m, pose.y_m);
+    // The lateral offset is scored at the horizon's middle too, so a
+    // trajectory cannot cut a corner (a doorway's jamb) and end on the path.
+    let mid_step = steps.div_ceil(2);
+    let (mut mid_x, mut mid_y) = (pose.x_m, pose.y_m);
     let res = costmap.resolution_m();
     // Sub-steps so that neither the centre nor a corner moves more than a cell.
     let corner_speed = v.abs() + w.abs() * footprint.circumscribed_radius_m;
@@ -421,6 +479,9 @@ fn evaluate(
             if k == steps {
                 (end_x, end_y) = (x, y);
             }
+            if k == mid_step {
+                (mid_x, mid_y) = (x, y);
+            }
         }
     }
     let end = plan.project_in_window(
@@ -428,9 +489,20 @@ fn evaluate(
         Some(station_now_m),
         reach_m,
     )?;
+    let mid_lateral_m = if check.mid_lateral {
+        plan.project_in_window(
+            crate::geom::Vec2::new(mid_x, mid_y),
+            Some(station_now_m),
+            reach_m,
+        )?
+        .lateral_m
+    } else {
+        0.0
+    };
     let clearance = cost_sum / (steps as f64 * f64::from(MAX_NON_OBSTACLE));
     Some(
-        p.w_path * end.lateral_m * end.lateral_m - p.w_goal * (end.station_m - station_now_m)
+        p.w_path * (end.lateral_m * end.lateral_m + mid_lateral_m * mid_lateral_m)
+            - p.w_goal * (end.station_m - station_now_m)
             + p.w_clearance * clearance
             + p.w_people * people_cost,
     )

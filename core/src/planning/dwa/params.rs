@@ -53,6 +53,13 @@ pub struct DwaParams {
     /// given a zero reference, the distance rolled is v·(α − T) (the integral
     /// of its step error). Example: 1.04
     pub stop_time_s: f64,
+    /// A place of the plan whose gap (distance from the centre to the
+    /// nearest wall cell of the map, less half the footprint's width) is
+    /// under this is narrow: a doorway, a jamb, metres. Example: 0.2
+    pub narrow_gap_m: f64,
+    /// Speed cap in a narrow place; before one the speed follows the
+    /// braking profile `√(narrow² + 2 · goal_decel_mps2 · distance)`, m/s. Example: 0.5
+    pub narrow_speed_mps: f64,
 }
 
 impl Default for DwaParams {
@@ -82,6 +89,8 @@ impl Default for DwaParams {
             // yape's identified deceleration model (paper §2.3): α − T =
             // 0.6187 + 0.4255 s.
             stop_time_s: 1.0442,
+            narrow_gap_m: 0.2,
+            narrow_speed_mps: 0.5,
         }
     }
 }
@@ -107,6 +116,7 @@ impl DwaParams {
             ("footprint_width_m", self.footprint_width_m),
             ("goal_decel_mps2", self.goal_decel_mps2),
             ("people_comfort_m", self.people_comfort_m),
+            ("narrow_speed_mps", self.narrow_speed_mps),
         ];
         for (name, value) in fields {
             if !(value.is_finite() && value > 0.0) {
@@ -126,6 +136,7 @@ impl DwaParams {
             ("goal_tolerance_m", self.goal_tolerance_m),
             ("stopped_speed_mps", self.stopped_speed_mps),
             ("stop_time_s", self.stop_time_s),
+            ("narrow_gap_m", self.narrow_gap_m),
         ];
         for (name, value) in weights {
             if !(value.is_finite() && value >= 0.0) {

@@ -94,6 +94,13 @@ impl RouteNode {
     pub fn name(&self) -> Option<&str> {
         metadata(&self.properties)?.get("name")?.as_str()
     }
+
+    /// The POI's heading (`metadata.yaw_deg`, the way the robot leaves it),
+    /// radians; `None` when the POI has none or it is not a finite number.
+    pub fn yaw_rad(&self) -> Option<f64> {
+        let deg = metadata(&self.properties)?.get("yaw_deg")?.as_f64()?;
+        deg.is_finite().then(|| deg.to_radians())
+    }
 }
 
 impl RouteEdge {

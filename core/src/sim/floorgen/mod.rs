@@ -28,6 +28,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::config::validate::poi::{PoiRule, check_poi};
 use crate::geom::Pose2;
 use crate::map::{MapError, OCC_GRID_UNKNOWN, OccupancyGrid};
 use crate::sim::{CrowdConfig, CrowdFlowConfig, DoorConfig, WandererConfig};
@@ -355,9 +356,32 @@ fn attempt_floor(
         max: to_m([f64::from(r.x1), f64::from(r.y1)]),
     };
 
-    let out_pois: Vec<Poi> = pois.iter().map(|c| to_poi(c, &to_m)).collect();
+    // Each POI is held to the validator's own rule on the written map (the
+    // bundled 0.6 m robot, the default route margin, the largest bundled
+    // d0): one the cell plan's discs let through is dropped, with its hints.
+    let rule = PoiRule {
+        length_m: 0.6,
+        width_m: 0.6,
+        margin_m: 0.05,
+        d0_m: USER_BEHIND_M,
+    };
+    let keep: Vec<bool> = pois
+        .iter()
+        .map(|c| {
+            let poi = to_poi(c, &to_m);
+            let at = crate::geom::Vec2::new(poi.x_m, poi.y_m);
+            check_poi(&grid, at, Some(poi.yaw_deg.to_radians()), &rule).is_ok()
+        })
+        .collect();
+    let out_pois: Vec<Poi> = pois
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(c, _)| to_poi(c, &to_m))
+        .collect();
     let route_hints = hints
         .iter()
+        .filter(|h| keep[h.from] && keep[h.to])
         .map(|h| {
             let waypoints: Vec<[f64; 2]> = h.points.iter().map(|q| to_m(*q)).collect();
             let length_m = h

@@ -16,6 +16,9 @@
 //! normal-state forces did not differ, forces with stops and distances did).
 //! Both hesitate
 //! (random stops), stop when scripted, may let go, and avoid walls and people.
+//! Both walk round a standing robot whose handle has come round to its far
+//! side (it turned round at a stop, `docs/stops.md`): beside it, then to d0
+//! behind it, at a slow pace.
 
 use std::collections::VecDeque;
 
@@ -75,6 +78,16 @@ const BLIND_CONTACT_DISTANCE_M: f64 = 1.0;
 const BLIND_CONTACT_GAIN_PER_S: f64 = 1.5;
 /// Below this robot speed the blind user feels the handle held, not drawn, m/s.
 const BLIND_ROBOT_STOPPED_MPS: f64 = 0.05;
+/// A user holding the handle of a standing robot and beside or ahead of its
+/// rear (this far behind its centre at most, m) walks round to the handle:
+/// the robot turned round at a stop (`docs/stops.md`).
+const WALK_ROUND_FROM_M: f64 = 0.3;
+/// They walk round until this far behind the robot's centre, m.
+const WALK_ROUND_UNTIL_M: f64 = 1.0;
+/// Passing beside the robot, they keep this far from its centre line, m.
+const WALK_ROUND_SIDE_M: f64 = 1.0;
+/// Their pace walking round, m/s (feeling the way along the cable).
+const WALK_ROUND_MPS: f64 = 0.5;
 
 /// The guided user.
 #[derive(Debug, Clone)]
@@ -92,6 +105,8 @@ pub struct GuidedUser {
     /// Whether the robot has moved since the start (a low-vision user walks up
     /// to a robot that stopped during the trip, not to one waiting to start).
     robot_has_moved: bool,
+    /// Walking round a standing robot to its handle (see [`WALK_ROUND_FROM_M`]).
+    walking_round: bool,
     social: SocialParams,
 }
 
@@ -108,6 +123,7 @@ impl GuidedUser {
             history: VecDeque::new(),
             hesitating_until_s: f64::NEG_INFINITY,
             robot_has_moved: false,
+            walking_round: false,
             // A guided user reacts to the handle within a step: a short relaxation.
             social: SocialParams {
                 tau_s: 0.3,
@@ -181,7 +197,36 @@ impl GuidedUser {
         } else {
             Vec2::zeros()
         };
-        let speed = if stopped || t_s < self.hesitating_until_s {
+        // Round a standing robot to its handle: beside it first, then to d0
+        // behind it (in the robot's frame, so a turning robot is followed).
+        let local = robot.inverse_transform_point(self.position);
+        let robot_standing = v_robot_delayed.abs() < BLIND_ROBOT_STOPPED_MPS
+            && robot_speed_mps.abs() < BLIND_ROBOT_STOPPED_MPS;
+        if !(self.holding && robot_standing) || local.x < -WALK_ROUND_UNTIL_M {
+            self.walking_round = false;
+        } else if local.x > -WALK_ROUND_FROM_M && local.norm() < self.d0_m + 1.5 {
+            self.walking_round = true;
+        }
+        let (dir, walk_round_speed) = if self.walking_round && !stopped {
+            let side = if local.y >= 0.0 { 1.0 } else { -1.0 };
+            let target = if local.x > 0.0 {
+                Vec2::new(0.0, side * WALK_ROUND_SIDE_M)
+            } else {
+                Vec2::new(-self.d0_m, 0.0)
+            };
+            let to = robot.transform_point(target) - self.position;
+            let dir = if to.norm() > 1e-9 {
+                to.normalize()
+            } else {
+                Vec2::zeros()
+            };
+            (dir, Some(WALK_ROUND_MPS.min(to.norm() / dt_s.max(1e-3))))
+        } else {
+            (dir, None)
+        };
+        let speed = if let Some(v) = walk_round_speed {
+            v
+        } else if stopped || t_s < self.hesitating_until_s {
             0.0
         } else {
             match self.traits.vision {
