@@ -124,9 +124,7 @@ fn check_at_heading(
     }
     let back = Vec2::new(heading_rad.cos(), heading_rad.sin());
     let user_at = at - back * rule.d0_m;
-    // From the robot's rear edge to the far side of the user's place.
-    let u0 = -(rule.d0_m + USER_HALF_DEPTH_M);
-    let u1 = -rule.length_m / 2.0;
+    let (u0, u1) = user_room_span(rule);
     if u1 > u0
         && let Some((cell_at, cell)) = check_rect(map, at, heading_rad, u0, u1, USER_HALF_WIDTH_M)
     {
@@ -141,6 +139,47 @@ fn check_at_heading(
         heading_rad,
         user_at,
     })
+}
+
+/// The user's room along the robot's axis, `(u0, u1)` in the robot frame,
+/// metres: from the far side of the user's place, d0 and half a body behind
+/// the robot's centre, to the robot's rear edge.
+fn user_room_span(rule: &PoiRule) -> (f64, f64) {
+    (-(rule.d0_m + USER_HALF_DEPTH_M), -rule.length_m / 2.0)
+}
+
+/// The corners of the rectangle `[u0, u1] × [−half_w, half_w]` of the frame
+/// at `at` with `heading_rad`, counter-clockwise, in the map frame.
+fn corners(at: Vec2, heading_rad: f64, u0: f64, u1: f64, half_w: f64) -> [Vec2; 4] {
+    let (s, c) = heading_rad.sin_cos();
+    let to_map = |u: f64, v: f64| at + Vec2::new(c * u - s * v, s * u + c * v);
+    [
+        to_map(u0, -half_w),
+        to_map(u1, -half_w),
+        to_map(u1, half_w),
+        to_map(u0, half_w),
+    ]
+}
+
+/// What the check covers at `heading_rad`, for drawing: the robot's
+/// footprint (without the margin) and the user's room behind it, as corners
+/// in the map frame (the user's room is empty, all corners at `at`, when the
+/// robot is longer than d0 and half a body).
+pub fn checked_rects(at: Vec2, heading_rad: f64, rule: &PoiRule) -> ([Vec2; 4], [Vec2; 4]) {
+    let footprint = corners(
+        at,
+        heading_rad,
+        -rule.length_m / 2.0,
+        rule.length_m / 2.0,
+        rule.width_m / 2.0,
+    );
+    let (u0, u1) = user_room_span(rule);
+    let room = if u1 > u0 {
+        corners(at, heading_rad, u0, u1, USER_HALF_WIDTH_M)
+    } else {
+        [at; 4]
+    };
+    (footprint, room)
 }
 
 /// The nearest place to `at` (within `search_m`, on a 0.05 m lattice) where
@@ -217,6 +256,50 @@ mod tests {
         assert!(fit.heading_rad > 0.0, "{fit:?}");
         assert!(check_poi(&g, Vec2::new(1.0, 3.0), Some(fit.heading_rad), &RULE).is_ok());
         assert!(g.is_free_at(fit.user_at), "{fit:?}");
+    }
+
+    #[test]
+    fn the_drawn_rectangles_are_the_checked_ones() {
+        // Facing +y at (2, 3): the footprint spans y 2.7..3.3, the user's room
+        // from the rear edge (y = 2.7) to d0 + 0.3 = 1.8 m behind (y = 1.2),
+        // 0.6 m wide. Exact up to rounding of sin/cos (1e-12).
+        let (fp, room) = checked_rects(Vec2::new(2.0, 3.0), std::f64::consts::FRAC_PI_2, &RULE);
+        let near = |a: Vec2, x: f64, y: f64| (a.x - x).abs() < 1e-12 && (a.y - y).abs() < 1e-12;
+        assert!(near(fp[0], 2.3, 2.7) && near(fp[2], 1.7, 3.3), "{fp:?}");
+        assert!(
+            near(room[0], 2.3, 1.2) && near(room[2], 1.7, 2.7),
+            "{room:?}"
+        );
+        // A wall cell just inside the drawn room fails the check; just outside, not.
+        let mut g = room_map_with_cell(Vec2::new(2.0, 1.25));
+        assert!(
+            check_poi(
+                &g,
+                Vec2::new(2.0, 3.0),
+                Some(std::f64::consts::FRAC_PI_2),
+                &RULE
+            )
+            .is_err()
+        );
+        g = room_map_with_cell(Vec2::new(2.0, 1.1));
+        assert!(
+            check_poi(
+                &g,
+                Vec2::new(2.0, 3.0),
+                Some(std::f64::consts::FRAC_PI_2),
+                &RULE
+            )
+            .is_ok()
+        );
+    }
+
+    /// [`room`] with one more occupied cell, the one holding `at`.
+    fn room_map_with_cell(at: Vec2) -> OccupancyGrid {
+        let mut g = room();
+        let x = (at.x / 0.05).floor() as u32;
+        let y = (at.y / 0.05).floor() as u32;
+        g.set(x, y, 100);
+        g
     }
 
     #[test]
