@@ -36,7 +36,7 @@ pub use error::RecorderError;
 pub use features::RemovedFeature;
 pub use journal::journal_path_for;
 pub use params::{EndPoint, RecorderParams, StartPoint};
-pub use pilot::{GuidedRoute, PilotParams, record_guided};
+pub use pilot::{GuidedDrive, GuidedRoute, GuidedStep, PilotParams, parse_via, record_guided};
 pub use session::{AcceptedPose, PendingCue, PoseVerdict, RecordingSession, RejectCounts};
 pub use sim_drive::{DRIVE_DT_S, DrivenPose, SimSite, SimTeleop, record_script, script_start_pose};
 pub use store::{CommitOutcome, RouteStore, undo_path_for};

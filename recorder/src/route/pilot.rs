@@ -68,6 +68,22 @@ pub struct GuidedRoute {
     pub environment: Environment,
 }
 
+/// Waypoints written `"X,Y;X,Y"` in metres (`--via`, and the TUI's guided
+/// recording); empty parts are skipped, so `""` is no waypoint.
+pub fn parse_via(text: &str) -> Result<Vec<Vec2>, String> {
+    text.split(';')
+        .map(str::trim)
+        .filter(|p| !p.is_empty())
+        .map(|p| {
+            let n: Option<Vec<f64>> = p.split(',').map(|x| x.trim().parse().ok()).collect();
+            match n.as_deref() {
+                Some([x, y]) if x.is_finite() && y.is_finite() => Ok(Vec2::new(*x, *y)),
+                _ => Err(format!("`{p}` in the waypoints is not X,Y")),
+            }
+        })
+        .collect()
+}
+
 /// The POI's position and its `yaw_deg`, if the technician gave one.
 fn poi(graph: &RouteGraph, name: &str) -> Result<(u64, Vec2, Option<f64>), RecorderError> {
     let node = graph
@@ -154,94 +170,214 @@ pub fn record_guided(
     map_sha256: String,
     params: &PilotParams,
 ) -> Result<(RecordedRoute, Vec<DrivenPose>), RecorderError> {
-    let graph = RouteGraph::load(routes)?;
-    let (_, from_at, from_yaw) = poi(&graph, &route.from)?;
-    let (_, to_at, _) = poi(&graph, &route.to)?;
-    if route.from == route.to {
-        return Err(RecorderError::Simulation(format!(
-            "--from and --to are both `{}`: a route joins two POIs",
-            route.from
-        )));
-    }
-    let mut points = vec![from_at];
-    points.extend(route.via.iter().copied());
-    points.push(to_at);
-    let footprint = &site.robot.footprint;
-    check_legs(
-        &site.maps.navigability,
-        &points,
-        footprint.length_m,
-        footprint.width_m,
-        params.check_step_m,
-    )?;
-    let path = Path::new(&points);
-    let first = points[1] - points[0];
-    let start_yaw = from_yaw.unwrap_or_else(|| first.y.atan2(first.x));
-    let start = Pose2::new(from_at.x, from_at.y, wrap_angle(start_yaw));
-    let mut teleop = SimTeleop::new(site, start, seed, 0.0)?;
-    let mut session = RecordingSession::start(
-        routes,
-        RecorderParams::default(),
-        StartPoint::ExistingPoi(route.from.clone()),
-    )?;
-    let driven = drive(&mut teleop, &mut session, &path, route, params, start);
-    let finished = driven.and_then(|ticks| {
-        let r = session.finish(
-            EndPoint::NewPoi(route.to.clone()),
-            route.two_way,
-            recorded_at,
-            map_sha256,
-        )?;
-        Ok((r, ticks))
-    });
-    if finished.is_err()
-        && let Some(journal) = session.journal_path()
-    {
-        let _ = std::fs::remove_file(journal);
-    }
-    finished
+    let mut drive = GuidedDrive::start(site, routes, route, seed, params)?;
+    while drive.step()? == GuidedStep::Driving {}
+    drive.finish(recorded_at, map_sha256)
 }
 
-fn drive(
-    teleop: &mut SimTeleop,
-    session: &mut RecordingSession,
-    path: &Path,
-    route: &GuidedRoute,
-    params: &PilotParams,
-    start: Pose2,
-) -> Result<Vec<DrivenPose>, RecorderError> {
-    session.set_environment(route.environment)?;
-    session.push_pose(0.0, start, 1.0)?;
-    let mut ticks = vec![teleop.last()];
-    // Long enough for a slow drive with every turn made on the spot.
-    let max_ticks = ((path.length_m() / params.creep_mps.max(0.01)) / DRIVE_DT_S) as usize + 3000;
-    let mut station_m = 0.0;
-    let mut pose = start;
-    let end = path.point_at(path.length_m());
-    for _ in 0..max_ticks {
-        station_m = path.project(pose.position(), station_m);
-        if path.length_m() - station_m <= params.end_tolerance_m
-            || (pose.position() - end).norm() <= params.end_tolerance_m
-        {
-            return Ok(ticks);
+/// What one [`GuidedDrive::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GuidedStep {
+    /// One more tick driven.
+    Driving,
+    /// The robot stands on the last POI: [`GuidedDrive::finish`] it.
+    Arrived,
+}
+
+/// A guided recording in progress, one tick at a time: [`record_guided`]
+/// runs it to the end, the TUI steps it a few ticks per frame to show the
+/// drive. Every error (a collision, the end not reached, the journal) removes
+/// the journal, as [`record_guided`] does.
+#[derive(Debug)]
+pub struct GuidedDrive {
+    teleop: SimTeleop,
+    session: RecordingSession,
+    path: Path,
+    route: GuidedRoute,
+    params: PilotParams,
+    ticks: Vec<DrivenPose>,
+    /// Long enough for a slow drive with every turn made on the spot.
+    max_ticks: usize,
+    steps: usize,
+    station_m: f64,
+    pose: Pose2,
+    end: Vec2,
+    arrived: bool,
+}
+
+impl GuidedDrive {
+    /// Checks the route (both POIs known and distinct, every leg clear of
+    /// the walls), puts the simulated robot on the first POI and starts the
+    /// journaled session on `routes`. Nothing is written if this fails.
+    pub fn start(
+        site: &SimSite,
+        routes: &std::path::Path,
+        route: &GuidedRoute,
+        seed: u64,
+        params: &PilotParams,
+    ) -> Result<Self, RecorderError> {
+        let graph = RouteGraph::load(routes)?;
+        let (_, from_at, from_yaw) = poi(&graph, &route.from)?;
+        let (_, to_at, _) = poi(&graph, &route.to)?;
+        if route.from == route.to {
+            return Err(RecorderError::Simulation(format!(
+                "--from and --to are both `{}`: a route joins two POIs",
+                route.from
+            )));
         }
-        let (v, omega) = steer(path, pose, station_m, params);
-        let d = teleop.drive(v, omega, DRIVE_DT_S);
+        let mut points = vec![from_at];
+        points.extend(route.via.iter().copied());
+        points.push(to_at);
+        let footprint = &site.robot.footprint;
+        check_legs(
+            &site.maps.navigability,
+            &points,
+            footprint.length_m,
+            footprint.width_m,
+            params.check_step_m,
+        )?;
+        let path = Path::new(&points);
+        let first = points[1] - points[0];
+        let start_yaw = from_yaw.unwrap_or_else(|| first.y.atan2(first.x));
+        let start = Pose2::new(from_at.x, from_at.y, wrap_angle(start_yaw));
+        let teleop = SimTeleop::new(site, start, seed, 0.0)?;
+        let session = RecordingSession::start(
+            routes,
+            RecorderParams::default(),
+            StartPoint::ExistingPoi(route.from.clone()),
+        )?;
+        let max_ticks =
+            ((path.length_m() / params.creep_mps.max(0.01)) / DRIVE_DT_S) as usize + 3000;
+        let mut drive = Self {
+            ticks: vec![teleop.last()],
+            teleop,
+            session,
+            end: path.point_at(path.length_m()),
+            path,
+            route: route.clone(),
+            params: *params,
+            max_ticks,
+            steps: 0,
+            station_m: 0.0,
+            pose: start,
+            arrived: false,
+        };
+        let begun = drive
+            .session
+            .set_environment(route.environment)
+            .and_then(|()| drive.session.push_pose(0.0, start, 1.0));
+        if let Err(e) = begun {
+            drive.abandon();
+            return Err(e);
+        }
+        Ok(drive)
+    }
+
+    /// Drives one tick towards the last POI, or tells that it is there.
+    pub fn step(&mut self) -> Result<GuidedStep, RecorderError> {
+        let stepped = self.step_inner();
+        if stepped.is_err() {
+            self.remove_journal();
+        }
+        stepped
+    }
+
+    fn step_inner(&mut self) -> Result<GuidedStep, RecorderError> {
+        if self.arrived {
+            return Ok(GuidedStep::Arrived);
+        }
+        if self.steps >= self.max_ticks {
+            return Err(RecorderError::Simulation(format!(
+                "the pilot did not reach `{}` in {} ticks (it stopped {:.2} m short)",
+                self.route.to,
+                self.max_ticks,
+                (self.pose.position() - self.end).norm()
+            )));
+        }
+        self.steps += 1;
+        let (path, p) = (&self.path, &self.params);
+        self.station_m = path.project(self.pose.position(), self.station_m);
+        if path.length_m() - self.station_m <= p.end_tolerance_m
+            || (self.pose.position() - self.end).norm() <= p.end_tolerance_m
+        {
+            self.arrived = true;
+            return Ok(GuidedStep::Arrived);
+        }
+        let (v, omega) = steer(path, self.pose, self.station_m, p);
+        let d = self.teleop.drive(v, omega, DRIVE_DT_S);
         if d.collided {
             return Err(RecorderError::Simulation(format!(
                 "the pilot hit something at ({:.2}, {:.2}) m, t = {:.1} s; add --via waypoints to keep it off the walls",
                 d.truth.x_m, d.truth.y_m, d.t_s
             )));
         }
-        session.push_pose(d.t_s, d.pose, d.quality)?;
-        pose = d.pose;
-        ticks.push(d);
+        self.session.push_pose(d.t_s, d.pose, d.quality)?;
+        self.pose = d.pose;
+        self.ticks.push(d);
+        Ok(GuidedStep::Driving)
     }
-    Err(RecorderError::Simulation(format!(
-        "the pilot did not reach `{}` in {max_ticks} ticks (it stopped {:.2} m short)",
-        route.to,
-        (pose.position() - end).norm()
-    )))
+
+    /// The finished route, ready to commit, and the drive's ticks; only once
+    /// [`step`](Self::step) said [`GuidedStep::Arrived`].
+    pub fn finish(
+        mut self,
+        recorded_at: String,
+        map_sha256: String,
+    ) -> Result<(RecordedRoute, Vec<DrivenPose>), RecorderError> {
+        if !self.arrived {
+            self.abandon();
+            return Err(RecorderError::Simulation(format!(
+                "the pilot has not reached `{}` yet",
+                self.route.to
+            )));
+        }
+        let finished = self.session.finish(
+            EndPoint::NewPoi(self.route.to.clone()),
+            self.route.two_way,
+            recorded_at,
+            map_sha256,
+        );
+        match finished {
+            Ok(r) => Ok((r, std::mem::take(&mut self.ticks))),
+            Err(e) => {
+                self.remove_journal();
+                Err(e)
+            }
+        }
+    }
+
+    /// Stops the drive and removes its journal (nothing is recorded).
+    pub fn abandon(&mut self) {
+        self.arrived = false;
+        self.remove_journal();
+    }
+
+    fn remove_journal(&self) {
+        if let Some(journal) = self.session.journal_path() {
+            let _ = std::fs::remove_file(journal);
+        }
+    }
+
+    /// What is being driven.
+    pub fn route(&self) -> &GuidedRoute {
+        &self.route
+    }
+
+    /// How far along the waypoint polyline the robot is, and its length, m.
+    pub fn progress_m(&self) -> (f64, f64) {
+        (self.station_m, self.path.length_m())
+    }
+
+    /// The drive so far, one entry per tick (the localized pose, its quality
+    /// and the truth).
+    pub fn ticks(&self) -> &[DrivenPose] {
+        &self.ticks
+    }
+
+    /// The session the poses go into (what will become the edge).
+    pub fn session(&self) -> &RecordingSession {
+        &self.session
+    }
 }
 
 #[cfg(test)]
@@ -277,6 +413,18 @@ mod tests {
             )
             .is_ok()
         );
+    }
+
+    #[test]
+    fn waypoints_are_parsed_and_bad_ones_named() {
+        assert_eq!(
+            parse_via(" 12.5,1.5 ; 3,-4;").unwrap(),
+            vec![Vec2::new(12.5, 1.5), Vec2::new(3.0, -4.0)]
+        );
+        assert!(parse_via("").unwrap().is_empty());
+        let e = parse_via("1,2;3").unwrap_err();
+        assert!(e.contains("`3`"), "{e}");
+        assert!(parse_via("1,nan").is_err());
     }
 
     #[test]

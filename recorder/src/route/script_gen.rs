@@ -49,6 +49,7 @@ impl Default for PursuitParams {
 }
 
 /// A polyline with its stations (also the guided pilot's, `pilot.rs`).
+#[derive(Debug, Clone)]
 pub(crate) struct Path {
     points: Vec<Vec2>,
     stations_m: Vec<f64>,

@@ -13,11 +13,10 @@
 //! `record` asks for `--journal recover` or `--journal discard`.
 
 use budde_core::config::{Site, Source};
-use budde_core::geom::Vec2;
 use budde_core::planning::routes::Environment;
 use budde_recorder::route::{
     CommitOutcome, EndPoint, GuidedRoute, PilotParams, RecordedRoute, RecordingSession, RouteStore,
-    SimSite, TeleopScript, journal_path_for, record_guided, record_script,
+    SimSite, TeleopScript, journal_path_for, parse_via, record_guided, record_script,
 };
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
@@ -149,21 +148,6 @@ pub fn undo(routes: &Path) -> ExitCode {
         }
         Err(e) => fail(e),
     }
-}
-
-/// `"X,Y;X,Y"` → points.
-fn parse_via(text: &str) -> Result<Vec<Vec2>, String> {
-    text.split(';')
-        .map(str::trim)
-        .filter(|p| !p.is_empty())
-        .map(|p| {
-            let n: Option<Vec<f64>> = p.split(',').map(|x| x.trim().parse().ok()).collect();
-            match n.as_deref() {
-                Some([x, y]) if x.is_finite() && y.is_finite() => Ok(Vec2::new(*x, *y)),
-                _ => Err(format!("`{p}` in --via is not X,Y")),
-            }
-        })
-        .collect()
 }
 
 fn now_rfc3339() -> String {
