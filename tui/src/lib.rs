@@ -1,4 +1,6 @@
 //! The technician's terminal UI (`budde tui`, SPEC §1–§3, issue 7 items 2–3),
-//! as a library so its screens can be tested on ratatui's `TestBackend`.
+//! as a library so its screens can be tested on ratatui's `TestBackend`, and
+//! the site set-up steps (`setup`) that the command line and the TUI share.
 
 pub mod app;
+pub mod setup;

@@ -5,12 +5,11 @@
 //! `validate` of the site alone, and a cut-off recording's journal that
 //! blocks nothing.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+use common::slam::slam_project as project;
+use std::path::Path;
+use std::process::Command;
 
 fn budde(dir: &Path, args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_budde"))
@@ -23,71 +22,6 @@ fn budde(dir: &Path, args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
-}
-
-const RES_M: f64 = 0.05;
-const ORIGIN: (f64, f64) = (-2.0, -3.0);
-
-/// A 24 × 14 m SLAM-style map: unknown outside, 0.1 m walls, a 3 m wide
-/// corridor along y ∈ [0, 3] from x = 0 to 20, and a 5 × 5 m room above it
-/// (y ∈ [3.1, 8.1], x ∈ [10, 15]) behind a 1.0 m door at x ∈ [12, 13].
-fn write_slam_map(dir: &Path) {
-    let (w, h) = (480usize, 280usize);
-    let mut px = vec![205u8; w * h]; // unknown
-    let cell = |x_m: f64, y_m: f64| {
-        (
-            ((x_m - ORIGIN.0) / RES_M).floor() as isize,
-            ((y_m - ORIGIN.1) / RES_M).floor() as isize,
-        )
-    };
-    let mut fill = |x0: f64, y0: f64, x1: f64, y1: f64, v: u8| {
-        let (cx0, cy0) = cell(x0, y0);
-        let (cx1, cy1) = cell(x1, y1);
-        for cy in cy0..cy1 {
-            for cx in cx0..cx1 {
-                // PGM rows top first.
-                let row = h as isize - 1 - cy;
-                px[row as usize * w + cx as usize] = v;
-            }
-        }
-    };
-    // Walls (occupied) around corridor and room, then the free insides.
-    fill(-0.1, -0.1, 20.1, 3.1, 0);
-    fill(9.9, 3.0, 15.1, 8.2, 0);
-    fill(0.0, 0.0, 20.0, 3.0, 254);
-    fill(10.0, 3.1, 15.0, 8.1, 254);
-    fill(12.0, 2.9, 13.0, 3.2, 254); // the door
-    let mut bytes =
-        format!("P5\n# CREATOR: map_saver {RES_M:.3} m/pix\n{w} {h}\n255\n").into_bytes();
-    bytes.extend_from_slice(&px);
-    std::fs::create_dir_all(dir).expect("mkdir");
-    std::fs::write(dir.join("clinic.pgm"), bytes).expect("pgm");
-    std::fs::write(
-        dir.join("clinic.yaml"),
-        format!(
-            "image: clinic.pgm\nmode: trinary\nresolution: {RES_M}\norigin: [{}, {}, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.25\n",
-            ORIGIN.0, ORIGIN.1
-        ),
-    )
-    .expect("yaml");
-}
-
-fn project() -> tempfile::TempDir {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    for sub in ["robots", "profiles"] {
-        let to = tmp.path().join("missions").join(sub);
-        std::fs::create_dir_all(&to).expect("mkdir");
-        for e in std::fs::read_dir(root().join("missions").join(sub))
-            .expect("read")
-            .flatten()
-        {
-            std::fs::copy(e.path(), to.join(e.file_name())).expect("copy");
-        }
-    }
-    std::fs::create_dir_all(tmp.path().join("maps")).expect("maps");
-    std::fs::create_dir_all(tmp.path().join("schemas")).expect("schemas");
-    write_slam_map(&tmp.path().join("slam"));
-    tmp
 }
 
 #[test]

@@ -96,7 +96,7 @@ impl Target {
         let map_yaml = dir.join(&parsed.map);
         let map_image = std::fs::read_to_string(&map_yaml)
             .ok()
-            .and_then(|t| crate::cmd::site::image_of(&t))
+            .and_then(|t| budde_tui::setup::new_site::image_of(&t))
             .map(|img| map_yaml.parent().unwrap_or(Path::new(".")).join(img));
         Ok(Target {
             site_toml,

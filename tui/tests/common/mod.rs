@@ -3,6 +3,8 @@
 //! rendering on `TestBackend`, keys, and scripted run frames.
 #![allow(dead_code)] // Each test binary uses a different subset.
 
+pub mod slam;
+
 use budde_core::control::TetherMode;
 use budde_core::geom::{Pose2, Vec2};
 use budde_core::planning::plan::MissionPlan;

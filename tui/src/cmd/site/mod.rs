@@ -9,39 +9,19 @@
 //! - `site poi maps/<name> add|move|remove|list`: POIs are named nodes of the
 //!   route graph, checked where they are made (footprint free, room for the
 //!   user d0 behind the robot), written atomically.
+//!
+//! The checks and the writing live in `budde_tui::setup`, which the TUI's
+//! new-site form and POI editor call too; these modules parse and print.
 mod new;
 mod poi;
 
-pub(crate) use new::image_of;
 pub use new::{NewArgs, new_site};
 pub use poi::{PoiAction, PoiArgs, poi};
 
-use std::path::Path;
 use std::process::ExitCode;
 
 fn fail_with_help(message: impl std::fmt::Display, help: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {message}");
     eprintln!("  help: {help}");
     ExitCode::from(1)
-}
-
-/// A failure of a site command: what went wrong and how to fix it.
-#[derive(Debug)]
-struct SiteError {
-    message: String,
-    help: String,
-}
-
-fn err(message: impl Into<String>, help: impl Into<String>) -> SiteError {
-    SiteError {
-        message: message.into(),
-        help: help.into(),
-    }
-}
-
-fn io_err(what: &str, path: &Path, e: &std::io::Error) -> SiteError {
-    err(
-        format!("cannot {what} {}: {e}", path.display()),
-        "check the path and its permissions",
-    )
 }
