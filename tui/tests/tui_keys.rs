@@ -37,6 +37,27 @@ fn app_in(scope: Scope) -> (tempfile::TempDir, App) {
             press(&mut app, KeyCode::Enter);
             press(&mut app, KeyCode::Char('n'));
         }
+        Scope::PoiEdit => press(&mut app, KeyCode::Char('p')),
+        Scope::GuidedPick => {
+            press(&mut app, KeyCode::Char('r'));
+            press(&mut app, KeyCode::Char('p'));
+        }
+        Scope::Form => press(&mut app, KeyCode::Char('s')),
+        Scope::Guided => {
+            // The pilot needs the simulator: the clinic site, from the
+            // entrance through the door to radiology.
+            let project = slam::slam_project();
+            let site = slam::clinic_site(project.path());
+            let mut app = slam::sim_app(project.path(), &site);
+            press(&mut app, KeyCode::Char('r'));
+            press(&mut app, KeyCode::Char('p'));
+            press(&mut app, KeyCode::Char('v'));
+            type_text(&mut app, "12.5,1.5");
+            press(&mut app, KeyCode::Enter);
+            press(&mut app, KeyCode::Enter);
+            assert!(app.guided.is_driving(), "{}", app.record.message);
+            return (project, app);
+        }
     }
     (dir, app)
 }
@@ -56,7 +77,7 @@ fn every_binding_is_in_the_key_bar_and_the_help() {
             .collect::<Vec<_>>()
             .join("\n");
         // The help overlay: `?` (typed text in a text field, so set directly there).
-        if scope == Scope::Text {
+        if matches!(scope, Scope::Text | Scope::Form) {
             app.show_help = true;
         } else {
             press(&mut app, KeyCode::Char('?'));
@@ -104,7 +125,7 @@ fn q_quits_from_every_screen_but_text_input() {
     for scope in Scope::ALL {
         let (_dir, mut app) = app_in(scope);
         let action = app.handle_key(KeyEvent::new(KeyCode::Char('q'), KeyModifiers::NONE));
-        let expected = if scope == Scope::Text {
+        let expected = if matches!(scope, Scope::Text | Scope::Form) {
             Action::Continue
         } else {
             Action::Quit

@@ -1,7 +1,8 @@
 //! The map view (SPEC §3 "Maps", "Route graph"): the navigability map as
 //! Braille dots, the route graph with POI labels, the selected mission's
 //! planned path, and while running the robot (with heading), the user,
-//! pedestrians, tracks and the local plan. Pan, zoom, recentre, follow.
+//! pedestrians, tracks and the local plan; the POI editor's outlines. Pan,
+//! zoom, recentre, follow.
 
 use budde_core::geom::{Pose2, Vec2};
 use budde_core::map::OccupancyGrid;
@@ -136,6 +137,8 @@ pub struct Overlay {
     pub local_plan: Vec<Vec2>,
     /// The edge being recorded.
     pub recording: Vec<Vec2>,
+    /// Closed outlines (the POI editor's footprint and user's room), each with its colour.
+    pub outlines: Vec<(Vec<Vec2>, Color)>,
 }
 
 /// Everything the map draws.
@@ -206,6 +209,11 @@ impl Widget for MapScene<'_> {
                 let o = self.overlay;
                 polyline(ctx, &o.recording, Color::LightYellow);
                 polyline(ctx, &o.local_plan, Color::LightGreen);
+                for (corners, color) in &o.outlines {
+                    let mut closed = corners.clone();
+                    closed.extend(corners.first().copied());
+                    polyline(ctx, &closed, *color);
+                }
                 ctx.layer();
                 let pts =
                     |v: &[Vec2]| -> Vec<(f64, f64)> { v.iter().map(|p| (p.x, p.y)).collect() };

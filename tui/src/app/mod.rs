@@ -3,28 +3,37 @@
 //! dispatching through the key table ([`keys`]), [`App::tick`] advancing a
 //! run or a recording by a number of steps (the event loop in [`terminal`]
 //! owns wall time, so the state logic stays deterministic), and
-//! `impl Widget for &App` drawing the current screen.
+//! `impl Widget for &App` drawing the current screen. Setting up a site
+//! (issue 13 item 11) adds the new-site form ([`site_form`]), the POI editor
+//! ([`poi_edit`]) and guided recording ([`guided`]), on `crate::setup` and
+//! the recorder's pilot as the command line is.
 
+pub mod guided;
 pub mod home;
 pub mod keys;
 pub mod map_view;
+pub mod poi_edit;
 pub mod profile_form;
 pub mod record;
 pub mod run;
 mod screen;
 pub mod sim_launcher;
 pub mod site;
+pub mod site_form;
 pub mod source;
 pub mod terminal;
 
+use guided::GuidedState;
 use home::{Catalog, EntryKind};
 use keys::{Command, Scope};
 use map_view::MapView;
+use poi_edit::PoiEditor;
 use profile_form::ProfileForm;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use record::RecordState;
 use run::RunState;
 use site::SiteData;
+use site_form::NewSiteForm;
 use source::Launcher;
 use std::path::{Path, PathBuf};
 
@@ -36,6 +45,8 @@ pub enum Mode {
     Record,
     Run,
     Profile,
+    /// The POI editor: a cursor on the map.
+    Poi,
 }
 
 /// What the event loop should do after a key.
@@ -65,6 +76,14 @@ pub enum Popup {
     RecoverJournal,
     /// The recorded edge replaces existing ones: the diff lines; save?
     ConfirmReplace(Vec<String>),
+    /// The new-site form.
+    NewSite(NewSiteForm),
+    /// Naming the POI added at the editor's cursor; the text typed so far.
+    NewPoiName(String),
+    /// Remove this POI?
+    ConfirmRemovePoi(String),
+    /// The waypoints of a guided recording, as typed.
+    Via(String),
 }
 
 /// The whole UI state.
@@ -84,6 +103,9 @@ pub struct App {
     pub record: RecordState,
     pub run: RunState,
     pub form: Option<ProfileForm>,
+    /// The POI editor, while it is open.
+    pub poi: Option<PoiEditor>,
+    pub guided: GuidedState,
     pub popup: Option<Popup>,
     pub show_help: bool,
     /// The last message for the technician (bottom line).
@@ -130,6 +152,8 @@ impl App {
             record: RecordState::default(),
             run: RunState::default(),
             form: None,
+            poi: None,
+            guided: GuidedState::default(),
             popup: None,
             show_help: false,
             status,
@@ -140,7 +164,10 @@ impl App {
     /// The scopes whose bindings are live now, most specific first.
     pub fn scopes(&self) -> Vec<Scope> {
         match &self.popup {
-            Some(Popup::NamePoi(_)) => return vec![Scope::Text],
+            Some(Popup::NamePoi(_) | Popup::NewPoiName(_) | Popup::Via(_)) => {
+                return vec![Scope::Text];
+            }
+            Some(Popup::NewSite(_)) => return vec![Scope::Form],
             Some(_) => return vec![Scope::Confirm, Scope::Global],
             None => {}
         }
@@ -150,11 +177,14 @@ impl App {
         let own = match self.mode {
             Mode::Home => Scope::Home,
             Mode::Map => Scope::Map,
+            Mode::Record if self.guided.is_driving() => Scope::Guided,
+            Mode::Record if self.guided.is_picking() => Scope::GuidedPick,
             Mode::Record if self.record.is_driving() => Scope::Record,
             Mode::Record => Scope::RecordPick,
             Mode::Run if self.run.is_running() => Scope::Running,
             Mode::Run => Scope::RunPick,
             Mode::Profile => Scope::Profile,
+            Mode::Poi => Scope::PoiEdit,
         };
         vec![own, Scope::Global]
     }
@@ -166,7 +196,20 @@ impl App {
             return Action::Quit;
         }
         let scopes = self.scopes();
-        let command = keys::lookup(&scopes, key.code);
+        let code = if scopes[0] == Scope::PoiEdit && key.modifiers.contains(KeyModifiers::SHIFT) {
+            shifted(key.code)
+        } else {
+            key.code
+        };
+        let command = keys::lookup(&scopes, code);
+        if scopes == [Scope::Form] {
+            match (command, key.code) {
+                (Some(c), _) => self.form_command(c),
+                (None, KeyCode::Char(ch)) => self.form_typed(ch),
+                _ => {}
+            }
+            return Action::Continue;
+        }
         if scopes == [Scope::Text] {
             match (command, key.code) {
                 (Some(c), _) => self.text_command(c),
@@ -185,9 +228,12 @@ impl App {
             c => match self.mode {
                 Mode::Home => self.home_command(c),
                 Mode::Map => self.map_command(c),
+                Mode::Record if self.guided.is_driving() => self.guided_command(c),
+                Mode::Record if self.guided.is_picking() => self.guided_pick_command(c),
                 Mode::Record => self.record_command(c),
                 Mode::Run => self.run_command(c),
                 Mode::Profile => self.profile_command(c),
+                Mode::Poi => self.poi_command(c),
             },
         }
         Action::Continue
@@ -196,6 +242,7 @@ impl App {
     /// Advances what is in progress by `steps` (run ticks or 0.1 s teleop steps).
     pub fn tick(&mut self, steps: u32) {
         match self.mode {
+            Mode::Record if self.guided.is_driving() => self.guided_tick(steps),
             Mode::Record => self.record_tick(steps),
             Mode::Run => self.run_tick(steps),
             _ => {}
@@ -205,6 +252,7 @@ impl App {
     /// How often the event loop should call [`tick`](Self::tick).
     pub fn step_rate(&self) -> StepRate {
         match self.mode {
+            Mode::Record if self.guided.is_driving() => StepRate::AsFastAsPossible,
             Mode::Record if self.record.is_driving() => StepRate::PerSecond(record::TELEOP_RATE_HZ),
             Mode::Run if self.run.is_running() && self.run.finished.is_none() => {
                 self.run.speed.rate()
@@ -223,6 +271,8 @@ impl App {
             Command::OpenRecord => self.enter_record(),
             Command::OpenRun => self.enter_run(),
             Command::NewProfile => self.open_profile(None),
+            Command::NewSite => self.open_new_site_form(),
+            Command::EditPois => self.enter_poi_editor(None),
             Command::EditProfile | Command::Select => {
                 let Some(e) = self.catalog.entries.get(self.home_selected) else {
                     return;
@@ -295,6 +345,7 @@ impl App {
                 }
             }
             Command::Follow => self.view.follow_robot = !self.view.follow_robot,
+            Command::EditPois => self.enter_poi_editor(Some(self.view.centre)),
             Command::Back => self.mode = Mode::Home,
             _ => {}
         }
@@ -305,17 +356,28 @@ impl App {
         match self.popup.take() {
             Some(Popup::RecoverJournal) => self.answer_recovery(yes),
             Some(Popup::ConfirmReplace(_)) => self.answer_replace(yes),
+            Some(Popup::ConfirmRemovePoi(name)) => self.answer_remove_poi(&name, yes),
             other => self.popup = other,
         }
     }
 
     fn text_command(&mut self, c: Command) {
-        if let Some(Popup::NamePoi(text)) = &mut self.popup {
+        if let Some(Popup::NamePoi(text) | Popup::NewPoiName(text) | Popup::Via(text)) =
+            &mut self.popup
+        {
             match c {
                 Command::Accept => {
-                    let name = text.trim().to_string();
-                    self.popup = None;
-                    self.record.end_name = (!name.is_empty()).then_some(name);
+                    let text = text.trim().to_string();
+                    match self.popup.take() {
+                        Some(Popup::NamePoi(_)) => {
+                            self.record.end_name = (!text.is_empty()).then_some(text);
+                        }
+                        Some(Popup::NewPoiName(_)) if !text.is_empty() => {
+                            self.add_poi_named(&text);
+                        }
+                        Some(Popup::Via(_)) => self.set_guided_via(text),
+                        _ => {}
+                    }
                 }
                 Command::Erase => {
                     text.pop();
@@ -330,7 +392,9 @@ impl App {
     }
 
     fn text_typed(&mut self, ch: char) {
-        if let Some(Popup::NamePoi(text)) = &mut self.popup {
+        if let Some(Popup::NamePoi(text) | Popup::NewPoiName(text) | Popup::Via(text)) =
+            &mut self.popup
+        {
             text.push(ch);
         } else if let Some(form) = &mut self.form {
             form.typed(ch);
@@ -378,5 +442,17 @@ impl App {
             },
             c => form.command(c),
         }
+    }
+}
+
+/// Shift with an arrow: the capital letter bound to the long cursor step
+/// (the key table matches codes, and crossterm reports shift apart).
+fn shifted(code: KeyCode) -> KeyCode {
+    match code {
+        KeyCode::Left => KeyCode::Char('H'),
+        KeyCode::Right => KeyCode::Char('L'),
+        KeyCode::Up => KeyCode::Char('K'),
+        KeyCode::Down => KeyCode::Char('J'),
+        other => other,
     }
 }

@@ -5,7 +5,8 @@
 //! [`RecordingSession`] (the growing edge is drawn live); `Enter` finishes
 //! and commits through [`RouteStore::commit_edge`], asking before it
 //! replaces edges; `u` undoes the last commit; a journal left by a cut-off
-//! recording is offered for recovery on entry.
+//! recording is offered for recovery on entry. `p` on the start POI opens a
+//! guided recording instead (`super::guided`).
 
 use super::map_view::{MapScene, MapView, Overlay};
 use super::source::TeleopSource;
@@ -82,6 +83,12 @@ impl RecordState {
         })
     }
 
+    /// Forgets the open routes file: it was changed by another writer (the
+    /// POI editor), and the store's copy of the graph must not be written back.
+    pub(super) fn close_store(&mut self) {
+        self.store = None;
+    }
+
     fn clear_drive(&mut self) {
         self.session = None;
         self.teleop = None;
@@ -145,7 +152,7 @@ impl App {
         }
     }
 
-    fn open_store(&mut self) {
+    pub(super) fn open_store(&mut self) {
         if self.record.store.is_some() {
             return;
         }
@@ -172,6 +179,11 @@ impl App {
                 Command::Start => {
                     if let Some(poi) = pois.get(r.pick_selected) {
                         self.start_recording(poi.clone());
+                    }
+                }
+                Command::Guided => {
+                    if let Some(poi) = pois.get(r.pick_selected) {
+                        self.open_guided(poi.clone());
                     }
                 }
                 Command::Undo => self.undo_edge(),
@@ -291,7 +303,7 @@ impl App {
         }
     }
 
-    fn commit(&mut self, route: RecordedRoute, replace: bool) {
+    pub(super) fn commit(&mut self, route: RecordedRoute, replace: bool) {
         let Some(store) = &mut self.record.store else {
             self.record.message = "the routes file is not open".into();
             self.record.pending = Some(route);
@@ -377,7 +389,7 @@ impl App {
         }
     }
 
-    fn after_routes_changed(&mut self) {
+    pub(super) fn after_routes_changed(&mut self) {
         if let Some(site) = &mut self.site
             && let Err(e) = site.reload_graph()
         {
@@ -387,6 +399,10 @@ impl App {
     }
 
     pub(super) fn render_record(&self, area: Rect, buf: &mut Buffer) {
+        if self.guided.is_driving() || self.guided.is_picking() {
+            self.render_guided(area, buf);
+            return;
+        }
         let [map_area, side] =
             Layout::horizontal([Constraint::Percentage(60), Constraint::Percentage(40)])
                 .areas(area);

@@ -338,6 +338,7 @@ impl App {
                 tracks: tel.tracks.iter().map(|t| t.position).collect(),
                 local_plan: tel.local_plan.iter().map(|p| p.position()).collect(),
                 recording: Vec::new(),
+                outlines: Vec::new(),
             }
         });
         MapScene {

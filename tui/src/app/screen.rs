@@ -55,6 +55,7 @@ impl App {
             Mode::Record => "record",
             Mode::Run => "run",
             Mode::Profile => "profile",
+            Mode::Poi => "POIs",
         };
         format!(" BUDD-e · site {site} · {screen}")
     }
@@ -83,17 +84,29 @@ impl App {
     }
 
     fn render_popup(&self, popup: &Popup, area: Rect, buf: &mut Buffer) {
+        let text_input = |text: &str| {
+            vec![
+                Line::from(format!("{text}▏")),
+                Line::styled(
+                    "Enter accepts, Esc cancels",
+                    Style::new().fg(Color::DarkGray),
+                ),
+            ]
+        };
         let (title, lines): (&str, Vec<Line<'_>>) = match popup {
-            Popup::NamePoi(text) => (
-                " name the end POI ",
-                vec![
-                    Line::from(format!("{text}▏")),
-                    Line::styled(
-                        "Enter accepts, Esc cancels",
-                        Style::new().fg(Color::DarkGray),
-                    ),
-                ],
+            Popup::NewSite(form) => {
+                App::render_new_site_form(form, area, buf);
+                return;
+            }
+            Popup::NewPoiName(text) => (" name the new POI ", text_input(text)),
+            Popup::Via(text) => (" waypoints: X,Y;X,Y in metres ", text_input(text)),
+            Popup::ConfirmRemovePoi(name) => (
+                " remove POI? ",
+                vec![Line::from(format!(
+                    "Remove POI `{name}` from the route graph? (y/n)"
+                ))],
             ),
+            Popup::NamePoi(text) => (" name the end POI ", text_input(text)),
             Popup::RecoverJournal => (
                 " cut-off recording found ",
                 vec![
@@ -166,6 +179,7 @@ impl Widget for &App {
                     form.render(&self.catalog, body, buf);
                 }
             }
+            Mode::Poi => self.render_poi(body, buf),
         }
         Line::styled(self.status.clone(), Style::new().fg(Color::Cyan)).render(status, buf);
         Paragraph::new(bar).render(bar_area, buf);

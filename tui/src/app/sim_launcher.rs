@@ -1,8 +1,9 @@
 //! The simulator behind the TUI (issue 7 items 2–3; SPEC §2, §5): dry runs
 //! of the real stack in `SimWorld` ([`SimRun`]) and record mode's teleop
 //! driving the simulated robot, localized from its sensors
-//! (`budde_recorder::route::SimTeleop`). `budde tui` uses it; so does the
-//! end-to-end test, with a quiet scenario.
+//! (`budde_recorder::route::SimTeleop`), and guided recordings by the pilot
+//! of `budde record --from --to` (`GuidedDrive`). `budde tui` uses it; so do
+//! the end-to-end and guided-recording tests, with a quiet scenario.
 
 use super::source::{Launcher, RunFrame, RunSource, TeleopSource, rfc3339_utc};
 use budde_core::config::validate::Validator;
@@ -10,7 +11,7 @@ use budde_core::geom::Pose2;
 use budde_core::run::{AckPolicy, DryRun, Outcome, RunConfig};
 use budde_core::sim::{SimScenario, WorldConfig};
 use budde_core::stack::SiteMaps;
-use budde_recorder::route::{SimSite, SimTeleop};
+use budde_recorder::route::{GuidedDrive, GuidedRoute, PilotParams, SimSite, SimTeleop};
 use std::path::{Path, PathBuf};
 
 /// Starts dry runs and teleop sessions in the simulator.
@@ -199,6 +200,18 @@ impl Launcher for SimLauncher {
         let site = self.teleop_site()?;
         let teleop = SimTeleop::new(site, start, seed, t0_s).map_err(|e| e.to_string())?;
         Ok(Box::new(teleop))
+    }
+
+    fn start_guided(&mut self, routes: &Path, route: &GuidedRoute) -> Result<GuidedDrive, String> {
+        let seed = self.teleop_seed;
+        let site = self.teleop_site()?;
+        GuidedDrive::start(site, routes, route, seed, &PilotParams::default())
+            .map_err(|e| e.to_string())
+    }
+
+    fn set_site(&mut self, site_dir: &Path) {
+        self.site_dir = site_dir.to_path_buf();
+        self.teleop_site = None;
     }
 
     fn recorded_at(&mut self) -> String {

@@ -7,6 +7,7 @@
 use budde_core::geom::{Pose2, wrap_angle};
 use budde_core::sim::GroundTruth;
 use budde_core::stack::Outputs;
+use budde_recorder::route::{GuidedDrive, GuidedRoute};
 use std::collections::VecDeque;
 use std::path::Path;
 
@@ -47,6 +48,17 @@ pub trait Launcher {
     fn start_teleop(&mut self, start: Pose2, t0_s: f64) -> Result<Box<dyn TeleopSource>, String>;
     /// The `recorded_at` stamp written on a new edge (RFC 3339, UTC).
     fn recorded_at(&mut self) -> String;
+    /// A guided recording into `routes`: the pilot of `budde record --from
+    /// --to` on the simulated robot, ready to step. Launchers without a
+    /// simulator cannot.
+    fn start_guided(&mut self, routes: &Path, route: &GuidedRoute) -> Result<GuidedDrive, String> {
+        let _ = (routes, route);
+        Err("guided recording needs the simulator (budde tui)".into())
+    }
+    /// The app works on another site from now on (one just created).
+    fn set_site(&mut self, site_dir: &Path) {
+        let _ = site_dir;
+    }
 }
 
 /// Replays frames built in advance (tests, demos).
