@@ -16,6 +16,10 @@ set -uo pipefail
 first="${1:?first floor seed}"
 last="${2:?last floor seed}"
 run_seed="${3:-901}"
+for n in "$first" "$last" "$run_seed"; do
+  [[ "$n" =~ ^[0-9]+$ ]] || { echo "error: seeds are whole numbers, got \`$n\`" >&2; echo "usage: tests/floor-campaign.sh FIRST LAST [RUN_SEED] [OUT_DIR]" >&2; exit 2; }
+done
+[ "$first" -le "$last" ] || { echo "error: FIRST ($first) is after LAST ($last)" >&2; exit 2; }
 here="$(cd "$(dirname "$0")/.." && pwd)"
 out="${4:-$here/target/floor-campaign}"
 budde="${BUDDE:-$here/target/release/budde}"
