@@ -183,3 +183,47 @@ fn hostile_input_stops_safely() {
         DwaOutput::NoViableTrajectory
     );
 }
+
+/// A plan along a circle of `radius_m` about the origin from angle 0 to `to_rad`
+/// (counter-clockwise), with 2 cm chords.
+fn arc_plan(radius_m: f64, to_rad: f64) -> budde_core::planning::plan::MissionPlan {
+    let n = (radius_m * to_rad / 0.02).ceil() as usize;
+    let points: Vec<Vec2> = (0..=n)
+        .map(|k| {
+            let a = to_rad * k as f64 / n as f64;
+            Vec2::new(radius_m * a.cos(), radius_m * a.sin())
+        })
+        .collect();
+    plan_through(&points)
+}
+
+#[test]
+fn through_a_turn_the_speed_is_capped_by_the_lateral_acceleration() {
+    // On a 2 m circle the cap is min(√(a_lat · r), ω_max · r) = min(√(0.5 · 2), 2) = 1 m/s
+    // (closed form; the plan's radius is read from its chords, within 1 %).
+    let (mut cm, mut dwa) = planners();
+    let map = map_where(-6.0, -6.0, 6.0, 6.0, |_| true);
+    let plan = arc_plan(2.0, std::f64::consts::PI);
+    let a = 1.0_f64; // 2 m along the arc, both halves of the window on it
+    let pose = Pose2::new(
+        2.0 * a.cos(),
+        2.0 * a.sin(),
+        a + std::f64::consts::FRAC_PI_2,
+    );
+    cm.update(pose, &map, &[], pose.position());
+    let (v, _, _) = cmd(&dwa.plan(pose, 1.0, 0.5, &cm, &plan, 2.0));
+    assert!(v <= 1.0 * 1.01, "v = {v}");
+    assert!(v > 0.9, "the cap, not a stop: v = {v}");
+    // On a 6 m circle the cap is √3 = 1.73 m/s, above the 1.5 m/s speed cap:
+    // the window's top (1.0 + 0.08) is reachable.
+    let plan = arc_plan(6.0, 1.5);
+    let pose = Pose2::new(
+        6.0 * 0.5_f64.cos(),
+        6.0 * 0.5_f64.sin(),
+        0.5 + std::f64::consts::FRAC_PI_2,
+    );
+    let map = map_where(-8.0, -8.0, 8.0, 8.0, |_| true);
+    cm.update(pose, &map, &[], pose.position());
+    let (v, _, _) = cmd(&dwa.plan(pose, 1.0, 1.0 / 6.0, &cm, &plan, 3.0));
+    assert!((v - 1.08).abs() < 1e-9, "v = {v}");
+}

@@ -195,7 +195,7 @@ fn robot_stops_at_a_wall_and_never_tunnels() {
         if sim.collided() && collided_at.is_none() {
             collided_at = Some(k);
         }
-        // Front face (0.3 m ahead) never enters the wall face at y = 49.9 (5 cm sample discs).
+        // Front face (0.3 m ahead) never enters the wall face at y = 49.9.
         assert!(sim.pose().y_m + 0.3 < 49.9, "y {}", sim.pose().y_m);
     }
     assert!(collided_at.is_some());
@@ -205,6 +205,32 @@ fn robot_stops_at_a_wall_and_never_tunnels() {
         sim.pose().y_m
     );
     assert!(sim.world_clearance_m(&world) >= 0.0);
+    // Contact is the body's, grown by at most half the outline's spacing
+    // (5 mm), plus one 10 ms sub-step of travel at 1.5 m/s (15 mm).
+    assert!(
+        sim.pose().y_m + 0.3 > 49.9 - 0.005 - 0.015 - 1e-9,
+        "stopped short of the wall: front face at {}",
+        sim.pose().y_m + 0.3
+    );
+}
+
+#[test]
+fn a_pass_close_beside_a_wall_is_not_a_collision() {
+    // Wall face at y = 49.9; the robot's left side 3 cm from it, driving along it.
+    let world = open_world();
+    let mut sim = RobotSim::new(
+        &robot(),
+        Pose2::new(-5.0, 49.9 - 0.3 - 0.03, 0.0),
+        RobotDynamicsParams::default(),
+    )
+    .unwrap();
+    for k in 0..60 {
+        sim.step(k as f64 * 0.1, 1.0, 0.0, 0.1, &world, &[]);
+        assert!(!sim.collided(), "collided at {:?}", sim.pose());
+    }
+    assert!(sim.pose().x_m > -5.0 + 2.0, "it drove on: {:?}", sim.pose());
+    let clearance = sim.world_clearance_m(&world);
+    assert!((clearance - 0.03).abs() < 0.002, "clearance {clearance}");
 }
 
 #[test]

@@ -17,6 +17,8 @@ use crate::sim::{PersonShape, World};
 pub const GRAVITY_MPS2: f64 = 9.806_65;
 /// Sub-step of the pose, yaw and pitch integration (the plant runs 1 ms RK4 inside).
 pub const ROBOT_SUBSTEP_S: f64 = 0.01;
+/// Spacing of the footprint outline's samples for contact and clearance, m.
+pub const OUTLINE_SPACING_M: f64 = 0.01;
 
 /// Constants of the yaw and pitch models (ours: the paper identifies only the speed).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -256,11 +258,11 @@ impl RobotSim {
         self.yaw_rate_rps = 0.0;
     }
 
-    /// Points on the footprint's outline, spaced ≤ 7.5 cm.
+    /// Points on the footprint's outline, spaced ≤ [`OUTLINE_SPACING_M`].
     pub fn outline(&self, pose: Pose2) -> Vec<Vec2> {
         let (hl, hw) = (self.half_length_m, self.half_width_m);
-        let nx = ((2.0 * hl / 0.075).ceil() as usize).max(1);
-        let ny = ((2.0 * hw / 0.075).ceil() as usize).max(1);
+        let nx = ((2.0 * hl / OUTLINE_SPACING_M).ceil() as usize).max(1);
+        let ny = ((2.0 * hw / OUTLINE_SPACING_M).ceil() as usize).max(1);
         let mut pts = Vec::with_capacity(2 * (nx + ny));
         for i in 0..nx {
             let x = -hl + 2.0 * hl * i as f64 / nx as f64;
@@ -283,9 +285,12 @@ impl RobotSim {
         dx.hypot(dy)
     }
 
-    /// Whether the footprint at `pose` overlaps a solid or a person. Simplified:
-    /// the outline is sampled every ≤ 7.5 cm with 5 cm discs (a solid thinner
-    /// than ~1 cm poking exactly between two samples could be missed).
+    /// Whether the footprint at `pose` touches a solid or a person. The
+    /// outline is sampled every ≤ [`OUTLINE_SPACING_M`] with discs of half
+    /// that radius: every point of the outline lies in a disc, so a solid that
+    /// reaches the outline is found, and the body is grown by at most 5 mm.
+    /// (Until this was fixed the discs were 5 cm on a 7.5 cm spacing, which
+    /// counted a pass 4 cm from a wall as a collision.)
     pub fn footprint_hits(&self, pose: Pose2, world: &World, people: &[PersonShape]) -> bool {
         if people
             .iter()
@@ -299,7 +304,7 @@ impl RobotSim {
         }
         self.outline(pose)
             .into_iter()
-            .any(|p| world.is_blocked_2d(p, 0.05))
+            .any(|p| world.is_blocked_2d(p, 0.5 * OUTLINE_SPACING_M))
     }
 
     /// Clearance of the footprint to the world's solids, m (negative when overlapping).

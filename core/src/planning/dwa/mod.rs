@@ -28,9 +28,20 @@
 //!   command, not what the wheels do;
 //! - through narrow places of the plan (a doorway) the speed is capped at
 //!   `narrow_speed_mps`, with a braking profile before them;
+//! - through the plan's turns the speed is capped by a lateral acceleration
+//!   (`turn_lateral_accel_mps2`) and the yaw-rate cap, with the same braking
+//!   profile before them: the constant arcs of the window cannot follow a
+//!   corner at speed, and a self-balancing robot brakes late;
 //! - people the tracker sees moving are checked where they will be at each
-//!   step ([`MovingObstacle`]), since the costmap only holds where they are.
+//!   step ([`MovingObstacle`]), since the costmap only holds where they are;
+//! - a yaw rate is viable only if the footprint stays free while the robot
+//!   turns at it for the plant's lag (`stop_time_s`) at its *measured* speed:
+//!   the yaw rate follows a command within 0.15 s, the speed of a
+//!   self-balancing robot within seconds, so a robot starting from rest by a
+//!   doorway's jamb first turns nearly on the spot.
 
+#[cfg(test)]
+mod caps_tests;
 #[cfg(test)]
 mod collision_tests;
 mod footprint;
@@ -78,6 +89,9 @@ pub struct Dwa {
     near: Vec<NearPerson>,
     /// Each sample's score (`None`: not viable), v-major (reused buffer).
     scores: Vec<Option<f64>>,
+    /// Per yaw-rate sample, whether the turn at the measured speed over the
+    /// plant's lag keeps the footprint free (reused buffer).
+    lag_free: Vec<bool>,
     /// Whether far people are rejected cheaply (off only to test the bounds).
     filter_people: bool,
 }
@@ -98,6 +112,7 @@ impl Dwa {
             footprint: None,
             near: Vec::new(),
             scores: Vec::new(),
+            lag_free: Vec::new(),
             filter_people: true,
         })
     }
@@ -174,11 +189,15 @@ impl Dwa {
         if to_stop_m <= 0.0 && v_mps.abs() <= p.stopped_speed_mps {
             return DwaOutput::GoalReached;
         }
-        let narrow_cap = narrow_cap_mps(p, costmap, plan, pose, now.station_m);
+        // The robot rolls this far before a lower command takes hold (the
+        // plant's lag), so the braking profiles start that much earlier.
+        let lag_m = v_measured_mps.abs() * p.stop_time_s;
+        let narrow_cap = narrow_cap_mps(p, costmap, plan, pose, now.station_m, lag_m);
         let window = self
             .dynamic_window(v_mps, omega_rps)
             .with_v_cap((2.0 * p.goal_decel_mps2 * to_stop_m).sqrt())
-            .with_v_cap(narrow_cap);
+            .with_v_cap(narrow_cap)
+            .with_v_cap(turn_cap_mps(p, plan, pose, now.station_m, lag_m));
         let min_travel_m = p.min_travel_m.min(to_stop_m);
         self.ensure_footprint(costmap);
         let Some((_, footprint)) = &self.footprint else {
@@ -216,10 +235,23 @@ impl Dwa {
         if !footprint.is_free(costmap, pose.x_m, pose.y_m, c0, s0) {
             return DwaOutput::NoViableTrajectory;
         }
+        // The robot goes on at its measured speed for the plant's lag while
+        // its yaw rate follows at once: near a wall, a yaw rate whose turn
+        // at that speed sweeps a corner into it is not viable at any v.
+        let n_omega = p.omega_samples;
+        self.lag_free.clear();
+        let clear_m = footprint.clear_distance_m(costmap, pose.x_m, pose.y_m);
+        let lag_travel_m = v_measured_mps.abs() * p.stop_time_s;
+        for j in 0..n_omega {
+            let w = window.omega_sample(j, n_omega);
+            let free = clear_m > lag_travel_m
+                || lag_prefix_free(footprint, costmap, pose, v_measured_mps, w, p.stop_time_s);
+            self.lag_free.push(free);
+        }
+        let lag_free = &self.lag_free;
         // Every sample is scored independently, the rows of v in parallel;
         // the choice is then made in the sample order with the strict tie
         // rule, so it does not depend on the thread count.
-        let n_omega = p.omega_samples;
         self.scores.clear();
         self.scores.resize(p.v_samples * n_omega, None);
         self.scores
@@ -231,6 +263,9 @@ impl Dwa {
                     return;
                 }
                 for (j, score) in row.iter_mut().enumerate() {
+                    if !lag_free[j] {
+                        continue;
+                    }
                     let w = window.omega_sample(j, n_omega);
                     *score = evaluate(
                         p,
@@ -322,9 +357,10 @@ fn narrow_cap_mps(
     plan: &MissionPlan,
     pose: Pose2,
     station_m: f64,
+    lag_m: f64,
 ) -> f64 {
     let vn = p.narrow_speed_mps;
-    let look_m = ((p.v_max_mps.powi(2) - vn * vn) / (2.0 * p.goal_decel_mps2)).max(0.0);
+    let look_m = ((p.v_max_mps.powi(2) - vn * vn) / (2.0 * p.goal_decel_mps2)).max(0.0) + lag_m;
     // Walls of the map only: beside a person the planner's people terms act.
     let reach_m = 0.5 * p.footprint_width_m + p.narrow_gap_m;
     let narrow = |q: crate::geom::Vec2| costmap.static_wall_within(q, reach_m);
@@ -335,10 +371,107 @@ fn narrow_cap_mps(
     let steps = ((end_m - station_m) / NARROW_STEP_M).ceil().max(0.0) as usize;
     (0..=steps)
         .map(|k| (k as f64 * NARROW_STEP_M).min(end_m - station_m))
-        .find(|&d| narrow(plan.point_at(station_m + d)))
-        .map_or(f64::INFINITY, |d| {
-            (vn * vn + 2.0 * p.goal_decel_mps2 * d).sqrt()
+        .filter_map(|d| {
+            let q = plan.point_at(station_m + d);
+            narrow(q).then(|| braking_cap(p, vn, approach_m(pose, q, d), lag_m))
         })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// How far the robot is from a place `along_m` ahead on the plan at `q`: the
+/// plan's distance, or the straight line if shorter (a robot that cuts a
+/// corner reaches the place sooner), metres.
+fn approach_m(pose: Pose2, q: crate::geom::Vec2, along_m: f64) -> f64 {
+    along_m.min((q - pose.position()).norm())
+}
+
+/// The braking profile into a place `d_m` away with speed cap `cap` there:
+/// `√(cap² + 2 · goal_decel · (d − lag))`, the lag the distance rolled before
+/// a lower command takes hold.
+fn braking_cap(p: &DwaParams, cap: f64, d_m: f64, lag_m: f64) -> f64 {
+    (cap * cap + 2.0 * p.goal_decel_mps2 * (d_m - lag_m).max(0.0)).sqrt()
+}
+
+/// The plan's turn radius centred at `station_m`: half the window's length
+/// over the angle between the chords of its two halves (∞ on a straight),
+/// metres. Chords, not segment headings, so a recorded route's small wiggles
+/// do not read as turns.
+fn turn_radius_m(plan: &MissionPlan, station_m: f64, window_m: f64) -> f64 {
+    let half = 0.5 * window_m;
+    if station_m - half < 0.0 || station_m + half > plan.length_m() {
+        return f64::INFINITY; // the plan's very ends: no turn to measure
+    }
+    let (a, m, b) = (
+        plan.point_at(station_m - half),
+        plan.point_at(station_m),
+        plan.point_at(station_m + half),
+    );
+    let (u, w) = (m - a, b - m);
+    let turn = crate::geom::wrap_angle(w.y.atan2(w.x) - u.y.atan2(u.x)).abs();
+    if turn < 1e-6 {
+        f64::INFINITY
+    } else {
+        half / turn
+    }
+}
+
+/// The speed cap from the plan's turns ahead (and at the robot's station):
+/// `min(√(a_lat · r), ω_max · r)` at a turn of radius `r`, and
+/// `√(cap² + 2 · goal_decel · d)` for a turn `d` metres ahead (∞ when none binds).
+fn turn_cap_mps(p: &DwaParams, plan: &MissionPlan, pose: Pose2, station_m: f64, lag_m: f64) -> f64 {
+    let at = |r: f64| {
+        (p.turn_lateral_accel_mps2 * r)
+            .sqrt()
+            .min(p.omega_max_rps * r)
+    };
+    let look_m = p.v_max_mps.powi(2) / (2.0 * p.goal_decel_mps2) + lag_m;
+    let end_m = plan.length_m().min(station_m + look_m);
+    let steps = ((end_m - station_m) / NARROW_STEP_M).ceil().max(0.0) as usize;
+    (0..=steps)
+        .map(|k| (k as f64 * NARROW_STEP_M).min((end_m - station_m).max(0.0)))
+        .map(|d| {
+            let cap = at(turn_radius_m(plan, station_m + d, p.turn_window_m));
+            if cap.is_finite() {
+                let q = plan.point_at(station_m + d);
+                braking_cap(p, cap, approach_m(pose, q, d), lag_m)
+            } else {
+                f64::INFINITY
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Whether the footprint stays free over `lag_s` while the robot goes on at
+/// `v_mps` (its measured speed) and turns at `w` (sampled so that no corner
+/// moves more than a cell between checks).
+fn lag_prefix_free(
+    footprint: &Footprint,
+    costmap: &Costmap,
+    pose: Pose2,
+    v_mps: f64,
+    w: f64,
+    lag_s: f64,
+) -> bool {
+    let sweep_m = (v_mps.abs() + w.abs() * footprint.circumscribed_radius_m) * lag_s;
+    let n = ((sweep_m / costmap.resolution_m()).ceil() as usize).max(1);
+    (1..=n).all(|k| {
+        let t = lag_s * k as f64 / n as f64;
+        let yaw = pose.yaw_rad + w * t;
+        let (x, y) = if w.abs() < STRAIGHT_OMEGA_RPS {
+            (
+                pose.x_m + v_mps * t * pose.yaw_rad.cos(),
+                pose.y_m + v_mps * t * pose.yaw_rad.sin(),
+            )
+        } else {
+            let r = v_mps / w;
+            (
+                pose.x_m + r * (yaw.sin() - pose.yaw_rad.sin()),
+                pose.y_m - r * (yaw.cos() - pose.yaw_rad.cos()),
+            )
+        };
+        let (s, c) = yaw.sin_cos();
+        footprint.is_free(costmap, x, y, c, s)
+    })
 }
 
 /// What a trajectory is checked against besides the costmap.

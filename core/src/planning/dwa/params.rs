@@ -60,6 +60,14 @@ pub struct DwaParams {
     /// Speed cap in a narrow place; before one the speed follows the
     /// braking profile `√(narrow² + 2 · goal_decel_mps2 · distance)`, m/s. Example: 0.5
     pub narrow_speed_mps: f64,
+    /// Lateral acceleration allowed through the plan's turns, m/s²: where the
+    /// plan turns with radius `r` (its heading change over `turn_window_m`)
+    /// the speed is capped at `√(turn_lateral_accel · r)` and at
+    /// `omega_max · r`, with the braking profile of `goal_decel_mps2` before
+    /// the turn. Example: 0.5
+    pub turn_lateral_accel_mps2: f64,
+    /// Length of plan over which a turn's heading change is measured, metres. Example: 1.0
+    pub turn_window_m: f64,
 }
 
 impl Default for DwaParams {
@@ -91,6 +99,8 @@ impl Default for DwaParams {
             stop_time_s: 1.0442,
             narrow_gap_m: 0.2,
             narrow_speed_mps: 0.5,
+            turn_lateral_accel_mps2: 0.5,
+            turn_window_m: 1.0,
         }
     }
 }
@@ -117,6 +127,8 @@ impl DwaParams {
             ("goal_decel_mps2", self.goal_decel_mps2),
             ("people_comfort_m", self.people_comfort_m),
             ("narrow_speed_mps", self.narrow_speed_mps),
+            ("turn_lateral_accel_mps2", self.turn_lateral_accel_mps2),
+            ("turn_window_m", self.turn_window_m),
         ];
         for (name, value) in fields {
             if !(value.is_finite() && value > 0.0) {

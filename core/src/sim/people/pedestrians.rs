@@ -153,7 +153,7 @@ impl Crowd {
                 }) else {
                     continue;
                 };
-                let goal = wander_goal(world, p, area, rng);
+                let goal = wander_goal(world, p, area, rng, |_| false);
                 let speed = uniform(rng, w.speed_mps[0], w.speed_mps[1]);
                 crowd.spawn(
                     p,
@@ -414,8 +414,15 @@ fn desired_velocity(
             since_goal_s,
         } => {
             *since_goal_s += h_s;
-            if (p.position - *goal).norm() < GOAL_REACHED_M || *since_goal_s > WANDER_PATIENCE_S {
-                *goal = wander_goal(world, p.position, *area, rng);
+            // People make way for a robot that waits or creeps: no goal in
+            // the lane ahead of it (a goal there is given up at once).
+            let yielding = robot_body.velocity.norm() < YIELD_BELOW_MPS;
+            let in_way = |q: Vec2| yielding && in_robot_lane(robot, q);
+            if (p.position - *goal).norm() < GOAL_REACHED_M
+                || *since_goal_s > WANDER_PATIENCE_S
+                || in_way(*goal)
+            {
+                *goal = wander_goal(world, p.position, *area, rng, in_way);
                 *since_goal_s = 0.0;
             }
             towards(p.position, *goal, p.speed_mps)
@@ -485,17 +492,42 @@ fn away_from(world: &World, from: Vec2, heading_rad: f64) -> Vec2 {
     from + Vec2::new(heading_rad.cos(), heading_rad.sin()) * 6.0
 }
 
-/// A random goal in `area` visible from `from` (20 tries, else a random point).
-fn wander_goal(world: &World, from: Vec2, area: [Vec2; 2], rng: &mut ChaCha8Rng) -> Vec2 {
+/// Wanderers make way for a robot slower than this, m/s (model ours).
+const YIELD_BELOW_MPS: f64 = 0.3;
+/// The lane they keep clear: this far ahead of the robot's centre, m…
+const LANE_AHEAD_M: f64 = 3.0;
+/// …and this far either side of its centre line (its half width, 0.3 m, and
+/// room to pass), m.
+const LANE_HALF_WIDTH_M: f64 = 0.9;
+
+/// Whether `q` lies in the lane ahead of the robot that people keep clear.
+fn in_robot_lane(robot: Pose2, q: Vec2) -> bool {
+    let local = robot.inverse_transform_point(q);
+    local.x > 0.0 && local.x < LANE_AHEAD_M && local.y.abs() < LANE_HALF_WIDTH_M
+}
+
+/// A random goal in `area` visible from `from` and not `avoided` (20 tries,
+/// else the last visible one, else a random point).
+fn wander_goal(
+    world: &World,
+    from: Vec2,
+    area: [Vec2; 2],
+    rng: &mut ChaCha8Rng,
+    avoided: impl Fn(Vec2) -> bool,
+) -> Vec2 {
     let mut last = from;
+    let mut visible = None;
     for _ in 0..20 {
         let g = point_in_box(rng, area);
         last = g;
         if !world.segment_hits_solid(from, g) && !world.is_blocked_2d(g, PERSON_RADIUS_M) {
-            return g;
+            if !avoided(g) {
+                return g;
+            }
+            visible = Some(g);
         }
     }
-    last
+    visible.unwrap_or(last)
 }
 
 /// A point 6 m away in a free, visible direction (8 tried from a random start).

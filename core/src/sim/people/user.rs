@@ -86,6 +86,9 @@ const WALK_ROUND_FROM_M: f64 = 0.3;
 const WALK_ROUND_UNTIL_M: f64 = 1.0;
 /// Passing beside the robot, they keep this far from its centre line, m.
 const WALK_ROUND_SIDE_M: f64 = 1.0;
+/// Walking round, they turn in behind the robot once this far round from
+/// its front (its bearing in the robot's frame), rad.
+const WALK_ROUND_BEHIND_RAD: f64 = 2.6;
 /// Their pace walking round, m/s (feeling the way along the cable).
 const WALK_ROUND_MPS: f64 = 0.5;
 
@@ -208,13 +211,30 @@ impl GuidedUser {
             self.walking_round = true;
         }
         let (dir, walk_round_speed) = if self.walking_round && !stopped {
-            let side = if local.y >= 0.0 { 1.0 } else { -1.0 };
-            let target = if local.x > 0.0 {
-                Vec2::new(0.0, side * WALK_ROUND_SIDE_M)
-            } else {
-                Vec2::new(-self.d0_m, 0.0)
+            // Round the robot on a circle of WALK_ROUND_SIDE_M (never through
+            // it), on their own side or the other if a wall is there, until
+            // past its rear; then in behind it to d0.
+            let phi = local.y.atan2(local.x);
+            let r = local.norm();
+            let own = if local.y >= 0.0 { 1.0 } else { -1.0 };
+            let free = |side: f64| {
+                let beside = Vec2::new(-WALK_ROUND_FROM_M, side * WALK_ROUND_SIDE_M);
+                !world.is_blocked_2d(robot.transform_point(beside), self.radius_m)
             };
-            let to = robot.transform_point(target) - self.position;
+            let side = if free(own) || !free(-own) { own } else { -own };
+            let to = if phi.abs() > WALK_ROUND_BEHIND_RAD && local.x < -WALK_ROUND_FROM_M {
+                robot.transform_point(Vec2::new(-self.d0_m, 0.0)) - self.position
+            } else {
+                let radial = Vec2::new(phi.cos(), phi.sin());
+                let tangential = Vec2::new(-phi.sin(), phi.cos()) * side;
+                let local_dir = tangential + radial * (2.0 * (WALK_ROUND_SIDE_M - r));
+                let (sn, cs) = robot.yaw_rad.sin_cos();
+                let world_dir = Vec2::new(
+                    cs * local_dir.x - sn * local_dir.y,
+                    sn * local_dir.x + cs * local_dir.y,
+                );
+                world_dir * (WALK_ROUND_MPS * dt_s / world_dir.norm().max(1e-9))
+            };
             let dir = if to.norm() > 1e-9 {
                 to.normalize()
             } else {
