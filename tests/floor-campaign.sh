@@ -9,8 +9,13 @@
 # Writes OUT_DIR/batch.json (every run's summary and the aggregate),
 # OUT_DIR/campaign.json (set-up failures, runs, arrivals, failures by cause,
 # the worst force and clearance) and OUT_DIR/campaign.md (the same as a
-# table, what docs/floor-campaign.md holds), and prints the figures. Exit 0 when every
-# floor set up and every run arrived at every stop with no collision, 1
+# table), and prints the figures. With WRITE_DOCS=1 it also writes
+# docs/floor-campaign.md and the status sentence between the README's
+# `floor-campaign` markers. SETUP_JOBS floors (2) are set up at a time.
+# REPORT_ONLY=1 writes the report again from OUT_DIR's batch.json and
+# setup-failures.txt without setting up or running anything.
+# Exit 0 when every floor set up, no run collided or spoke a wrong cue, and
+# at least MIN_ARRIVAL_PCT (100) of the runs arrived at every stop; 1
 # otherwise. Needs a built `budde` (target/release/budde or BUDDE=path) and python3.
 set -uo pipefail
 first="${1:?first floor seed}"
@@ -33,11 +38,21 @@ trap 'rm -rf "$work"' EXIT
 new_project "$here" "$work/project"
 cd "$work/project" || exit 2
 
+if [ "${REPORT_ONLY:-0}" != 1 ]; then
 missions=()
 : > "$out/setup-failures.txt"
+# Two floors are set up at a time (each set-up is one process at a time).
+jobs="${SETUP_JOBS:-2}"
 for seed in $(seq "$first" "$last"); do
   name="floor-$seed"
-  if floor_site "$budde" "$seed" "$name" "$work" > "$work/$name.log" 2>&1; then
+  ( floor_site "$budde" "$seed" "$name" "$work" > "$work/$name.log" 2>&1
+    echo $? > "$work/$name.rc" ) &
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n; done
+done
+wait
+for seed in $(seq "$first" "$last"); do
+  name="floor-$seed"
+  if [ "$(cat "$work/$name.rc" 2>/dev/null)" = 0 ]; then
     missions+=("missions/sites/$name/tour.toml")
   else
     echo "$seed $(tail -n 1 "$work/$name.log")" >> "$out/setup-failures.txt"
@@ -50,8 +65,9 @@ echo "set up $(( ${#missions[@]} )) of $(( last - first + 1 )) floors"
 "$budde" batch --missions "${missions[@]}" \
   --profiles missions/profiles/blind.toml missions/profiles/low-vision.toml \
   --seeds "$run_seed" --json > "$out/batch.json"
-python3 - "$out" "$first" "$last" <<'EOF'
-import collections, json, sys
+fi
+python3 - "$out" "$first" "$last" "$here/tests/floor-campaign.sh" <<'EOF'
+import collections, json, os, re, sys
 out, first, last = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 b = json.load(open(f"{out}/batch.json"))
 runs = b["runs"]
@@ -121,8 +137,33 @@ if causes:
 md.append("%.0f s simulated in %.0f s of wall time." % (
     summary["sim_time_s"], summary["wall_time_s"]))
 open(f"{out}/campaign.md", "w").write("\n".join(md) + "\n")
+if os.environ.get("WRITE_DOCS") == "1":
+    # The repository's copies: docs/floor-campaign.md and the README's status.
+    here = os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[4])))
+    open(f"{here}/docs/floor-campaign.md", "w").write("\n".join(md) + "\n")
+    by = ", ".join("%s %d of %d" % (p, sum(r["outcome"] == "arrived" for r in rs), len(rs))
+                   for p, rs in sorted(by_profile.items()))
+    sentence = (
+        "**Status** (`docs/floor-campaign.md`, written by the campaign): on "
+        "floors %d–%d of the generator, %d of %d floors set up with the "
+        "commands alone; %d of %d runs (%.1f %%) arrive at every stop (%s); "
+        "%d collisions of the robot, %d of the user; worst handle-force p95 "
+        "%.1f N, worst single reading %.1f N; worst clearance while moving "
+        "%.3f m."
+        % (first, last, summary["floors_set_up"], summary["floors"],
+           len(arrived), len(runs), summary["arrived_pct"], by,
+           summary["collisions"], summary["user_collisions"], worst_p95,
+           worst_force, summary["min_clearance_m"] or 0.0))
+    readme = open(f"{here}/README.md").read()
+    new, n = re.subn(r"(<!-- floor-campaign:begin -->\n).*?(\n<!-- floor-campaign:end -->)",
+                     lambda m: m.group(1) + sentence + m.group(2), readme, flags=re.S)
+    if n == 1:
+        open(f"{here}/README.md", "w").write(new)
 print(json.dumps({k: v for k, v in summary.items() if k != "failed_runs"}, indent=2))
-ok = not fails and len(arrived) == len(runs) and summary["collisions"] == 0 \
+# The bar: every floor set up, no collision, no wrong cue, and at least
+# MIN_ARRIVAL_PCT of the runs (100 unless told) arriving at every stop.
+min_pct = float(os.environ.get("MIN_ARRIVAL_PCT", "100"))
+ok = not fails and summary["arrived_pct"] >= min_pct and summary["collisions"] == 0 \
     and summary["user_collisions"] == 0 and not wrong_cues
 sys.exit(0 if ok else 1)
 EOF
