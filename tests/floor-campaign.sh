@@ -38,7 +38,11 @@ trap 'rm -rf "$work"' EXIT
 new_project "$here" "$work/project"
 cd "$work/project" || exit 2
 
-if [ "${REPORT_ONLY:-0}" != 1 ]; then
+if [ "${REPORT_ONLY:-0}" = 1 ]; then
+  for f in batch.json setup-failures.txt; do
+    [ -f "$out/$f" ] || { echo "error: REPORT_ONLY=1 needs $out/$f from an earlier campaign" >&2; exit 1; }
+  done
+else
 missions=()
 : > "$out/setup-failures.txt"
 # Two floors are set up at a time (each set-up is one process at a time).
