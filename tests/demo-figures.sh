@@ -29,6 +29,11 @@ import collections, json, re, sys
 b = json.load(open(sys.argv[1]))
 first, last = int(sys.argv[2]), int(sys.argv[3])
 runs = b["runs"]
+errors = [r for r in runs if r.get("kind") == "error"]
+if errors:
+    for r in errors:
+        print("error: %s, %s, seed %d: %s" % (r["mission"], r["profile"], r["seed"], r["reason"]), file=sys.stderr)
+    sys.exit("error: %d runs ended without a summary; no figures written" % len(errors))
 groups = collections.defaultdict(list)
 for r in runs:
     groups[(r["mission"], r["profile"])].append(r)

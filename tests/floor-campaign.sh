@@ -75,6 +75,11 @@ import collections, json, os, re, sys
 out, first, last = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 b = json.load(open(f"{out}/batch.json"))
 runs = b["runs"]
+errors = [r for r in runs if r.get("kind") == "error"]
+if errors:
+    for r in errors:
+        print("error: %s, %s, seed %d: %s" % (r["mission"], r["profile"], r["seed"], r["reason"]), file=sys.stderr)
+    sys.exit("error: %d runs ended without a summary; no figures written" % len(errors))
 fails = [l.split(" ", 1) for l in open(f"{out}/setup-failures.txt").read().splitlines()]
 arrived = [r for r in runs if r["outcome"] == "arrived"]
 causes = collections.Counter(

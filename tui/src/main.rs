@@ -4,6 +4,7 @@ mod cmd;
 mod render;
 
 use clap::{Parser, Subcommand};
+use cmd::BROKEN_PIPE_EXIT;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -109,11 +110,16 @@ enum Command {
         seeds: (u64, u64),
         #[arg(long)]
         scenario: Option<PathBuf>,
-        /// Worker threads (default: one per core).
+        /// Worker threads (default and most: one per core).
         #[arg(long)]
         jobs: Option<usize>,
-        #[arg(long)]
+        /// Every run and the aggregate as one JSON document, at the end.
+        #[arg(long, conflicts_with = "jsonl")]
         json: bool,
+        /// One JSON line per run as it finishes (`"kind": "run"` or
+        /// `"error"`), then the aggregate's line (`"kind": "aggregate"`).
+        #[arg(long)]
+        jsonl: bool,
         #[arg(long)]
         max_time: Option<f64>,
     },
@@ -302,11 +308,6 @@ enum SimCommand {
     },
 }
 
-/// Exit status of a command whose standard output was closed under it
-/// (`budde validate | head -1`): what a shell reports for a process ended
-/// by SIGPIPE, 128 + 13.
-const BROKEN_PIPE_EXIT: i32 = 141;
-
 /// The standard library ignores SIGPIPE, so a write to a closed pipe fails
 /// and `println!` panics. A closed pipe is the reader saying it has enough:
 /// end the whole process quietly from whichever thread wrote (a dry run's
@@ -387,6 +388,7 @@ fn main() -> ExitCode {
             scenario,
             jobs,
             json,
+            jsonl,
             max_time,
         } => cmd::batch::run(&cmd::batch::BatchArgs {
             missions,
@@ -395,6 +397,7 @@ fn main() -> ExitCode {
             scenario,
             jobs,
             json,
+            jsonl,
             max_time_s: max_time,
         }),
         Command::Record {

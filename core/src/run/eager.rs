@@ -14,9 +14,19 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// Sets the flag when dropped, so the pollers stop however the body ends:
+/// by returning or by unwinding from a panic.
+struct SetOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Release);
+    }
+}
+
 /// Runs `body` on one of rayon's threads while the pool's other threads poll
-/// for its parallel work, until it returns. On a one-thread pool it is
-/// `body` in place.
+/// for its parallel work, until it returns or panics (the panic is passed on
+/// once the pollers have stopped). On a one-thread pool it is `body` in place.
 pub fn run_eager<R: Send>(body: impl FnOnce() -> R + Send) -> R {
     let done = AtomicBool::new(false);
     let pollers = rayon::current_num_threads().saturating_sub(1);
@@ -30,9 +40,8 @@ pub fn run_eager<R: Send>(body: impl FnOnce() -> R + Send) -> R {
                 }
             });
         }
-        let out = body();
-        done.store(true, Ordering::Release);
-        out
+        let _stop = SetOnDrop(&done);
+        body()
     })
 }
 
@@ -59,5 +68,21 @@ mod tests {
             let got = pool.install(|| run_eager(|| (0..20).map(|_| work()).collect::<Vec<_>>()));
             assert_eq!(got, vec![expected; 20], "{threads} threads");
         }
+    }
+
+    #[test]
+    fn a_panic_in_the_body_stops_the_pollers_and_is_passed_on() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap_or_else(|e| panic!("{e}"));
+        // Without the drop guard the poller would spin for ever and the
+        // scope, hence this call, would never return.
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.install(|| run_eager(|| -> u32 { panic!("broken pipe") }))
+        }));
+        let payload = caught.expect_err("the body's panic reaches the caller");
+        let text = payload.downcast_ref::<&str>().copied().unwrap_or_default();
+        assert_eq!(text, "broken pipe");
     }
 }

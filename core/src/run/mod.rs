@@ -3,6 +3,7 @@
 //! localization dry run (issue 5), driving the robot along a plan while the
 //! stack's localization front estimates its pose.
 
+pub mod campaign;
 pub mod eager;
 pub mod summary;
 pub mod track_score;
@@ -13,6 +14,7 @@ pub mod localize_report;
 pub mod pursuit;
 pub mod runner;
 
+pub use campaign::{CampaignAggregate, CampaignRecord, RunFailure, Spread};
 pub use eager::run_eager;
 pub use localize::{DOOR_RADIUS_M, LocalizationRun, LocalizeConfig};
 pub use localize_report::{
