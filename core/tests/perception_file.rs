@@ -2,10 +2,11 @@
 
 use std::path::Path;
 
+use budde_core::perception::file_io::MAX_META_BYTES;
 use budde_core::perception::testscene::{Cylinder, Scene};
 use budde_core::perception::{
     PerceiveFileError, PerceiveReport, Perception, PerceptionParams, load_range_image,
-    perceive_with_timings,
+    load_range_image_noting, perceive_with_timings,
 };
 
 fn write_pair(dir: &Path, ranges: &[f32], meta: &str) -> (std::path::PathBuf, std::path::PathBuf) {
@@ -167,4 +168,132 @@ fn hostile_images_degrade_instead_of_panicking() {
         sensor_height_m: 1.0,
     };
     assert!(p.process(&empty).input_error.is_some());
+}
+
+/// Fields the pipeline does not read (a `description`, another tool's own)
+/// are kept aside and named, and the image loads as without them.
+#[test]
+fn unknown_metadata_fields_are_noted_not_refused() {
+    let image = Scene {
+        cylinders: vec![Cylinder::person(3.0, 0.5)],
+        ..Scene::default()
+    }
+    .render(2)
+    .image;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let plain = meta_for(&image, 0.0);
+    let mut extra: serde_json::Value = serde_json::from_str(&plain).expect("json");
+    extra["description"] = "a corridor, 12 people".into();
+    extra["frame_id"] = serde_json::json!({"name": "rslidar"});
+    let (bin, json) = write_pair(dir.path(), &image.ranges_m, &extra.to_string());
+    let (with_extra, ignored) = load_range_image_noting(&bin, &json).expect("loads");
+    assert_eq!(
+        ignored,
+        vec!["description".to_owned(), "frame_id".to_owned()]
+    );
+    let (bin, json) = write_pair(dir.path(), &image.ranges_m, &plain);
+    let (without, none) = load_range_image_noting(&bin, &json).expect("loads");
+    assert!(none.is_empty());
+    assert_eq!(with_extra, without);
+}
+
+/// A header asking for more pixels than the budget is refused before the
+/// range file is read; a metadata file past its limit is not read to its end.
+#[test]
+fn oversized_inputs_are_refused_before_allocating() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let meta = serde_json::json!({
+        "rows": 100_000, "cols": 100_000,
+        "row_angles_deg": [], "col_angles_deg": [],
+        "pitch_deg": 0.0, "sensor_height_m": 0.5,
+    });
+    let (bin, json) = write_pair(dir.path(), &[1.0; 4], &meta.to_string());
+    // The angle lists are checked first; with them the right length the
+    // budget would be the error. Both are refused without reading `bin`.
+    assert!(load_range_image(&bin, &json).is_err());
+    let meta = serde_json::json!({
+        "rows": 5_000, "cols": 5_000,
+        "row_angles_deg": vec![0.0; 5_000], "col_angles_deg": vec![0.0; 5_000],
+        "pitch_deg": 0.0, "sensor_height_m": 0.5,
+    });
+    let (bin, json) = write_pair(dir.path(), &[1.0; 4], &meta.to_string());
+    assert!(
+        matches!(
+            load_range_image(&bin, &json),
+            Err(PerceiveFileError::TooManyPixels {
+                pixels: 25_000_000,
+                ..
+            })
+        ),
+        "25 M pixels is above the 16 Mi budget"
+    );
+    let big = dir.path().join("big.json");
+    std::fs::write(&big, vec![b' '; (MAX_META_BYTES + 10) as usize]).expect("write");
+    assert!(matches!(
+        load_range_image(&bin, &big),
+        Err(PerceiveFileError::TooLarge { .. })
+    ));
+}
+
+/// The per-pixel labels against the scene's own truth: two people 2 m
+/// apart, each all but entirely one label of its own (≥ 95 % of its
+/// pixels), the floor labelled ground (≥ 95 %), no return labelled 0.
+#[test]
+fn pixel_labels_follow_the_scene_truth() {
+    use budde_core::perception::testscene::SurfaceHit;
+    let scan = Scene {
+        cylinders: vec![Cylinder::person(3.0, 1.0), Cylinder::person(3.0, -1.0)],
+        ..Scene::default()
+    }
+    .render(3);
+    let mut p = Perception::new(PerceptionParams::default());
+    let out = p.process(&scan.image);
+    let labels = p.pixel_labels(&out);
+    assert_eq!(labels.len(), scan.truth.len());
+    assert!(
+        labels
+            .iter()
+            .all(|&l| (l as usize) < out.clusters.len() + 2)
+    );
+    let mut floor = (0, 0);
+    for (i, (&truth, &label)) in scan.truth.iter().zip(&labels).enumerate() {
+        match truth {
+            SurfaceHit::NoReturn => assert_eq!(label, 0, "pixel {i}"),
+            SurfaceHit::Floor { .. } => {
+                floor.0 += 1;
+                floor.1 += usize::from(label == 1);
+            }
+            SurfaceHit::Cylinder { .. } => {}
+        }
+    }
+    assert!(floor.1 * 100 >= floor.0 * 95, "floor as ground: {floor:?}");
+    let mut seen = Vec::new();
+    for person in 0..2 {
+        let of_person: Vec<u32> = scan
+            .truth
+            .iter()
+            .zip(&labels)
+            .filter(|(t, _)| **t == SurfaceHit::Cylinder { index: person })
+            .map(|(_, &l)| l)
+            .collect();
+        let mut counts = std::collections::BTreeMap::new();
+        for &l in &of_person {
+            *counts.entry(l).or_insert(0usize) += 1;
+        }
+        let (&label, &n) = counts.iter().max_by_key(|(_, n)| **n).expect("pixels");
+        assert!(label >= 2, "person {person} is a cluster: {counts:?}");
+        assert!(
+            n * 100 >= of_person.len() * 95,
+            "person {person}: {counts:?}"
+        );
+        // The label's pixel count is the cluster's own.
+        let cluster = &out.clusters[(label - 2) as usize];
+        assert_eq!(
+            labels.iter().filter(|&&l| l == label).count(),
+            cluster.point_count
+        );
+        assert!(cluster.is_human);
+        seen.push(label);
+    }
+    assert_ne!(seen[0], seen[1], "two people, two labels");
 }

@@ -185,11 +185,20 @@ enum Command {
         /// Little-endian float32, rows × columns, row 0 the top laser, 0 = no return.
         #[arg(long)]
         range_image: PathBuf,
-        /// JSON with rows, cols, row_angles_deg, col_angles_deg, pitch_deg, sensor_height_m.
+        /// JSON with rows, cols, row_angles_deg, col_angles_deg, pitch_deg,
+        /// sensor_height_m (other fields are reported and ignored).
         #[arg(long)]
         meta: PathBuf,
         #[arg(long)]
         json: bool,
+        /// Write one little-endian u32 per pixel, row-major: 0 no return or
+        /// no cluster, 1 ground, k + 2 a pixel of cluster k (as listed).
+        #[arg(long)]
+        labels_out: Option<PathBuf>,
+        /// Run the pipeline N times on the image and report the warm runs'
+        /// median and p99 per stage (the first, cold, run left out).
+        #[arg(long, default_value_t = 1)]
+        repeat: usize,
     },
     /// The simulator's tools.
     Sim {
@@ -456,7 +465,15 @@ fn main() -> ExitCode {
             range_image,
             meta,
             json,
-        } => cmd::perceive::perceive(&range_image, &meta, json),
+            labels_out,
+            repeat,
+        } => cmd::perceive::perceive(&cmd::perceive::PerceiveArgs {
+            range_image,
+            meta,
+            json,
+            labels_out,
+            repeat,
+        }),
         Command::Sim {
             command:
                 SimCommand::Scan {

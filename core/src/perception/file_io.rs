@@ -12,9 +12,10 @@ use thiserror::Error;
 use super::pipeline::{Perception, PerceptionOutput, Stage};
 use super::range_image::RangeImage;
 
-/// Metadata JSON beside the binary image.
+/// Metadata JSON beside the binary image. Fields it does not name (a
+/// `description`, another tool's own) are kept aside in `ignored` and
+/// reported, not refused.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct RangeImageMeta {
     pub rows: usize,
     pub cols: usize,
@@ -25,7 +26,16 @@ pub struct RangeImageMeta {
     /// Sensor pitch for the whole scan, positive nose down, degrees.
     pub pitch_deg: f64,
     pub sensor_height_m: f64,
+    /// Every other field, unread.
+    #[serde(flatten)]
+    pub ignored: std::collections::BTreeMap<String, serde_json::Value>,
 }
+
+/// Largest metadata file read, bytes: 1800 column angles take about 40 kB.
+pub const MAX_META_BYTES: u64 = 16 << 20;
+
+/// Largest range image, pixels (64 MB of float32): 64 lasers × 100 000 columns.
+pub const MAX_PIXELS: usize = 16 << 20;
 
 /// Why a `perceive` input could not be loaded.
 #[derive(Debug, Error)]
@@ -50,6 +60,16 @@ pub enum PerceiveFileError {
         expected: usize,
         actual: usize,
     },
+    #[error("{path}: more than {limit} bytes; a metadata file is a few kilobytes")]
+    TooLarge { path: PathBuf, limit: u64 },
+    #[error("{path}: {rows} × {cols} = {pixels} pixels, above the limit of {limit}")]
+    TooManyPixels {
+        path: PathBuf,
+        rows: usize,
+        cols: usize,
+        pixels: u128,
+        limit: usize,
+    },
     #[error("{path}: {field} is not finite")]
     MetaNotFinite { path: PathBuf, field: String },
     #[error("{path}: {actual_bytes} bytes, expected rows × cols × 4 = {expected_bytes}")]
@@ -67,11 +87,21 @@ pub enum PerceiveFileError {
     },
 }
 
-fn read(path: &Path) -> Result<Vec<u8>, PerceiveFileError> {
-    std::fs::read(path).map_err(|source| PerceiveFileError::Io {
+/// Reads at most `limit + 1` bytes (so that a longer file, or a device that
+/// never ends, is told apart without reading it all).
+fn read(path: &Path, limit: u64) -> Result<Vec<u8>, PerceiveFileError> {
+    use std::io::Read;
+    let io = |source| PerceiveFileError::Io {
         path: path.to_path_buf(),
         source,
-    })
+    };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    Ok(bytes)
 }
 
 /// Loads a range image and its metadata.
@@ -79,7 +109,21 @@ pub fn load_range_image(
     bin_path: &Path,
     meta_path: &Path,
 ) -> Result<RangeImage, PerceiveFileError> {
-    let meta_bytes = read(meta_path)?;
+    load_range_image_noting(bin_path, meta_path).map(|(image, _)| image)
+}
+
+/// As [`load_range_image`], with the metadata fields it did not read, sorted.
+pub fn load_range_image_noting(
+    bin_path: &Path,
+    meta_path: &Path,
+) -> Result<(RangeImage, Vec<String>), PerceiveFileError> {
+    let meta_bytes = read(meta_path, MAX_META_BYTES)?;
+    if meta_bytes.len() as u64 > MAX_META_BYTES {
+        return Err(PerceiveFileError::TooLarge {
+            path: meta_path.to_path_buf(),
+            limit: MAX_META_BYTES,
+        });
+    }
     let meta: RangeImageMeta =
         serde_json::from_slice(&meta_bytes).map_err(|e| PerceiveFileError::Json {
             path: meta_path.to_path_buf(),
@@ -125,16 +169,32 @@ pub fn load_range_image(
             return Err(PerceiveFileError::MetaNotFinite { path: m, field });
         }
     }
-    let bytes = read(bin_path)?;
-    let expected_bytes = meta
-        .rows
-        .checked_mul(meta.cols)
-        .and_then(|n| n.checked_mul(4));
-    if expected_bytes != Some(bytes.len()) || meta.rows == 0 || meta.cols == 0 {
+    let pixels = meta.rows as u128 * meta.cols as u128;
+    if pixels > MAX_PIXELS as u128 {
+        return Err(PerceiveFileError::TooManyPixels {
+            path: meta_path.to_path_buf(),
+            rows: meta.rows,
+            cols: meta.cols,
+            pixels,
+            limit: MAX_PIXELS,
+        });
+    }
+    // Within the pixel budget, rows × cols × 4 fits in a usize.
+    let expected_bytes = meta.rows * meta.cols * 4;
+    let bytes = read(bin_path, expected_bytes as u64)?;
+    if expected_bytes != bytes.len() || meta.rows == 0 || meta.cols == 0 {
+        // Only one byte past the expected size was read: the file's own
+        // length for the message (a device has none: what was read).
+        let actual_bytes = std::fs::metadata(bin_path)
+            .ok()
+            .filter(std::fs::Metadata::is_file)
+            .map_or(bytes.len(), |m| {
+                usize::try_from(m.len()).unwrap_or(usize::MAX)
+            });
         return Err(PerceiveFileError::SizeMismatch {
             path: bin_path.to_path_buf(),
-            expected_bytes: expected_bytes.unwrap_or(usize::MAX),
-            actual_bytes: bytes.len(),
+            expected_bytes,
+            actual_bytes,
         });
     }
     let mut ranges_m = Vec::with_capacity(bytes.len() / 4);
@@ -150,7 +210,8 @@ pub fn load_range_image(
         }
         ranges_m.push(value);
     }
-    Ok(RangeImage {
+    let ignored = meta.ignored.keys().cloned().collect();
+    let image = RangeImage {
         rows: meta.rows,
         cols: meta.cols,
         ranges_m,
@@ -159,7 +220,8 @@ pub fn load_range_image(
         col_pitch_rad: vec![meta.pitch_deg.to_radians(); meta.cols],
         col_roll_rad: vec![0.0; meta.cols],
         sensor_height_m: meta.sensor_height_m,
-    })
+    };
+    Ok((image, ignored))
 }
 
 /// Wall-clock time of each stage, microseconds.

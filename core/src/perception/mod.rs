@@ -17,7 +17,7 @@ pub mod testscene;
 pub use boxes::OrientedBox;
 pub use file_io::{
     ClusterReport, PerceiveFileError, PerceiveReport, StageTimings, load_range_image,
-    perceive_with_timings,
+    load_range_image_noting, perceive_with_timings,
 };
 pub use params::{PerceptionParams, PerceptionParamsError};
 pub use pipeline::{Cluster, Perception, PerceptionOutput};

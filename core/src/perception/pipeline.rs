@@ -66,6 +66,8 @@ pub struct Perception {
     /// Counting-sort buckets: pixel indices grouped by label.
     label_start: Vec<usize>,
     by_label: Vec<usize>,
+    /// The segment label of each of the last output's clusters, in order.
+    cluster_segments: Vec<u32>,
 }
 
 impl Perception {
@@ -97,8 +99,33 @@ impl Perception {
         }
     }
 
+    /// One label per pixel of the last scan processed into `out` (row-major):
+    /// 0 no return or a return in no cluster, 1 ground, `k + 2` a pixel of
+    /// `out.clusters[k]`.
+    pub fn pixel_labels(&self, out: &PerceptionOutput) -> Vec<u32> {
+        let mut of_segment = vec![0u32; self.segment_count as usize + 1];
+        for (k, &segment) in self.cluster_segments.iter().enumerate() {
+            of_segment[segment as usize] = k as u32 + 2;
+        }
+        out.ground_mask
+            .iter()
+            .zip(&self.ranges_m)
+            .enumerate()
+            .map(|(i, (&ground, &range))| {
+                if range > 0.0 && ground {
+                    1
+                } else {
+                    self.labels.get(i).map_or(0, |&l| of_segment[l as usize])
+                }
+            })
+            .collect()
+    }
+
     /// Validates and clears; `false` leaves `out` degraded with the error.
     pub(crate) fn begin(&mut self, image: &RangeImage, out: &mut PerceptionOutput) -> bool {
+        self.cluster_segments.clear();
+        self.segment_count = 0;
+        self.labels.clear();
         out.ground_mask.clear();
         out.obstacle_points.clear();
         out.clusters.clear();
@@ -213,7 +240,12 @@ impl Perception {
                 },
             )
             .collect();
-        out.clusters.extend(clusters.into_iter().flatten());
+        for (label, cluster) in labels.into_iter().zip(clusters) {
+            if let Some(c) = cluster {
+                self.cluster_segments.push(label as u32);
+                out.clusters.push(c);
+            }
+        }
     }
 }
 

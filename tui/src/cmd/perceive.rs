@@ -1,4 +1,5 @@
-//! `budde perceive --range-image FILE --meta FILE.json [--json]` and
+//! `budde perceive --range-image FILE --meta FILE.json [--json] [--labels-out FILE]
+//! [--repeat N]` and
 //! `budde sim scan --site DIR --at X,Y,YAW [--people X,Y;…] [--json]` (issue 4):
 //! the perception pipeline on a range image from elsewhere, or on one scan of
 //! the simulated RS16 in a site's world, with per-stage times and clusters.
@@ -6,14 +7,14 @@
 use budde_core::config::{Robot, Site, Source};
 use budde_core::geom::Pose2;
 use budde_core::perception::{
-    PerceiveReport, Perception, PerceptionParams, RangeImage, load_range_image,
-    perceive_with_timings,
+    PerceiveReport, Perception, PerceptionParams, RangeImage, StageTimings,
+    load_range_image_noting, perceive_with_timings,
 };
 use budde_core::sim::robot::RobotSample;
 use budde_core::sim::{PersonShape, Rs16Sim, World, WorldConfig, sensors};
 use rand::SeedableRng;
 use serde::Serialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 fn print_report(r: &PerceiveReport, json: bool, extra: Option<&ScanStats>) {
@@ -83,17 +84,146 @@ fn print_report(r: &PerceiveReport, json: bool, extra: Option<&ScanStats>) {
     }
 }
 
-pub fn perceive(range_image: &Path, meta: &Path, json: bool) -> ExitCode {
-    let image = match load_range_image(range_image, meta) {
+/// What `budde perceive` was asked.
+#[derive(Debug, Clone)]
+pub struct PerceiveArgs {
+    pub range_image: PathBuf,
+    pub meta: PathBuf,
+    pub json: bool,
+    /// One little-endian u32 per pixel: 0 none, 1 ground, k + 2 cluster k.
+    pub labels_out: Option<PathBuf>,
+    /// Runs of the pipeline on the same image (the first one cold).
+    pub repeat: usize,
+}
+
+/// Most runs `--repeat` takes.
+pub const MAX_REPEAT: usize = 100_000;
+
+/// Median and 99th percentile of each stage's time over the repeated runs
+/// (nearest rank), microseconds.
+#[derive(Debug, Default, Serialize, PartialEq)]
+pub struct RepeatTimings {
+    pub runs: usize,
+    pub median_us: StageTimingsF,
+    pub p99_us: StageTimingsF,
+}
+
+/// Per-stage times, microseconds (and their sum).
+#[derive(Debug, Default, Serialize, PartialEq, Clone, Copy)]
+pub struct StageTimingsF {
+    pub repair: u64,
+    pub ground: u64,
+    pub segment: u64,
+    pub boxes: u64,
+    pub total: u64,
+}
+
+fn nearest_rank(sorted: &[u64], q: f64) -> u64 {
+    let n = sorted.len();
+    sorted[((q * n as f64).ceil() as usize).clamp(1, n) - 1]
+}
+
+/// The median and p99 of each stage over `timings`.
+pub fn repeat_timings(timings: &[StageTimings]) -> RepeatTimings {
+    if timings.is_empty() {
+        return RepeatTimings::default();
+    }
+    let column = |f: fn(&StageTimings) -> u64| {
+        let mut v: Vec<u64> = timings.iter().map(f).collect();
+        v.sort_unstable();
+        v
+    };
+    let cols = [
+        column(|t| t.repair_us),
+        column(|t| t.ground_us),
+        column(|t| t.segment_us),
+        column(|t| t.boxes_us),
+        column(|t| t.repair_us + t.ground_us + t.segment_us + t.boxes_us),
+    ];
+    let at = |q: f64| StageTimingsF {
+        repair: nearest_rank(&cols[0], q),
+        ground: nearest_rank(&cols[1], q),
+        segment: nearest_rank(&cols[2], q),
+        boxes: nearest_rank(&cols[3], q),
+        total: nearest_rank(&cols[4], q),
+    };
+    RepeatTimings {
+        runs: timings.len(),
+        median_us: at(0.5),
+        p99_us: at(0.99),
+    }
+}
+
+pub fn perceive(args: &PerceiveArgs) -> ExitCode {
+    if args.repeat == 0 || args.repeat > MAX_REPEAT {
+        eprintln!(
+            "error: --repeat takes 1 to {MAX_REPEAT} runs, got {}",
+            args.repeat
+        );
+        return ExitCode::from(1);
+    }
+    let (image, ignored) = match load_range_image_noting(&args.range_image, &args.meta) {
         Ok(i) => i,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(1);
         }
     };
+    if !ignored.is_empty() {
+        eprintln!(
+            "note: {}: fields not used by perception, ignored: {}",
+            args.meta.display(),
+            ignored.join(", ")
+        );
+    }
     let mut p = Perception::new(PerceptionParams::default());
-    let (out, timings) = perceive_with_timings(&mut p, &image);
-    print_report(&PerceiveReport::new(&image, &out, timings), json, None);
+    let (mut out, mut timings) = perceive_with_timings(&mut p, &image);
+    let mut all = vec![timings];
+    for _ in 1..args.repeat {
+        // Warm runs: the same buffers, the same image, the same result.
+        (out, timings) = perceive_with_timings(&mut p, &image);
+        all.push(timings);
+    }
+    if let Some(path) = &args.labels_out {
+        let mut labels = p.pixel_labels(&out);
+        labels.resize(image.rows * image.cols, 0);
+        let bytes: Vec<u8> = labels.iter().flat_map(|l| l.to_le_bytes()).collect();
+        if let Err(e) = std::fs::write(path, &bytes) {
+            eprintln!("error: cannot write {}: {e}", path.display());
+            return ExitCode::from(1);
+        }
+    }
+    let repeat = (args.repeat > 1).then(|| repeat_timings(&all[1..]));
+    let report = PerceiveReport::new(&image, &out, timings);
+    if args.json {
+        #[derive(Serialize)]
+        struct Out<'a> {
+            #[serde(flatten)]
+            report: &'a PerceiveReport,
+            ignored_meta_fields: &'a [String],
+            #[serde(skip_serializing_if = "Option::is_none")]
+            repeat: Option<&'a RepeatTimings>,
+        }
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&Out {
+                report: &report,
+                ignored_meta_fields: &ignored,
+                repeat: repeat.as_ref(),
+            })
+            .unwrap_or_default()
+        );
+    } else {
+        print_report(&report, false, None);
+        if let Some(r) = &repeat {
+            for (name, t) in [("median", r.median_us), ("p99", r.p99_us)] {
+                println!(
+                    "  {} warm runs, {name}: repair {} µs, ground {} µs, segmentation {} µs, boxes {} µs, total {} µs",
+                    r.runs, t.repair, t.ground, t.segment, t.boxes, t.total
+                );
+            }
+        }
+    }
     ExitCode::SUCCESS
 }
 
