@@ -281,3 +281,55 @@ fn stop_mode_holds_length_without_slack_fault() {
     }
     assert_eq!(io.plant.cable_length_m(), 0.5);
 }
+
+/// The user walked up to the stopped robot: the cable is slack and reeled
+/// all the way in for 2 s. Then the robot draws away at `speed_mps` while
+/// the user stands. Returns the largest true handle force (every inner
+/// step) until the handle is 1.5 m off and the force has settled.
+fn take_up_after_slack(speed_mps: f64) -> f64 {
+    let params = TetherParams::default();
+    let mut io = SimIo {
+        plant: TetherPlant::new(params, 0.3, 5),
+        path_start_m: 0.4,
+        path_end_m: 0.4,
+        inner_index: 0,
+        inner_per_outer: 10,
+        true_forces_n: Vec::new(),
+    };
+    let mut c = TetherController::new(params, TetherGains::default());
+    let mut path = 0.4;
+    // 2 s slack, the draw (at most 11 s), then 3 s to settle.
+    for step in 0..160 {
+        if step >= 20 {
+            path = (path + speed_mps * 0.1).min(1.5);
+        }
+        io.path_start_m = io.path_end_m;
+        io.path_end_m = path;
+        io.inner_index = 0;
+        c.step(TetherMode::Normal, F_REF_N, 0.1, &mut io);
+    }
+    if std::env::var("TETHER_DEBUG").is_ok() {
+        for (i, f) in io.true_forces_n.iter().enumerate().step_by(10) {
+            eprintln!("{:.1} s {f:.2} N", i as f64 * 0.01);
+        }
+    }
+    let settled = io.true_forces_n[io.true_forces_n.len() - 10..].to_vec();
+    for f in settled {
+        assert!((f - F_REF_N).abs() < 1.0, "settled at {f} N");
+    }
+    io.true_forces_n.iter().copied().fold(0.0, f64::max)
+}
+
+/// Slack, then taut again: the integrator that reeled in while the cable
+/// hung loose must not keep the reel from paying out (it would hold the
+/// cable until the force error outweighed its memory: 25 N and more). With
+/// the controller's own gains the overshoot past F_ref is the P loop's ramp
+/// lag, v / (r · k_p) = 0.3 / (0.02 · 4) = 3.75 N at 0.3 m/s: under 1 kgf
+/// at every inner step for draws up to 0.3 m/s.
+#[test]
+fn taking_up_a_slack_cable_stays_under_one_kgf() {
+    for speed_mps in [0.3, 0.2, 0.1] {
+        let peak = take_up_after_slack(speed_mps);
+        assert!(peak <= 9.81, "{speed_mps} m/s: peak {peak:.2} N");
+    }
+}

@@ -181,15 +181,36 @@ impl TetherController {
         };
         let error_n = f_ref - reading.force_n;
         let omega_max = p.reel_speed_max_radps;
-        let candidate = self.integral_ns + error_n * dt;
-        let unsat = self.gains.kp_radps_per_n * error_n + self.gains.ki_radps_per_ns * candidate;
         let at_min = reading.cable_length_m <= p.cable_min_m + 1e-3;
         let at_max = reading.cable_length_m >= p.cable_max_m - 1e-3;
+        // Anti-windup at the ends of travel: the integrator keeps no memory of
+        // a reel direction the winch cannot move in (cable all in: no reel-in
+        // demand; all out: no pay-out demand). Else, after the user had come
+        // up to the robot, the stored reel-in demand would hold the reel while
+        // the robot drew away, until the force error outweighed it (docs/tether.md).
+        if at_min {
+            self.integral_ns = self.integral_ns.min(0.0);
+        }
+        if at_max {
+            self.integral_ns = self.integral_ns.max(0.0);
+        }
+        // A slack cable is taken up by the proportional part alone (k_p · F_ref,
+        // 0.4 m/s with the defaults): integrating the whole reference while the
+        // cable hangs loose would reel in at full speed and hit the handle
+        // with it when the cable comes taut.
+        let slack = reading.force_n < self.gains.slack_force_n;
+        if slack {
+            self.integral_ns = self.integral_ns.min(0.0);
+        }
+        let candidate = self.integral_ns + error_n * dt;
+        let unsat = self.gains.kp_radps_per_n * error_n + self.gains.ki_radps_per_ns * candidate;
         // Reeling in (ω > 0) is impossible at the lower end of travel, paying out at the upper end.
         let blocked = (unsat > 0.0 && at_min) || (unsat < 0.0 && at_max);
         let saturated = unsat.abs() > omega_max;
-        // Conditional integration: stop integrating when the output cannot follow.
-        if !(blocked || saturated) {
+        // Conditional integration: stop integrating when the output cannot
+        // follow, unless the error drives the output back from its limit.
+        let unwinding = error_n * unsat < 0.0;
+        if !slack && (!(blocked || saturated) || unwinding) {
             self.integral_ns = candidate;
         }
         let omega = if blocked {
