@@ -5,6 +5,7 @@
 pub mod config;
 pub mod control;
 pub mod geom;
+pub mod limits;
 pub mod localization;
 pub mod map;
 pub mod model;

@@ -38,10 +38,10 @@ pub fn render(d: &Diagnostic) -> String {
     if let Some(h) = &d.help {
         md = md.with_help(h.clone());
     }
-    let text = d
-        .span
-        .as_ref()
-        .and_then(|_| std::fs::read_to_string(&d.file).ok());
+    let text = d.span.as_ref().and_then(|_| {
+        budde_core::limits::read_to_string_bounded(&d.file, budde_core::limits::MAX_ROUTES_BYTES)
+            .ok()
+    });
     match (&d.span, text) {
         (Some(span), Some(text)) if span.start <= text.len() => {
             let len = span

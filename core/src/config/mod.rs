@@ -111,18 +111,23 @@ pub struct Source {
 
 impl Source {
     pub fn read(path: &Path) -> Result<Source, Diagnostic> {
-        std::fs::read_to_string(path)
+        crate::limits::read_to_string_bounded(path, crate::limits::MAX_CONFIG_BYTES)
             .map(|text| Source {
                 path: path.to_path_buf(),
                 text,
             })
             .map_err(|e| {
+                let help = if e.kind() == std::io::ErrorKind::InvalidData {
+                    "a configuration file is UTF-8 text of a few kilobytes: check that this is the file you meant (docs/limits.md)"
+                } else {
+                    "check that the file exists and is readable"
+                };
                 Diagnostic::error(
                     path,
                     "io::read",
                     format!("cannot read {}: {e}", path.display()),
                 )
-                .with_help("check that the file exists and is readable")
+                .with_help(help)
             })
     }
 

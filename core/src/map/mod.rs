@@ -26,25 +26,28 @@ pub use save::{
 /// Loads a map_server map: the YAML at `yaml_path` and the image it names
 /// (relative to the YAML's folder, or absolute).
 pub fn load_map(yaml_path: &Path) -> Result<OccupancyGrid, MapError> {
-    let text = std::fs::read_to_string(yaml_path).map_err(|source| MapError::Io {
-        path: yaml_path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::limits::read_to_string_bounded(yaml_path, crate::limits::MAX_CONFIG_BYTES)
+        .map_err(|source| MapError::Io {
+            path: yaml_path.to_path_buf(),
+            source,
+        })?;
     let meta = MapMeta::parse(&text, yaml_path)?;
     let image_path = meta.image_path(yaml_path);
-    let bytes = std::fs::read(&image_path).map_err(|source| {
-        if source.kind() == std::io::ErrorKind::NotFound {
-            MapError::MissingImage {
-                yaml_path: yaml_path.to_path_buf(),
-                image_path: image_path.clone(),
+    let bytes = crate::limits::read_bounded(&image_path, crate::limits::MAX_IMAGE_BYTES).map_err(
+        |source| {
+            if source.kind() == std::io::ErrorKind::NotFound {
+                MapError::MissingImage {
+                    yaml_path: yaml_path.to_path_buf(),
+                    image_path: image_path.clone(),
+                }
+            } else {
+                MapError::Io {
+                    path: image_path.clone(),
+                    source,
+                }
             }
-        } else {
-            MapError::Io {
-                path: image_path.clone(),
-                source,
-            }
-        }
-    })?;
+        },
+    )?;
     // Byte-sample images (the usual 8-bit gray map) go straight to cells.
     if let Some(fast) = lut::byte_sample_cells(&bytes, &meta) {
         let (width, height, cells) = fast.map_err(|e| decode_error(e, &image_path))?;

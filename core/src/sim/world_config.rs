@@ -189,10 +189,11 @@ pub struct WandererConfig {
 impl WorldConfig {
     /// Reads, parses and validates a world file.
     pub fn load(path: &Path) -> Result<WorldConfig, WorldError> {
-        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::limits::read_to_string_bounded(path, crate::limits::MAX_CONFIG_BYTES)
+            .map_err(|source| WorldError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
         Self::from_toml_str(&text).map_err(|e| match e {
             WorldError::Parse {
                 line,

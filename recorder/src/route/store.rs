@@ -132,7 +132,8 @@ impl RouteStore {
             .cloned()
             .ok_or(RecorderError::NothingToUndo)?;
         let on_disk =
-            std::fs::read(&self.path).map_err(|e| RecorderError::io(&self.path, "read", &e))?;
+            budde_core::limits::read_bounded(&self.path, budde_core::limits::MAX_ROUTES_BYTES)
+                .map_err(|e| RecorderError::io(&self.path, "read", &e))?;
         let found = sha256_hex(&on_disk);
         if found != entry.after_sha256 {
             return Err(RecorderError::UndoStale {

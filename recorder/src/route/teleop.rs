@@ -140,7 +140,8 @@ impl TeleopScript {
     /// Reads and checks a script; errors carry the file, line and column.
     pub fn load(path: &Path) -> Result<Self, RecorderError> {
         let text =
-            std::fs::read_to_string(path).map_err(|e| RecorderError::io(path, "read", &e))?;
+            budde_core::limits::read_to_string_bounded(path, budde_core::limits::MAX_CONFIG_BYTES)
+                .map_err(|e| RecorderError::io(path, "read", &e))?;
         Self::parse(&text, &path.display().to_string())
     }
 

@@ -43,7 +43,10 @@ pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
 
 /// Reads the undo stack (empty if there is no file).
 pub(crate) fn read_undo(path: &Path) -> Result<Vec<UndoEntry>, RecorderError> {
-    let text = match std::fs::read_to_string(path) {
+    let text = match budde_core::limits::read_to_string_bounded(
+        path,
+        budde_core::limits::MAX_ROUTES_BYTES,
+    ) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
         Err(e) => return Err(RecorderError::io(path, "read undo file", &e)),

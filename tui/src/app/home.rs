@@ -170,7 +170,9 @@ fn absolute(p: &Path) -> PathBuf {
 
 /// The lines that show one diagnostic, with the offending line read from its file.
 pub fn diagnostic_lines(catalog: &Catalog, d: &Diagnostic) -> Vec<Line<'static>> {
-    let text = std::fs::read_to_string(&d.file).unwrap_or_default();
+    let text =
+        budde_core::limits::read_to_string_bounded(&d.file, budde_core::limits::MAX_ROUTES_BYTES)
+            .unwrap_or_default();
     diagnostic_lines_for_text(catalog, d, &text)
 }
 

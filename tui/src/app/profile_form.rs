@@ -86,8 +86,9 @@ fn load_robot(robot: Option<&Path>) -> Option<Arc<Robot>> {
 impl ProfileForm {
     /// Opens an existing profile.
     pub fn open(path: &Path, robot: Option<&Path>) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let text =
+            budde_core::limits::read_to_string_bounded(path, budde_core::limits::MAX_CONFIG_BYTES)
+                .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         let doc: DocumentMut = text.parse().map_err(|e| {
             format!(
                 "{} is not valid TOML, fix it in an editor first: {e}",

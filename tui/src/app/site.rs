@@ -34,12 +34,21 @@ impl SiteData {
                 site_dir.display()
             )
         })?;
-        let map_sha256 = std::fs::read_to_string(&site.map_path)
+        let map_sha256 = budde_core::limits::read_to_string_bounded(
+            &site.map_path,
+            budde_core::limits::MAX_CONFIG_BYTES,
+        )
+        .ok()
+        .and_then(|text| MapMeta::parse(&text, &site.map_path).ok())
+        .and_then(|meta| {
+            budde_core::limits::read_bounded(
+                &meta.image_path(&site.map_path),
+                budde_core::limits::MAX_IMAGE_BYTES,
+            )
             .ok()
-            .and_then(|text| MapMeta::parse(&text, &site.map_path).ok())
-            .and_then(|meta| std::fs::read(meta.image_path(&site.map_path)).ok())
-            .map(|png| format!("{:x}", Sha256::digest(&png)))
-            .unwrap_or_default();
+        })
+        .map(|png| format!("{:x}", Sha256::digest(&png)))
+        .unwrap_or_default();
         Ok(Self {
             name: site.site.name.clone(),
             routes_path: site.routes_src.path.clone(),

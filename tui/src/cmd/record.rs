@@ -94,10 +94,13 @@ impl Target {
         let dir = site_toml.parent().unwrap_or(Path::new(".")).to_path_buf();
         let routes = routes.unwrap_or_else(|| dir.join(&parsed.routes));
         let map_yaml = dir.join(&parsed.map);
-        let map_image = std::fs::read_to_string(&map_yaml)
-            .ok()
-            .and_then(|t| budde_tui::setup::new_site::image_of(&t))
-            .map(|img| map_yaml.parent().unwrap_or(Path::new(".")).join(img));
+        let map_image = budde_core::limits::read_to_string_bounded(
+            &map_yaml,
+            budde_core::limits::MAX_CONFIG_BYTES,
+        )
+        .ok()
+        .and_then(|t| budde_tui::setup::new_site::image_of(&t))
+        .map(|img| map_yaml.parent().unwrap_or(Path::new(".")).join(img));
         Ok(Target {
             site_toml,
             routes,
@@ -167,7 +170,7 @@ fn map_sha256(target: &Target) -> Result<String, ExitCode> {
             "run `budde validate` on the site",
         ));
     };
-    std::fs::read(image)
+    budde_core::limits::read_bounded(image, budde_core::limits::MAX_IMAGE_BYTES)
         .map(|bytes| format!("{:x}", Sha256::digest(&bytes)))
         .map_err(|e| {
             fail(format!(

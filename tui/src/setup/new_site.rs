@@ -128,7 +128,9 @@ pub fn create_site(dir: &Path, map: &Path, datum: Option<&str>) -> Result<NewSit
             "name the map_server YAML your SLAM tool saved (e.g. `ros2 run nav2_map_server map_saver_cli -f clinic` writes clinic.yaml and clinic.pgm)",
         )
     })?;
-    let yaml_text = std::fs::read_to_string(map).map_err(|e| io_err("read", map, &e))?;
+    let yaml_text =
+        budde_core::limits::read_to_string_bounded(map, budde_core::limits::MAX_CONFIG_BYTES)
+            .map_err(|e| io_err("read", map, &e))?;
     let image_written = image_of(&yaml_text).ok_or_else(|| {
         err(
             format!("{} has no `image:` key", map.display()),

@@ -76,7 +76,10 @@ pub fn load_site(site: &Path) -> Result<SiteFiles, SetupError> {
     let map =
         load_map(&map_path).map_err(|e| err(e.to_string(), "check the map named by site.toml"))?;
     let routes_path = dir.join(&parsed.routes);
-    let routes_text = match std::fs::read_to_string(&routes_path) {
+    let routes_text = match budde_core::limits::read_to_string_bounded(
+        &routes_path,
+        budde_core::limits::MAX_ROUTES_BYTES,
+    ) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             RouteGraph::new(&parsed.name).to_string()

@@ -106,7 +106,9 @@ pub(super) fn load_site(v: &mut Validator, src: Source) -> Option<LoadedSite> {
 }
 
 fn map_error(e: &MapError, site: &Source, map_path: &Path) -> Diagnostic {
-    let yaml_text = std::fs::read_to_string(map_path).unwrap_or_default();
+    let yaml_text =
+        crate::limits::read_to_string_bounded(map_path, crate::limits::MAX_CONFIG_BYTES)
+            .unwrap_or_default();
     let image_line = yaml_text
         .lines()
         .position(|l| l.trim_start().starts_with("image"))
@@ -123,7 +125,9 @@ fn map_error(e: &MapError, site: &Source, map_path: &Path) -> Diagnostic {
         }
         (loc, _) => match loc {
             Some((file, line, column)) => {
-                let text = std::fs::read_to_string(&file).unwrap_or_default();
+                let text =
+                    crate::limits::read_to_string_bounded(&file, crate::limits::MAX_CONFIG_BYTES)
+                        .unwrap_or_default();
                 Diagnostic::error(&file, e.code(), map_message(e)).at_line_col(&text, line, column)
             }
             None => site.error_at("map", e.code(), e.to_string()),
@@ -140,7 +144,8 @@ pub(super) fn map_error_alone(e: &MapError, yaml: &Source) -> Diagnostic {
             let text = if file == yaml.path {
                 yaml.text.clone()
             } else {
-                std::fs::read_to_string(&file).unwrap_or_default()
+                crate::limits::read_to_string_bounded(&file, crate::limits::MAX_CONFIG_BYTES)
+                    .unwrap_or_default()
             };
             Diagnostic::error(&file, e.code(), map_message(e)).at_line_col(&text, line, column)
         }

@@ -23,11 +23,12 @@ impl RouteGraph {
     /// Reads a route graph file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, RouteError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| RouteError::Io {
-            path: path.display().to_string(),
-            action: "read",
-            message: e.to_string(),
-        })?;
+        let text = crate::limits::read_to_string_bounded(path, crate::limits::MAX_ROUTES_BYTES)
+            .map_err(|e| RouteError::Io {
+                path: path.display().to_string(),
+                action: "read",
+                message: e.to_string(),
+            })?;
         Self::from_str(&text, &path.display().to_string())
     }
 
