@@ -17,6 +17,23 @@ pub const MAX_ROUTES_BYTES: u64 = 64 << 20;
 /// A map image (PGM or PNG): a 10 000 × 10 000 8-bit map is 100 MB as PGM.
 pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
 
+/// A map image's pixels (width × height), checked from its header before
+/// any pixel buffer is allocated: 8192 × 8192, 410 m a side at 5 cm.
+pub const MAX_MAP_PIXELS: u64 = 64 << 20;
+
+/// The header's size against [`MAX_MAP_PIXELS`], as the reason it is refused.
+pub fn check_map_pixels(width: u64, height: u64) -> Result<(), String> {
+    let pixels = u128::from(width) * u128::from(height);
+    if pixels > u128::from(MAX_MAP_PIXELS) {
+        Err(format!(
+            "{width} × {height} = {pixels} pixels, above the limit of {MAX_MAP_PIXELS} (8192 × 8192); \
+             a map that large is several maps, or a coarser resolution"
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 /// Reads at most `limit` bytes of `path`; a longer file (or a device that
 /// never ends) is an [`std::io::ErrorKind::InvalidData`] error naming the
 /// limit. Only `limit + 1` bytes are ever read.

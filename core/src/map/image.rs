@@ -53,6 +53,8 @@ fn decode_png(bytes: &[u8]) -> Result<Raster, DecodeError> {
     // EXPAND: palette → RGB(A), gray < 8 bits → 8 bits, tRNS → alpha.
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().map_err(corrupt)?;
+    let (w, h) = (reader.info().width, reader.info().height);
+    crate::limits::check_map_pixels(u64::from(w), u64::from(h)).map_err(DecodeError::Corrupt)?;
     let size = reader
         .output_buffer_size()
         .ok_or_else(|| DecodeError::Corrupt("image too large".into()))?;
@@ -153,6 +155,8 @@ fn decode_pnm(bytes: &[u8], kind: u8) -> Result<Raster, DecodeError> {
     if width == 0 || height == 0 {
         return Err(DecodeError::Corrupt("PNM image has no pixels".into()));
     }
+    crate::limits::check_map_pixels(u64::from(width), u64::from(height))
+        .map_err(DecodeError::Corrupt)?;
     if maxval == 0 || maxval > 65535 {
         return Err(DecodeError::Corrupt(format!(
             "PNM maxval {maxval} outside 1..=65535"
@@ -252,6 +256,35 @@ mod tests {
         writer.write_image_data(data).unwrap();
         writer.finish().unwrap();
         out
+    }
+
+    /// Headers that claim 100 000 × 100 000 pixels (RGBA16 for the PNG: 80 GB
+    /// decoded) are refused from the header, before any pixel buffer exists.
+    #[test]
+    fn a_huge_header_is_refused_before_allocating() {
+        let mut out = Vec::new();
+        let mut enc = png::Encoder::new(&mut out, 100_000, 100_000);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Sixteen);
+        let mut writer = enc.write_header().unwrap();
+        writer.write_chunk(png::chunk::IDAT, &[]).unwrap();
+        drop(writer);
+        let err = decode_image(&out).unwrap_err();
+        assert!(
+            matches!(&err, DecodeError::Corrupt(m) if m.contains("above the limit")),
+            "{err:?}"
+        );
+        let err = decode_image(b"P5 100000 100000 255\n").unwrap_err();
+        assert!(
+            matches!(&err, DecodeError::Corrupt(m) if m.contains("above the limit")),
+            "{err:?}"
+        );
+        // Just within the budget, the PGM's own check speaks: truncated.
+        let err = decode_image(b"P5 8192 8192 255\n").unwrap_err();
+        assert!(
+            matches!(&err, DecodeError::Corrupt(m) if m.contains("truncated")),
+            "{err:?}"
+        );
     }
 
     #[test]

@@ -54,6 +54,9 @@ fn gray_png(bytes: &[u8], meta: &MapMeta) -> Option<Result<Cells, DecodeError>> 
         (png::ColorType::GrayscaleAlpha, png::BitDepth::Eight) => 2,
         _ => return None,
     };
+    let (w, h) = (reader.info().width, reader.info().height);
+    // Too large: the general path reports it.
+    crate::limits::check_map_pixels(u64::from(w), u64::from(h)).ok()?;
     let size = reader.output_buffer_size()?;
     let mut buf = vec![0; size];
     let info = match reader.next_frame(&mut buf) {
