@@ -91,7 +91,7 @@ enum Command {
         #[arg(long, conflicts_with = "realtime")]
         fast: bool,
         /// End the run after this much simulated time, s.
-        #[arg(long)]
+        #[arg(long, value_parser = cmd::run::parse_max_time)]
         max_time: Option<f64>,
         /// Print one line per tick (state, commands, estimates against the truth).
         #[arg(long)]
@@ -120,7 +120,7 @@ enum Command {
         /// `"error"`), then the aggregate's line (`"kind": "aggregate"`).
         #[arg(long)]
         jsonl: bool,
-        #[arg(long)]
+        #[arg(long, value_parser = cmd::run::parse_max_time)]
         max_time: Option<f64>,
     },
     /// Record a route by driving along a teleop script (timed velocity commands).

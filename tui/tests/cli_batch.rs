@@ -125,3 +125,24 @@ fn a_campaign_beyond_the_limit_and_zero_jobs_are_refused() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("--jobs 0"), "{err}");
 }
+
+#[test]
+fn max_time_is_a_finite_positive_time_and_its_reason_says_it() {
+    for bad in ["nan", "0", "-1", "inf", "1e9"].map(|b| format!("--max-time={b}")) {
+        let (code, _, err) = budde(&["batch", "--missions", MISSION, "--seeds", "1", &bad]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains("--max-time"), "{bad}: {err}");
+    }
+    let (code, out, err) = budde(&[
+        "batch",
+        "--missions",
+        MISSION,
+        "--seeds",
+        "1",
+        "--max-time",
+        "0.5",
+        "--jsonl",
+    ]);
+    assert_eq!(code, 3, "{err}");
+    assert!(out.contains("time limit of 0.5 s reached"), "{out}");
+}

@@ -263,7 +263,7 @@ impl DryRun {
             self.finished = Some((
                 Outcome::Stopped,
                 format!(
-                    "time limit of {:.0} s reached in {}",
+                    "time limit of {} s reached in {}",
                     self.config.max_time_s, out.state
                 ),
             ));

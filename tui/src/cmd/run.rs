@@ -91,6 +91,20 @@ pub fn prepare(mission: &Path, profile: Option<&Path>) -> Result<Prepared, ExitC
 }
 
 /// Loads a scenario file (TOML), with diagnostics.
+/// Longest `--max-time`, s: a week of simulated guidance.
+pub const MAX_SIM_TIME_S: f64 = 7.0 * 24.0 * 3600.0;
+
+/// `--max-time`: a finite, positive number of simulated seconds, at most a week.
+pub fn parse_max_time(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(t) if t.is_finite() && t > 0.0 && t <= MAX_SIM_TIME_S => Ok(t),
+        Ok(t) => Err(format!(
+            "{t} is not a time limit: give a positive number of simulated seconds, at most {MAX_SIM_TIME_S} (a week)"
+        )),
+        Err(_) => Err(format!("`{text}` is not a number of seconds")),
+    }
+}
+
 pub fn load_scenario(path: &Path) -> Result<SimScenario, ExitCode> {
     let src = Source::read(path).map_err(|d| {
         eprintln!("{}", render(&d));
