@@ -54,6 +54,8 @@ pub struct Pedestrian {
     pub speed_mps: f64,
     pub kind: PedestrianKind,
     pub age_s: f64,
+    /// Time spent standing (slower than [`STALLED_BELOW_MPS`]) so far, s.
+    pub stalled_s: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -106,6 +108,15 @@ fn next_arrival(rng: &mut ChaCha8Rng, rate_per_s: f64) -> f64 {
 const GOAL_REACHED_M: f64 = 0.4;
 /// A wanderer stuck this long picks a new goal, s.
 const WANDER_PATIENCE_S: f64 = 15.0;
+/// A walker slower than this counts as standing, m/s.
+pub const STALLED_BELOW_MPS: f64 = 0.1;
+/// A flow walker or crosser standing this long within [`GOAL_AREA_M`] of its
+/// goal has arrived: its goal spot is taken (by the robot waiting there, or
+/// by others), and a person would stop a step short and go on their way,
+/// not stand there for ever (docs/crowd.md), s.
+const ARRIVED_STANDING_S: f64 = 5.0;
+/// How near its goal a standing walker counts as arrived, m.
+const GOAL_AREA_M: f64 = 1.5;
 
 impl Crowd {
     /// The crowd of `config` scaled by the scenario's level, plus its scripted
@@ -191,6 +202,7 @@ impl Crowd {
             speed_mps,
             kind,
             age_s: 0.0,
+            stalled_s: 0.0,
         });
         self.next_id += 1;
     }
@@ -343,6 +355,11 @@ impl Crowd {
             for (p, (pos, vel)) in self.people.iter_mut().zip(next) {
                 p.position = pos;
                 p.velocity = vel;
+                p.stalled_s = if vel.norm() < STALLED_BELOW_MPS {
+                    p.stalled_s + h
+                } else {
+                    0.0
+                };
             }
             // Hard constraint: no overlaps among pedestrians and with the user
             // (the user is pinned here: the crowd yields to the guided pair).
@@ -375,7 +392,9 @@ fn finished(p: &Pedestrian) -> bool {
     let near = |g: Vec2| (p.position - g).norm() < GOAL_REACHED_M;
     match p.kind {
         PedestrianKind::Flow { goal } | PedestrianKind::Crosser { goal } => {
-            near(goal) || p.age_s > 600.0
+            near(goal)
+                || p.age_s > 600.0
+                || (p.stalled_s >= ARRIVED_STANDING_S && (p.position - goal).norm() < GOAL_AREA_M)
         }
         PedestrianKind::Blocker { away, .. } => near(away),
         PedestrianKind::Toucher { away: Some(a), .. } => near(a),
@@ -541,4 +560,35 @@ fn away_point(world: &World, from: Vec2, rng: &mut ChaCha8Rng) -> Vec2 {
         }
     }
     from + Vec2::new(start.cos(), start.sin()) * 6.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walker(at: Vec2, goal: Vec2, stalled_s: f64) -> Pedestrian {
+        Pedestrian {
+            id: 1,
+            position: at,
+            velocity: Vec2::zeros(),
+            radius_m: PERSON_RADIUS_M,
+            height_m: PERSON_HEIGHT_M,
+            speed_mps: 1.0,
+            kind: PedestrianKind::Flow { goal },
+            age_s: 30.0,
+            stalled_s,
+        }
+    }
+
+    /// A flow walker held a metre short of its goal (the robot waits on it)
+    /// has arrived once it has stood for 5 s; one standing farther off, or
+    /// for less, is still on its way.
+    #[test]
+    fn a_walker_standing_by_its_taken_goal_has_arrived() {
+        let goal = Vec2::new(10.0, 0.0);
+        assert!(finished(&walker(Vec2::new(9.0, 0.0), goal, 5.0)));
+        assert!(!finished(&walker(Vec2::new(9.0, 0.0), goal, 4.9)));
+        assert!(!finished(&walker(Vec2::new(8.0, 0.0), goal, 60.0)));
+        assert!(finished(&walker(Vec2::new(9.7, 0.0), goal, 0.0)), "reached");
+    }
 }
