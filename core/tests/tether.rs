@@ -333,3 +333,38 @@ fn taking_up_a_slack_cable_stays_under_one_kgf() {
         assert!(peak <= 9.81, "{speed_mps} m/s: peak {peak:.2} N");
     }
 }
+
+/// The user fell behind (the cable paid out under load: the integrator holds
+/// a pay-out demand), then walked up: the cable goes slack with the reel
+/// far from its end. The slack is taken up and the force comes back to
+/// F_ref; a kept pay-out memory would cancel the take-up and leave the
+/// cable slack for good.
+#[test]
+fn a_slack_cable_paid_out_is_taken_up_again() {
+    let params = TetherParams::default();
+    let mut io = SimIo {
+        plant: TetherPlant::new(params, 1.0, 5),
+        path_start_m: 1.6,
+        path_end_m: 1.6,
+        inner_index: 0,
+        inner_per_outer: 10,
+        true_forces_n: Vec::new(),
+    };
+    let mut c = TetherController::new(params, TetherGains::default());
+    let mut path: f64 = 1.6;
+    for step in 0..120 {
+        path = match step {
+            // Falling behind at 0.4 m/s: the reel pays out under load.
+            0..20 => path + 0.04,
+            // Walking up at 0.6 m/s: the cable goes slack.
+            20..40 => (path - 0.06).max(1.2),
+            _ => 1.2,
+        };
+        io.path_start_m = io.path_end_m;
+        io.path_end_m = path;
+        io.inner_index = 0;
+        c.step(TetherMode::Normal, F_REF_N, 0.1, &mut io);
+    }
+    let last = io.true_forces_n[io.true_forces_n.len() - 1];
+    assert!((last - F_REF_N).abs() < 1.0, "force back at F_ref, got {last:.2} N");
+}

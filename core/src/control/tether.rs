@@ -195,12 +195,14 @@ impl TetherController {
             self.integral_ns = self.integral_ns.max(0.0);
         }
         // A slack cable is taken up by the proportional part alone (k_p · F_ref,
-        // 0.4 m/s with the defaults): integrating the whole reference while the
-        // cable hangs loose would reel in at full speed and hit the handle
-        // with it when the cable comes taut.
+        // 0.4 m/s with the defaults), with the integrator cleared: integrating
+        // the whole reference while the cable hangs loose would reel in at full
+        // speed and hit the handle with it when the cable comes taut, and a
+        // pay-out memory kept from before would cancel the take-up and leave
+        // the cable slack for good.
         let slack = reading.force_n < self.gains.slack_force_n;
         if slack {
-            self.integral_ns = self.integral_ns.min(0.0);
+            self.integral_ns = 0.0;
         }
         let candidate = self.integral_ns + error_n * dt;
         let unsat = self.gains.kp_radps_per_n * error_n + self.gains.ki_radps_per_ns * candidate;
