@@ -366,5 +366,8 @@ fn a_slack_cable_paid_out_is_taken_up_again() {
         c.step(TetherMode::Normal, F_REF_N, 0.1, &mut io);
     }
     let last = io.true_forces_n[io.true_forces_n.len() - 1];
-    assert!((last - F_REF_N).abs() < 1.0, "force back at F_ref, got {last:.2} N");
+    assert!(
+        (last - F_REF_N).abs() < 1.0,
+        "force back at F_ref, got {last:.2} N"
+    );
 }

@@ -309,8 +309,16 @@ fn an_existing_log_is_not_overwritten() {
     let path = dir.path().join("run.mcap");
     std::fs::write(&path, b"previous run").expect("write");
     let err = McapLog::create(&path, context(None, None)).expect_err("must fail");
-    assert!(matches!(err, LogError::Create { .. }), "{err}");
+    assert!(matches!(err, LogError::Exists { .. }), "{err}");
+    assert!(err.to_string().contains("already exists"), "{err}");
     assert_eq!(std::fs::read(&path).expect("read"), b"previous run");
+    // A device is something at the path too: said so, not "File exists".
+    #[cfg(unix)]
+    {
+        let err = McapLog::create(std::path::Path::new("/dev/full"), context(None, None))
+            .expect_err("must fail");
+        assert!(matches!(err, LogError::Exists { .. }), "{err}");
+    }
 }
 
 #[test]

@@ -32,6 +32,13 @@ impl McapLog {
     /// Creates the file (refusing to overwrite an existing one: a previous
     /// run's log is evidence) and declares the channels.
     pub fn create(path: &Path, context: LogContext<'_>) -> Result<McapLog, LogError> {
+        // Anything at the path, a device such as /dev/full included, is not
+        // overwritten: said as such, not as the OS's "File exists".
+        if path.symlink_metadata().is_ok() {
+            return Err(LogError::Exists {
+                path: path.to_path_buf(),
+            });
+        }
         let ctx = Context::new();
         // Converts the map first, so a malformed map leaves no half-made file.
         let channels = RunChannels::new(&ctx, &context)?;

@@ -87,6 +87,10 @@ pub struct LogStats {
 /// Why a log could not be written (or a tick not logged).
 #[derive(Debug, Error)]
 pub enum LogError {
+    #[error(
+        "the log {path} already exists (a run's log is kept, never overwritten): name another file, or remove this one"
+    )]
+    Exists { path: PathBuf },
     #[error("cannot create the log {path}: {source}")]
     Create {
         path: PathBuf,
