@@ -127,6 +127,10 @@ pub struct CampaignAggregate {
     pub min_clearance_m: Spread,
     /// Runs whose clearance while moving fell below [`CLEARANCE_BAR_M`].
     pub runs_clearance_below_bar: usize,
+    /// Each run's smallest clearance while driving (not braking to a stop), m.
+    pub min_clearance_driving_m: Spread,
+    /// Runs whose clearance while driving fell below [`CLEARANCE_BAR_M`].
+    pub runs_clearance_driving_below_bar: usize,
     /// Each run's largest handle force while guiding, N, over the runs.
     pub handle_force_max_n: Spread,
     /// Each run's 95th percentile of the handle force while guiding, N.
@@ -188,6 +192,7 @@ pub fn aggregate(records: &[CampaignRecord], wall_time_s: f64) -> CampaignAggreg
     let arrived = count(Outcome::Arrived);
     let sim_time_s: f64 = runs.iter().map(|r| r.sim_time_s).sum();
     let clearance: Vec<f64> = runs.iter().map(|r| r.min_clearance_m).collect();
+    let driving: Vec<f64> = runs.iter().map(|r| r.min_clearance_driving_m).collect();
     let force_max: Vec<f64> = runs.iter().map(|r| r.handle_force_n.max).collect();
     let force_p95: Vec<f64> = runs.iter().map(|r| r.handle_force_n.p95).collect();
     CampaignAggregate {
@@ -206,6 +211,8 @@ pub fn aggregate(records: &[CampaignRecord], wall_time_s: f64) -> CampaignAggreg
             .count(),
         min_clearance_m: Spread::of(&clearance),
         runs_clearance_below_bar: clearance.iter().filter(|&&c| c < CLEARANCE_BAR_M).count(),
+        min_clearance_driving_m: Spread::of(&driving),
+        runs_clearance_driving_below_bar: driving.iter().filter(|&&c| c < CLEARANCE_BAR_M).count(),
         handle_force_max_n: Spread::of(&force_max),
         handle_force_p95_n: Spread::of(&force_p95),
         runs_force_above_limit: force_max.iter().filter(|&&f| f > FORCE_LIMIT_N).count(),

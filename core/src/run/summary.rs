@@ -108,6 +108,12 @@ pub struct RunSummary {
     /// The same over every tick, standing still included (passers-by may
     /// brush past a stopped robot), m.
     pub min_clearance_any_m: f64,
+    /// The same while the robot drives: moving (as for `min_clearance_m`)
+    /// in a state that moves it on (CRUISE, LOW SPEED), not braking to a
+    /// stop in a stopped state. A passer-by who walks up to a robot that
+    /// brakes or stands counts in `min_clearance_m` or `min_clearance_any_m`
+    /// only (docs/clearance.md), m.
+    pub min_clearance_driving_m: f64,
     /// Ticks the robot's centre stood on a non-navigable cell of the navigability map.
     pub non_navigable_ticks: u32,
     /// Handle force while the FSM was moving (NORMAL tether mode), N.
@@ -150,6 +156,7 @@ pub struct SummaryBuilder {
     user_in_collision: bool,
     min_clearance_m: f64,
     min_clearance_any_m: f64,
+    min_clearance_driving_m: f64,
     non_navigable_ticks: u32,
     force_moving: Vec<f64>,
     force_all: Vec<f64>,
@@ -171,6 +178,7 @@ impl SummaryBuilder {
             d0_m,
             min_clearance_m: f64::INFINITY,
             min_clearance_any_m: f64::INFINITY,
+            min_clearance_driving_m: f64::INFINITY,
             navigability,
             ..Self::default()
         }
@@ -200,6 +208,7 @@ impl SummaryBuilder {
             user_collisions: self.user_collisions,
             min_clearance_m: finite_or_zero(self.min_clearance_m),
             min_clearance_any_m: finite_or_zero(self.min_clearance_any_m),
+            min_clearance_driving_m: finite_or_zero(self.min_clearance_driving_m),
             non_navigable_ticks: self.non_navigable_ticks,
             handle_force_n: Stats::of(&self.force_moving),
             handle_force_all_n: Stats::of(&self.force_all),
@@ -276,6 +285,10 @@ impl TickSink for SummaryBuilder {
         self.min_clearance_any_m = self.min_clearance_any_m.min(truth.robot_clearance_m);
         if truth.robot_speed_mps.abs() > ROBOT_MOVING_MPS {
             self.min_clearance_m = self.min_clearance_m.min(truth.robot_clearance_m);
+            if out.state.is_moving() {
+                self.min_clearance_driving_m =
+                    self.min_clearance_driving_m.min(truth.robot_clearance_m);
+            }
         }
         if let Some(map) = &self.navigability
             && map.world_to_cell(robot).and_then(|(x, y)| map.get(x, y)) != Some(0)

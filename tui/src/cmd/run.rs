@@ -292,9 +292,10 @@ pub fn print_summary(s: &RunSummary) {
         s.distance_m
     );
     println!(
-        "  collisions: robot {}, user {}; minimum clearance {:.2} m moving ({:.2} m standing included); ticks on non-navigable cells {}",
+        "  collisions: robot {}, user {}; minimum clearance {:.2} m driving, {:.2} m moving (braking to a stop included), {:.2} m standing included; ticks on non-navigable cells {}",
         s.collisions,
         s.user_collisions,
+        s.min_clearance_driving_m,
         s.min_clearance_m,
         s.min_clearance_any_m,
         s.non_navigable_ticks
