@@ -371,3 +371,41 @@ fn a_slack_cable_paid_out_is_taken_up_again() {
         "force back at F_ref, got {last:.2} N"
     );
 }
+
+/// The robot stands (STOP holds the cable) and the user is pushed away at
+/// 0.15 m/s by a passer-by for 3 s: the hold slips above its limit, so the
+/// true force stays under 1 kgf at every inner step, where a rigid hold
+/// would climb by k_e · 0.45 m = 67 N.
+#[test]
+fn a_hold_slips_when_the_user_is_pushed_away() {
+    let params = TetherParams::default();
+    let path0 = 1.0;
+    let cable0 = path0 - params.cable_rest_length_m - F_REF_N / params.cable_stiffness_npm;
+    let mut io = SimIo {
+        plant: TetherPlant::new(params, cable0, 5),
+        path_start_m: path0,
+        path_end_m: path0,
+        inner_index: 0,
+        inner_per_outer: 10,
+        true_forces_n: Vec::new(),
+    };
+    // Settle the plant at the start path (its stretch rate starts at 0).
+    io.plant.step(0.0, path0, params.inner_period_s);
+    io.plant.step(0.0, path0, params.inner_period_s);
+    let mut c = TetherController::new(params, TetherGains::default());
+    let mut path: f64 = path0;
+    for step in 0..50 {
+        if (10..40).contains(&step) {
+            path += 0.015;
+        }
+        io.path_start_m = io.path_end_m;
+        io.path_end_m = path;
+        io.inner_index = 0;
+        c.step(TetherMode::Stop, F_REF_N, 0.1, &mut io);
+    }
+    let peak = io.true_forces_n.iter().copied().fold(0.0, f64::max);
+    assert!(peak <= 9.81, "peak {peak:.2} N");
+    // Still a hold: the cable did not reel in, and it paid out only what the push asked.
+    assert!(io.plant.cable_length_m() >= cable0);
+    assert!(io.plant.cable_length_m() <= cable0 + 0.45 + 1e-9);
+}

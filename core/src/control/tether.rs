@@ -44,6 +44,8 @@ pub struct TetherGains {
     pub slack_time_s: f64,
     /// Identical consecutive in-range load-cell samples that mean "stuck".
     pub stuck_samples: u32,
+    /// In STOP, the force above which the hold slips (the reel pays out), N.
+    pub hold_force_max_n: f64,
 }
 
 impl Default for TetherGains {
@@ -56,6 +58,7 @@ impl Default for TetherGains {
             slack_force_n: 0.5,
             slack_time_s: 1.0,
             stuck_samples: 50,
+            hold_force_max_n: 7.0,
         }
     }
 }
@@ -164,6 +167,22 @@ impl TetherController {
     /// One inner period: fault checks, then the PI law. Returns ω_ref (rad/s; > 0 reels in).
     pub fn inner_step(&mut self, mode: TetherMode, f_ref_n: f64, reading: &TetherReading) -> f64 {
         self.detect_faults(mode, reading);
+        if self.fault.is_none()
+            && mode == TetherMode::Stop
+            && reading.force_n > self.gains.hold_force_max_n
+        {
+            // A hold that slips: when the user is pushed or steps away from
+            // a standing robot, the reel pays out above the hold limit
+            // instead of letting the force climb with the cable's stretch
+            // (docs/tether.md). Proportional only; the integrator is kept.
+            let omega = (self.gains.kp_radps_per_n
+                * (self.gains.hold_force_max_n - reading.force_n))
+                .max(-self.params.reel_speed_max_radps);
+            let at_max = reading.cable_length_m >= self.params.cable_max_m - 1e-3;
+            let omega = if at_max { 0.0 } else { omega };
+            self.last_omega_radps = omega;
+            return omega;
+        }
         if self.fault.is_some() || mode == TetherMode::Stop {
             // Hold the cable length; in STOP the integrator is kept for a smooth restart.
             if self.fault.is_some() {
