@@ -213,6 +213,14 @@ fn invalid_fixtures_of_value_rules_are_refused_by_their_schemas() {
         ("k5-positive", "robot.toml"),
         ("controller-kind", "robot.toml"),
         ("world-two-point-polygon", "world.toml"),
+        ("hardware-port-zero", "hardware.toml"),
+        ("hardware-port-too-big", "hardware.toml"),
+        ("hardware-baud", "hardware.toml"),
+        ("hardware-bitrate", "hardware.toml"),
+        ("hardware-timeout-nan", "hardware.toml"),
+        ("hardware-timeout-range", "hardware.toml"),
+        ("hardware-lidar-timeout-short", "hardware.toml"),
+        ("hardware-key-code", "hardware.toml"),
     ] {
         let path = root.join(fixture).join(file);
         let text = read(&path);

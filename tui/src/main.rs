@@ -97,6 +97,65 @@ enum Command {
         #[arg(long)]
         trace: bool,
     },
+    /// Run a mission on the robot: the device drivers of a hardware file feed
+    /// the same stack as a dry run, at 10 Hz in real time (docs/onboard.md).
+    Drive {
+        /// The mission file.
+        mission: PathBuf,
+        /// The hardware file: each device's port or address (e.g. missions/robots/yape-hw.toml).
+        #[arg(long)]
+        hardware: PathBuf,
+        /// A profile instead of the mission's default.
+        #[arg(long)]
+        profile: Option<PathBuf>,
+        /// End the drive after this many seconds.
+        #[arg(long, value_parser = cmd::run::parse_max_time)]
+        max_time: Option<f64>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write the drive to an MCAP file for Foxglove.
+        #[arg(long)]
+        mcap: Option<PathBuf>,
+    },
+    /// The hardware-in-the-loop twin: the simulator in real time as the
+    /// robot's devices on their own wires (UDP, pseudo-terminals), for
+    /// `budde drive` to connect to (docs/onboard.md).
+    Hil {
+        /// The mission file (its site and world are played).
+        mission: PathBuf,
+        /// A profile instead of the mission's default (the simulated user).
+        #[arg(long)]
+        profile: Option<PathBuf>,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// A scenario file (crowd, actors, sensor faults) for the simulator.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// A fault on a wire, KIND@START+DURATION in seconds (repeatable):
+        /// lidar-silent, lidar-drop, tether-garbage, tether-silent,
+        /// gnss-garbage, vcu-silent, can-bad-checksum.
+        #[arg(long = "fault", value_parser = budde_onboard::twin::WireFault::parse)]
+        faults: Vec<budde_onboard::twin::WireFault>,
+        /// Write the hardware file that reaches the twin here (default: standard output).
+        #[arg(long)]
+        hardware_out: Option<PathBuf>,
+        /// Write the twin's summary (JSON) here (default: standard output).
+        #[arg(long)]
+        json_out: Option<PathBuf>,
+        /// Stop after this many seconds.
+        #[arg(long, default_value_t = 900.0, value_parser = cmd::run::parse_max_time)]
+        max_time: f64,
+        /// Stop this many seconds after the drive went silent.
+        #[arg(long, default_value_t = 3.0, value_parser = cmd::run::parse_max_time)]
+        idle_exit: f64,
+        /// UDP port the RS16 data packets go to (default: a free one).
+        #[arg(long)]
+        msop_port: Option<u16>,
+        /// UDP port the RS16 device-info packets go to (default: a free one).
+        #[arg(long)]
+        difop_port: Option<u16>,
+    },
     /// Many dry runs (missions × profiles × seeds) in parallel, with a table and aggregates.
     Batch {
         /// Mission files.
@@ -390,6 +449,46 @@ fn main() -> ExitCode {
             json,
             write,
         } => cmd::design::run(&robot, q, r, json, write),
+        Command::Drive {
+            mission,
+            hardware,
+            profile,
+            max_time,
+            json,
+            mcap,
+        } => cmd::drive::run(&cmd::drive::DriveArgs {
+            mission,
+            hardware,
+            profile,
+            max_time_s: max_time,
+            json,
+            mcap,
+        }),
+        Command::Hil {
+            mission,
+            profile,
+            seed,
+            scenario,
+            faults,
+            hardware_out,
+            json_out,
+            max_time,
+            idle_exit,
+            msop_port,
+            difop_port,
+        } => cmd::hil::hil(&cmd::hil::HilArgs {
+            mission,
+            profile,
+            seed,
+            scenario,
+            faults,
+            hardware_out,
+            json_out,
+            max_time_s: max_time,
+            idle_exit_s: idle_exit,
+            msop_port,
+            difop_port,
+        }),
         Command::Batch {
             missions,
             profiles,

@@ -1,8 +1,10 @@
 //! The declarative configuration framework (SPEC §3): typed, validated structs
-//! for sites, missions, profiles and robots; diagnostics that name file, line
-//! and column; the JSON Schemas editors use to complete our TOML files.
+//! for sites, missions, profiles, robots and their hardware; diagnostics that
+//! name file, line and column; the JSON Schemas editors use to complete our
+//! TOML files.
 
 pub mod diagnostic;
+pub mod hardware;
 pub mod locate;
 pub mod mission;
 pub mod parse;
@@ -13,6 +15,10 @@ pub mod rules;
 pub mod schema;
 
 pub use diagnostic::{Diagnostic, Severity};
+pub use hardware::{
+    CanLink, CanTransport, GnssLink, HardwareFile, Joystick, LidarLink, Speech, TetherLink,
+    VcuLink, load_hardware,
+};
 pub use mission::{Cue, CueWhen, Mission, Site, Stop};
 pub use profile::{CueVerbosity, Profile, Vision};
 pub use robot::Robot;
@@ -22,6 +28,7 @@ use std::path::{Path, PathBuf};
 /// The kinds of TOML file the framework knows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum ConfigKind {
+    Hardware,
     Mission,
     Profile,
     Robot,
@@ -30,7 +37,8 @@ pub enum ConfigKind {
 }
 
 impl ConfigKind {
-    pub const ALL: [ConfigKind; 5] = [
+    pub const ALL: [ConfigKind; 6] = [
+        ConfigKind::Hardware,
         ConfigKind::Mission,
         ConfigKind::Profile,
         ConfigKind::Robot,
@@ -41,6 +49,7 @@ impl ConfigKind {
     /// The schema file name, e.g. `mission.schema.json`.
     pub fn schema_file(self) -> &'static str {
         match self {
+            ConfigKind::Hardware => "hardware.schema.json",
             ConfigKind::Mission => "mission.schema.json",
             ConfigKind::Profile => "profile.schema.json",
             ConfigKind::Robot => "robot.schema.json",
@@ -50,7 +59,8 @@ impl ConfigKind {
     }
 
     /// Which kind a file is: its `#:schema` directive first (taplo's), then the
-    /// folder it sits in, then the keys it has.
+    /// folder it sits in, then the keys it has. A hardware file sits beside
+    /// the robot files: in `robots/`, the keys tell them apart.
     pub fn detect(path: &Path, text: &str) -> Option<ConfigKind> {
         if let Some(first) = text
             .lines()
@@ -79,6 +89,7 @@ impl ConfigKind {
         {
             match dir {
                 "profiles" => return Some(ConfigKind::Profile),
+                "robots" if looks_like_hardware(text) => return Some(ConfigKind::Hardware),
                 "robots" => return Some(ConfigKind::Robot),
                 "sites" => return Some(ConfigKind::Mission),
                 _ => {}
@@ -92,6 +103,8 @@ impl ConfigKind {
             Some(ConfigKind::Profile)
         } else if text.contains("[[stops]]") || has("stops") {
             Some(ConfigKind::Mission)
+        } else if looks_like_hardware(text) {
+            Some(ConfigKind::Hardware)
         } else if text.contains("[model]") {
             Some(ConfigKind::Robot)
         } else if has("routes") {
@@ -100,6 +113,17 @@ impl ConfigKind {
             None
         }
     }
+}
+
+/// A hardware file has a `[vcu]` table and names its robot (`robot = …`);
+/// a robot file has neither.
+fn looks_like_hardware(text: &str) -> bool {
+    text.lines().any(|l| {
+        let l = l.trim_start();
+        l.starts_with("[vcu]")
+            || l.strip_prefix("robot")
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+    })
 }
 
 /// A file's path and text, kept together so diagnostics can point into it.

@@ -31,6 +31,8 @@ pub enum Bound {
     Within(f64, f64),
     /// An array of at least this many elements (`minItems`).
     MinItems(usize),
+    /// One of these whole numbers (`enum`), e.g. a standard serial rate.
+    OneOf(&'static [u32]),
 }
 
 /// How a value broke its [`Bound`].
@@ -44,6 +46,7 @@ pub enum Broken {
     NotBelow,
     OutOfRange,
     TooFew { len: usize },
+    NotOneOf,
 }
 
 /// One rule: the field it bounds, as a dotted path where `*` stands for every
@@ -58,7 +61,7 @@ const fn rule(path: &'static str, bound: Bound) -> FieldRule {
     FieldRule { path, bound }
 }
 
-use Bound::{AtLeast, AtMost, Below, Finite, MinItems, NonNegative, Positive, Within};
+use Bound::{AtLeast, AtMost, Below, Finite, MinItems, NonNegative, OneOf, Positive, Within};
 
 /// The guiding speed cap of the product (paper): no profile may exceed it.
 pub const GUIDING_SPEED_CAP_MPS: f64 = 1.5;
@@ -117,6 +120,43 @@ pub const ROBOT: &[FieldRule] = &[
     rule("limits.yaw_accel_max_rps2", Positive),
 ];
 
+/// The standard serial rates, bits per second.
+pub const BAUD_RATES: &[u32] = &[
+    4800, 9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600,
+];
+/// The CAN bit rates an SLCAN adapter can be set to (`S0`–`S8`), bits per second.
+pub const CAN_BITRATES: &[u32] = &[
+    10_000, 20_000, 50_000, 100_000, 125_000, 250_000, 500_000, 800_000, 1_000_000,
+];
+/// The longest watchdog timeout of a device, seconds: past it a lost device
+/// is noticed too late to stop in time.
+pub const DEVICE_TIMEOUT_MAX_S: f64 = 5.0;
+/// The shortest LiDAR watchdog, seconds: a rotation takes 0.1 s, and one late
+/// rotation must not stop the robot.
+pub const LIDAR_TIMEOUT_MIN_S: f64 = 0.15;
+/// The highest Linux evdev key code (`KEY_MAX`).
+pub const EVDEV_KEY_MAX: u16 = 0x2ff;
+
+/// Hardware rules (`missions/robots/<name>-hw.toml`, docs/hardware-file.md).
+/// Ports are also bounded by their type (`u16`); the rule is checked on the
+/// file's values before the type, so 70000 is reported as a port.
+pub const HARDWARE: &[FieldRule] = &[
+    rule("lidar.msop_port", Within(1.0, 65535.0)),
+    rule("lidar.difop_port", Within(1.0, 65535.0)),
+    rule("lidar.timeout_s", Positive),
+    rule("lidar.timeout_s", AtLeast(LIDAR_TIMEOUT_MIN_S)),
+    rule("lidar.timeout_s", AtMost(DEVICE_TIMEOUT_MAX_S)),
+    rule("tether.baud", OneOf(BAUD_RATES)),
+    rule("tether.timeout_s", Positive),
+    rule("tether.timeout_s", AtMost(DEVICE_TIMEOUT_MAX_S)),
+    rule("vcu.baud", OneOf(BAUD_RATES)),
+    rule("vcu.bitrate", OneOf(CAN_BITRATES)),
+    rule("vcu.timeout_s", Positive),
+    rule("vcu.timeout_s", AtMost(DEVICE_TIMEOUT_MAX_S)),
+    rule("gnss.baud", OneOf(BAUD_RATES)),
+    rule("joystick.ack_button", AtMost(EVDEV_KEY_MAX as f64)),
+];
+
 /// Mission rules.
 pub const MISSION: &[FieldRule] = &[rule("stops", MinItems(1))];
 
@@ -146,6 +186,7 @@ pub const WORLD: &[FieldRule] = &[
 /// The rules of one kind of file.
 pub fn rules_of(kind: ConfigKind) -> &'static [FieldRule] {
     match kind {
+        ConfigKind::Hardware => HARDWARE,
         ConfigKind::Mission => MISSION,
         ConfigKind::Profile => PROFILE,
         ConfigKind::Robot => ROBOT,
@@ -167,6 +208,7 @@ impl Bound {
             Below(max) => (v.is_nan() || v >= max).then_some(Broken::NotBelow),
             Within(min, max) => (v < min || v > max).then_some(Broken::OutOfRange),
             MinItems(_) => None,
+            OneOf(set) => (!set.iter().any(|&s| f64::from(s) == v)).then_some(Broken::NotOneOf),
         }
     }
 
@@ -181,6 +223,8 @@ impl Bound {
             Below(max) => vec![("exclusiveMaximum", max)],
             Within(min, max) => vec![("minimum", min), ("maximum", max)],
             MinItems(n) => vec![("minItems", n as f64)],
+            // An `enum`, not a number: written by `apply_to_schema` itself.
+            OneOf(_) => Vec::new(),
         }
     }
 }
@@ -334,6 +378,7 @@ pub fn apply_to_schema(kind: ConfigKind, schema: &mut Value) -> Vec<String> {
     let mut problems = Vec::new();
     // (pointer, keyword) → value a rule set, to catch disagreeing rules.
     let mut set: Vec<(String, &'static str, f64)> = Vec::new();
+    let mut enums: Vec<(String, &'static [u32])> = Vec::new();
     for r in rules_of(kind) {
         let Some(pointer) = pointer_of(schema, r.path) else {
             problems.push(format!("{}: no such field in the schema", r.path));
@@ -343,6 +388,19 @@ pub fn apply_to_schema(kind: ConfigKind, schema: &mut Value) -> Vec<String> {
             problems.push(format!("{}: {pointer} is not a schema object", r.path));
             continue;
         };
+        if let OneOf(allowed) = r.bound {
+            if let Some((_, earlier)) = enums.iter().find(|(p, _)| *p == pointer)
+                && *earlier != allowed
+            {
+                problems.push(format!(
+                    "{}: enum {allowed:?} disagrees with {earlier:?} set at the shared {pointer}",
+                    r.path
+                ));
+                continue;
+            }
+            enums.push((pointer.clone(), allowed));
+            target.insert("enum".to_owned(), Value::from(allowed.to_vec()));
+        }
         for (keyword, v) in r.bound.keywords() {
             if let Some((_, _, earlier)) =
                 set.iter().find(|(p, k, _)| *p == pointer && *k == keyword)
@@ -485,5 +543,34 @@ mod tests {
         );
         let k5 = &schema["$defs"]["Controller"]["properties"]["k5"];
         assert_eq!(k5["exclusiveMaximum"].as_f64(), Some(0.0));
+    }
+
+    #[test]
+    fn one_of_is_a_set_and_an_enum() {
+        assert_eq!(OneOf(BAUD_RATES).check_number(115200.0), None);
+        assert_eq!(
+            OneOf(BAUD_RATES).check_number(115201.0),
+            Some(Broken::NotOneOf)
+        );
+        assert_eq!(
+            OneOf(BAUD_RATES).check_number(f64::NAN),
+            Some(Broken::NotOneOf)
+        );
+        let mut schema = crate::config::schema::raw_schema(ConfigKind::Hardware);
+        assert!(apply_to_schema(ConfigKind::Hardware, &mut schema).is_empty());
+        let defs = &schema["$defs"];
+        let bitrate = &defs["VcuLink"]["properties"]["bitrate"]["enum"];
+        assert_eq!(bitrate.as_array().map(Vec::len), Some(CAN_BITRATES.len()));
+        assert_eq!(bitrate[6].as_i64(), Some(500_000));
+        let baud = &defs["TetherLink"]["properties"]["baud"]["enum"];
+        assert_eq!(baud[0].as_i64(), Some(4800));
+        let port = &defs["LidarLink"]["properties"]["msop_port"];
+        assert_eq!(
+            (port["minimum"].as_i64(), port["maximum"].as_i64()),
+            (Some(1), Some(65535))
+        );
+        let lidar_timeout = &defs["LidarLink"]["properties"]["timeout_s"];
+        assert_eq!(lidar_timeout["minimum"].as_f64(), Some(0.15));
+        assert_eq!(lidar_timeout["maximum"].as_f64(), Some(5.0));
     }
 }

@@ -11,6 +11,7 @@ use super::ConfigKind;
 /// before the value rules.
 pub fn raw_schema(kind: ConfigKind) -> Value {
     let schema = match kind {
+        ConfigKind::Hardware => schemars::schema_for!(super::HardwareFile),
         ConfigKind::Mission => schemars::schema_for!(super::Mission),
         ConfigKind::Profile => schemars::schema_for!(super::Profile),
         ConfigKind::Robot => schemars::schema_for!(super::Robot),

@@ -134,6 +134,12 @@ impl DryRun {
         self.last_truth.as_ref()
     }
 
+    /// The simulated world alone, set up as this run's (the hardware-in-the-
+    /// loop twin plays it against a stack in another process).
+    pub fn into_world(self) -> SimWorld {
+        self.world
+    }
+
     /// The technician's keys (the TUI): acknowledge and stop.
     pub fn press_acknowledge(&mut self) {
         self.world.press_acknowledge();

@@ -4,7 +4,7 @@
 //! `file:line:col code message`, the offending line and the help.
 
 use budde_core::config::paths::normalise;
-use budde_core::config::validate::{toml_files, validate_paths};
+use budde_core::config::validate::{robot_files, toml_files, validate_paths};
 use budde_core::config::{Diagnostic, Severity};
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -101,7 +101,14 @@ impl Catalog {
             (EntryKind::Profile, "profiles"),
             (EntryKind::Robot, "robots"),
         ] {
-            for f in toml_files(&missions_dir.join(sub)) {
+            let dir = missions_dir.join(sub);
+            // Hardware files sit beside the robots: not robots themselves.
+            let files = if kind == EntryKind::Robot {
+                robot_files(&dir)
+            } else {
+                toml_files(&dir)
+            };
+            for f in files {
                 entries.push(entry(kind, &f));
             }
         }

@@ -51,6 +51,8 @@ impl SimLauncher {
                     .flatten()
                     .map(|e| e.path())
                     .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+                    // Hardware files sit beside the robots: not robots themselves.
+                    .filter(|p| sub != "robots" || budde_core::config::validate::is_robot_file(p))
                     .collect();
                 files.sort();
                 files

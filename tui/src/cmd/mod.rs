@@ -7,7 +7,9 @@ pub const BROKEN_PIPE_EXIT: i32 = 141;
 
 pub mod batch;
 pub mod design;
+pub mod drive;
 pub mod floor;
+pub mod hil;
 pub mod live;
 pub mod localize;
 pub mod logs;

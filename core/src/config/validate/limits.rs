@@ -129,11 +129,23 @@ fn rule_diagnostic(src: &Source, v: &Violation) -> Diagnostic {
             "value::out-of-range",
             format!("`{key}` must be within {min}–{max}, found {value}"),
         ),
+        (_, Broken::NotOneOf) => src.error_at(
+            &key,
+            "value::not-one-of",
+            format!("`{key}` must be one of {:?}, found {value}", allowed(v)),
+        ),
         (_, Broken::TooFew { len }) => src.error_at(
             &key,
             "value::too-few",
             format!("`{key}` needs at least {} entries, has {len}", min_items(v)),
         ),
+    }
+}
+
+fn allowed(v: &Violation) -> &'static [u32] {
+    match v.rule.bound {
+        Bound::OneOf(set) => set,
+        _ => &[],
     }
 }
 

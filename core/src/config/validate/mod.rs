@@ -3,6 +3,7 @@
 //! Every finding is a [`Diagnostic`] with file, line and column.
 
 mod clearance;
+mod hardware;
 pub mod limits;
 pub mod poi;
 mod robot;
@@ -16,7 +17,7 @@ pub use site::LoadedSite;
 
 use crate::config::diagnostic::{Diagnostic, nearest};
 use crate::config::paths::{PathError, project_root_of, resolve};
-use crate::config::{ConfigKind, Mission, Profile, Robot, Source};
+use crate::config::{ConfigKind, HardwareFile, Mission, Profile, Robot, Source};
 use crate::planning::plan::{MissionPlan, PlanError};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -98,6 +99,23 @@ pub fn toml_files(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
+/// The robot files of a `missions/robots/` folder: its `*.toml` files
+/// (sorted) but the hardware files that sit beside them.
+pub fn robot_files(dir: &Path) -> Vec<PathBuf> {
+    toml_files(dir)
+        .into_iter()
+        .filter(|p| is_robot_file(p))
+        .collect()
+}
+
+/// Whether a file is a robot file, by the rules of [`ConfigKind::detect`];
+/// an unreadable file counts as one, so that reading it reports why.
+pub fn is_robot_file(path: &Path) -> bool {
+    Source::read(path).map_or(true, |src| {
+        ConfigKind::detect(&src.path, &src.text) == Some(ConfigKind::Robot)
+    })
+}
+
 /// Loads each file once, caches what missions share (sites, robots, profiles)
 /// and reports each file's own findings once.
 #[derive(Default)]
@@ -106,6 +124,7 @@ pub struct Validator {
     seen: BTreeSet<(PathBuf, usize, usize, String, String)>,
     files: Vec<PathBuf>,
     robots: BTreeMap<PathBuf, Option<Arc<Robot>>>,
+    hardware: BTreeMap<PathBuf, Option<Arc<HardwareFile>>>,
     profiles: BTreeMap<PathBuf, Option<Arc<Profile>>>,
     sites: BTreeMap<PathBuf, Option<Arc<LoadedSite>>>,
     clearance_done: BTreeSet<(PathBuf, PathBuf)>,
@@ -192,11 +211,14 @@ impl Validator {
             Some(ConfigKind::Robot) => {
                 self.robot(&src.path.clone());
             }
+            Some(ConfigKind::Hardware) => {
+                self.hardware(&src.path.clone());
+            }
             Some(ConfigKind::Site) => self.site_alone(&src.path.clone()),
             Some(ConfigKind::World) => site::check_world_file(self, &src),
             None => self.push(
                 Diagnostic::error(&src.path, "config::unknown-kind", "cannot tell what kind of file this is")
-                    .with_help("start it with a `#:schema …/mission.schema.json` (or profile, robot, site) line"),
+                    .with_help("start it with a `#:schema …/mission.schema.json` (or profile, robot, hardware, site) line"),
             ),
         }
     }
@@ -260,14 +282,15 @@ impl Validator {
     }
 
     /// A site named on its own: its files, and the clearance of every edge
-    /// for each robot of the project (`missions/robots/*.toml`), so a route
-    /// through a wall is found before a mission uses it.
+    /// for each robot of the project (`missions/robots/*.toml` but the
+    /// hardware files beside them), so a route through a wall is found
+    /// before a mission uses it.
     fn site_alone(&mut self, path: &Path) {
         let Some(site) = self.site(path) else { return };
         let robots_dir = project_root_of(&site.src.path)
             .join("missions")
             .join("robots");
-        let robots = toml_files(&robots_dir);
+        let robots = robot_files(&robots_dir);
         if robots.is_empty() {
             self.push(
                 Diagnostic::warning(

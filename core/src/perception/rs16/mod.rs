@@ -17,6 +17,6 @@ pub use decode::Rs16Decoder;
 pub use difop::{DifopInfo, decode_difop, encode_difop};
 pub use encode::{EncodeError, encode_scan};
 pub use layout::{
-    DIFOP_HEADER, MSOP_HEADER, PACKET_LEN, PacketError, Rs16Packet, default_laser_elevation_rad,
-    laser_of_row,
+    AZIMUTH_ONE_TURN, BLOCK_LEN, BLOCKS_PER_PACKET, DIFOP_HEADER, MSOP_HEADER, MSOP_HEADER_LEN,
+    PACKET_LEN, PacketError, Rs16Packet, default_laser_elevation_rad, laser_of_row,
 };

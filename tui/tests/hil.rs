@@ -1,0 +1,244 @@
+//! `budde hil` and `budde drive` as two processes, in real time, through
+//! real UDP sockets and pseudo-terminals (docs/onboard.md): the drive
+//! arrives with no collision, through the entrance's two doors, with the
+//! same supervisor states as a dry run of the same seed; `kill -9` of the
+//! drive makes the twin's VCU brake on its own within 0.3 s of the last
+//! command.
+//!
+//! Real time: about a minute each. They are `#[ignore]`d in the debug test
+//! run and run by `.ci/run` in release:
+//! `cargo test --release -p budde-tui --test hil -- --ignored`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("mkdir");
+    for e in std::fs::read_dir(from).expect("read dir") {
+        let e = e.expect("entry");
+        let target = to.join(e.file_name());
+        if e.file_type().expect("type").is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), &target).expect("copy");
+        }
+    }
+}
+
+/// A project with the demo site whose route node 4 (28, 38), past the two
+/// entrance doors 34 m from the entrance, is named `hall`; and a mission
+/// from the entrance to it.
+fn project() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let p = dir.path();
+    for sub in [
+        "missions/robots",
+        "missions/profiles",
+        "maps/niguarda",
+        "schemas",
+    ] {
+        copy_dir(&root().join(sub), &p.join(sub));
+    }
+    let routes = p.join("maps/niguarda/routes.geojson");
+    let mut g: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&routes).expect("routes")).expect("json");
+    let node = g["features"]
+        .as_array_mut()
+        .expect("features")
+        .iter_mut()
+        .find(|f| f["properties"]["id"] == 4 && f["geometry"]["type"] == "Point")
+        .expect("node 4");
+    node["properties"]["metadata"] = serde_json::json!({ "name": "hall" });
+    std::fs::write(&routes, serde_json::to_string_pretty(&g).expect("json")).expect("write");
+    let mission = p.join("missions/sites/niguarda/entrance-to-hall.toml");
+    std::fs::create_dir_all(mission.parent().expect("parent")).expect("mkdir");
+    std::fs::write(
+        &mission,
+        "name = \"entrance-to-hall\"\n\
+         site = \"../../../maps/niguarda/site.toml\"\n\
+         robot = \"../../robots/yape.toml\"\n\
+         profile = \"../../profiles/blind.toml\"\n\
+         start = \"entrance\"\n\n\
+         [[stops]]\npoi = \"hall\"\n",
+    )
+    .expect("mission");
+    (dir, mission)
+}
+
+fn budde() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_budde"))
+}
+
+/// Starts the twin and waits for its hardware file.
+fn start_twin(project: &Path, mission: &Path, seed: u64) -> (Child, PathBuf, PathBuf) {
+    let hw = project.join("target/hil.toml");
+    let summary = project.join("target/twin.json");
+    let child = budde()
+        .args([
+            "hil",
+            mission.to_str().expect("utf-8"),
+            "--seed",
+            &seed.to_string(),
+        ])
+        .args(["--hardware-out", hw.to_str().expect("utf-8")])
+        .args(["--json-out", summary.to_str().expect("utf-8")])
+        .args(["--max-time", "300", "--idle-exit", "2"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("budde hil starts");
+    let t0 = Instant::now();
+    while !hw.exists() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "no hardware file from the twin"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    (child, hw, summary)
+}
+
+fn twin_summary(mut twin: Child, path: &Path) -> serde_json::Value {
+    let t0 = Instant::now();
+    loop {
+        if twin.try_wait().expect("wait").is_some() {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the twin did not end after the drive"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    serde_json::from_str(&std::fs::read_to_string(path).expect("twin summary")).expect("json")
+}
+
+/// The states a run entered, in order, without repeats in a row.
+fn entered(states: impl IntoIterator<Item = String>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for s in states {
+        if out.last() != Some(&s) {
+            out.push(s);
+        }
+    }
+    out
+}
+
+#[test]
+#[ignore = "real time (about a minute): run in release by .ci/run"]
+fn a_drive_against_the_twin_arrives_as_the_dry_run_does() {
+    let (dir, mission) = project();
+    let seed = 17;
+    let (twin, hw, twin_json) = start_twin(dir.path(), &mission, seed);
+    let out = budde()
+        .args(["drive", mission.to_str().expect("utf-8"), "--hardware"])
+        .arg(&hw)
+        .args(["--json", "--max-time", "240"])
+        .output()
+        .expect("budde drive runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let drive: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("drive JSON: {e}; stderr: {stderr}"));
+    let twin = twin_summary(twin, &twin_json);
+    eprintln!("drive: {drive:#}\ntwin: {twin:#}");
+    assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert_eq!(drive["outcome"], "arrived");
+    assert_eq!(drive["reached"], serde_json::json!(["hall"]));
+    assert_eq!(twin["robot_collisions"], 0);
+    assert_eq!(twin["user_collisions"], 0);
+    assert!(
+        twin["distance_m"].as_f64().expect("distance") > 30.0,
+        "34 m through the doors"
+    );
+    assert!(twin["force_p95_n"].as_f64().expect("force") < 9.81);
+    // Every datagram and frame decoded: the wires carry what was sent.
+    assert_eq!(drive["lidar"]["bad_packets"], 0);
+    assert_eq!(drive["vcu"]["bad_frames"], 0);
+    assert_eq!(drive["tether_errors"], 0);
+    assert!(drive["lidar"]["rotations"].as_u64().expect("rotations") > 100);
+
+    // The dry run of the same seed enters the same supervisor states.
+    let dry = budde()
+        .args([
+            "run",
+            mission.to_str().expect("utf-8"),
+            "--seed",
+            &seed.to_string(),
+            "--json",
+        ])
+        .output()
+        .expect("budde run");
+    let dry: serde_json::Value = serde_json::from_slice(&dry.stdout).expect("run JSON");
+    let dry_states = entered(
+        std::iter::once(
+            dry["transitions"][0]["from"]
+                .as_str()
+                .unwrap_or_default()
+                .to_string(),
+        )
+        .chain(
+            dry["transitions"]
+                .as_array()
+                .expect("transitions")
+                .iter()
+                .map(|t| t["to"].as_str().unwrap_or_default().to_string()),
+        ),
+    );
+    let drive_states = entered(
+        drive["states"]
+            .as_array()
+            .expect("states")
+            .iter()
+            .map(|s| s.as_str().unwrap_or_default().to_string()),
+    );
+    assert_eq!(drive_states.last(), dry_states.last());
+    assert_eq!(
+        drive_states[1..],
+        dry_states[dry_states.len() + 1 - drive_states.len()..],
+        "drive {drive_states:?}, dry run {dry_states:?}"
+    );
+}
+
+#[test]
+#[ignore = "real time (about half a minute): run in release by .ci/run"]
+fn a_killed_drive_is_stopped_by_the_twins_vcu() {
+    let (dir, mission) = project();
+    let (twin, hw, twin_json) = start_twin(dir.path(), &mission, 23);
+    let mut drive = budde()
+        .args(["drive", mission.to_str().expect("utf-8"), "--hardware"])
+        .arg(&hw)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("budde drive starts");
+    // Guidance is under way after the start acknowledgement.
+    std::thread::sleep(Duration::from_secs(15));
+    drive.kill().expect("SIGKILL");
+    let _ = drive.wait();
+    let twin = twin_summary(twin, &twin_json);
+    eprintln!("twin: {twin:#}");
+    assert!(
+        twin["distance_m"].as_f64().expect("distance") > 2.0,
+        "the robot was moving"
+    );
+    let stops = twin["device_stops"].as_array().expect("stops");
+    let vcu = stops
+        .iter()
+        .find(|s| s["device"] == "vcu")
+        .unwrap_or_else(|| panic!("the VCU did not stop on its own: {stops:?}"));
+    let after_s = vcu["t_s"].as_f64().expect("t") - vcu["last_command_t_s"].as_f64().expect("t");
+    assert!(
+        after_s <= 0.3,
+        "braked {after_s:.3} s after the last command: {vcu}"
+    );
+    assert!(
+        vcu["standstill_t_s"].as_f64().is_some(),
+        "the robot came to a stand"
+    );
+    assert_eq!(twin["robot_collisions"], 0);
+}
