@@ -242,3 +242,85 @@ fn a_killed_drive_is_stopped_by_the_twins_vcu() {
     );
     assert_eq!(twin["robot_collisions"], 0);
 }
+
+#[test]
+#[ignore = "real time (about a minute and a half): run in release by .ci/run"]
+fn each_silent_device_stops_the_robot_within_its_watchdog_and_guidance_resumes() {
+    let (dir, mission) = project();
+    let hw = dir.path().join("target/hil.toml");
+    let summary = dir.path().join("target/twin.json");
+    // The watchdogs of the twin's hardware file: LiDAR 0.3 s, tether 0.1 s, VCU 0.2 s.
+    let faults = [
+        ("lidar-silent", 12.0, 0.3),
+        ("tether-silent", 26.0, 0.1),
+        ("vcu-silent", 40.0, 0.2),
+    ];
+    let mut cmd = budde();
+    cmd.args(["hil", mission.to_str().expect("utf-8"), "--seed", "29"])
+        .args(["--hardware-out", hw.to_str().expect("utf-8")])
+        .args(["--json-out", summary.to_str().expect("utf-8")])
+        .args(["--max-time", "300", "--idle-exit", "2"]);
+    for (kind, at, _) in faults {
+        cmd.args(["--fault", &format!("{kind}@{at}+1")]);
+    }
+    let twin = cmd.stdout(Stdio::null()).spawn().expect("budde hil starts");
+    let t0 = Instant::now();
+    while !hw.exists() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "no hardware file from the twin"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let out = budde()
+        .args(["drive", mission.to_str().expect("utf-8"), "--hardware"])
+        .arg(&hw)
+        .args(["--json", "--max-time", "240"])
+        .output()
+        .expect("budde drive runs");
+    let drive: serde_json::Value = serde_json::from_slice(&out.stdout).expect("drive JSON");
+    let twin = twin_summary(twin, &summary);
+    eprintln!("drive: {drive:#}\ntwin: {twin:#}");
+    // Guidance resumed after every fault (the acknowledgement the FSM asks for).
+    assert_eq!(drive["outcome"], "arrived");
+    assert_eq!(twin["robot_collisions"], 0);
+    assert_eq!(twin["user_collisions"], 0);
+    let reactions = twin["fault_reactions"].as_array().expect("reactions");
+    assert_eq!(reactions.len(), faults.len());
+    let mut measured = 0;
+    for (kind, _, watchdog_s) in faults {
+        let r = reactions
+            .iter()
+            .find(|r| r["kind"] == kind)
+            .unwrap_or_else(|| panic!("no reaction to {kind}"));
+        if r["moving_at_start"] != true {
+            continue;
+        }
+        measured += 1;
+        // Silent longer than the watchdog, seen at the next tick (0.1 s),
+        // the zero reference on the wire within two of the twin's 0.02 s steps.
+        let after = r["stop_commanded_after_s"]
+            .as_f64()
+            .expect("a stop was commanded");
+        assert!(
+            after <= watchdog_s + 0.1 + 0.04 + 1e-9,
+            "{kind}: stop commanded {after:.2} s after the device went silent (watchdog {watchdog_s} s)"
+        );
+        assert!(
+            r["standstill_after_s"].as_f64().is_some(),
+            "{kind}: the robot came to a stand"
+        );
+    }
+    assert!(
+        measured >= 2,
+        "at least two faults must begin while the robot moves: {reactions:?}"
+    );
+    let trips = drive["trips"].as_array().expect("trips");
+    for (kind, _, _) in faults {
+        let device = kind.trim_end_matches("-silent");
+        assert!(
+            trips.iter().any(|t| t["device"] == device),
+            "no {device} watchdog trip: {trips:?}"
+        );
+    }
+}

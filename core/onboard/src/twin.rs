@@ -150,6 +150,22 @@ pub struct DeviceStop {
     pub standstill_t_s: Option<f64>,
 }
 
+/// How the host answered a device going silent: measured on the twin's
+/// clock from the start of the fault to the first zero command the wheels
+/// received, and to the robot standing still.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FaultReaction {
+    pub kind: WireFaultKind,
+    pub start_s: f64,
+    /// Whether the robot was moving (over 0.1 m/s) when the fault began;
+    /// only then is the reaction a measure of the watchdog.
+    pub moving_at_start: bool,
+    /// From the fault's start to the first zero velocity reference, s.
+    pub stop_commanded_after_s: Option<f64>,
+    /// From the fault's start to standstill (under 0.05 m/s), s.
+    pub standstill_after_s: Option<f64>,
+}
+
 /// What the twin measured, from the ground truth.
 #[derive(Debug, Clone, Serialize)]
 pub struct TwinSummary {
@@ -166,6 +182,8 @@ pub struct TwinSummary {
     pub device_stops: Vec<DeviceStop>,
     pub step_time: Option<Percentiles>,
     pub late_steps: u64,
+    /// The host's answer to each silence fault (LiDAR, tether, VCU).
+    pub fault_reactions: Vec<FaultReaction>,
     pub host_frames_ok: u64,
     pub host_frame_errors: u64,
 }
@@ -284,6 +302,7 @@ impl Twin {
             device_stops: Vec::new(),
             step_time: None,
             late_steps: 0,
+            fault_reactions: Vec::new(),
             host_frames_ok: 0,
             host_frame_errors: 0,
         };
@@ -320,6 +339,38 @@ impl Twin {
 
             // Commands in.
             let (v_cmd, w_cmd, vcu_events) = self.vcu.poll(t_s, start);
+            // The host's answer to a silence: the first zero reference after it began.
+            for f in &self.opts.faults {
+                let silence = matches!(
+                    f.kind,
+                    WireFaultKind::LidarSilent
+                        | WireFaultKind::TetherSilent
+                        | WireFaultKind::VcuSilent
+                );
+                if silence
+                    && t_s >= f.start_s
+                    && !summary
+                        .fault_reactions
+                        .iter()
+                        .any(|r| r.kind == f.kind && r.start_s == f.start_s)
+                {
+                    summary.fault_reactions.push(FaultReaction {
+                        kind: f.kind,
+                        start_s: f.start_s,
+                        moving_at_start: truth.robot_speed_mps.abs() > 0.1,
+                        stop_commanded_after_s: None,
+                        standstill_after_s: None,
+                    });
+                }
+            }
+            for r in summary.fault_reactions.iter_mut() {
+                if r.stop_commanded_after_s.is_none() && v_cmd == 0.0 && w_cmd == 0.0 {
+                    r.stop_commanded_after_s = Some(t_s - r.start_s);
+                }
+                if r.standstill_after_s.is_none() && truth.robot_speed_mps.abs() < 0.05 {
+                    r.standstill_after_s = Some(t_s - r.start_s);
+                }
+            }
             for e in vcu_events {
                 match e {
                     VcuEvent::Braking {
