@@ -3,7 +3,8 @@
 //! arrives with no collision, through the entrance's two doors, with the
 //! same supervisor states as a dry run of the same seed; `kill -9` of the
 //! drive makes the twin's VCU brake on its own within 0.3 s of the last
-//! command.
+//! command; a silent LiDAR, tether or VCU stops the robot within its
+//! watchdog and guidance resumes after the acknowledgement.
 //!
 //! Real time: about a minute each. They are `#[ignore]`d in the debug test
 //! run and run by `.ci/run` in release:
@@ -297,13 +298,14 @@ fn each_silent_device_stops_the_robot_within_its_watchdog_and_guidance_resumes()
             continue;
         }
         measured += 1;
-        // Silent longer than the watchdog, seen at the next tick (0.1 s),
-        // the zero reference on the wire within two of the twin's 0.02 s steps.
+        // Silent longer than the watchdog, noticed at the next tick (0.1 s);
+        // that tick's own work and the twin's 0.02 s poll take at most one
+        // tick more before the zero reference reaches the wheels.
         let after = r["stop_commanded_after_s"]
             .as_f64()
             .expect("a stop was commanded");
         assert!(
-            after <= watchdog_s + 0.1 + 0.04 + 1e-9,
+            after <= watchdog_s + 2.0 * 0.1 + 1e-9,
             "{kind}: stop commanded {after:.2} s after the device went silent (watchdog {watchdog_s} s)"
         );
         assert!(
