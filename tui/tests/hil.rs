@@ -75,8 +75,13 @@ fn budde() -> Command {
     Command::new(env!("CARGO_BIN_EXE_budde"))
 }
 
-/// Starts the twin and waits for its hardware file.
-fn start_twin(project: &Path, mission: &Path, seed: u64) -> (Child, PathBuf, PathBuf) {
+/// Starts the twin (with `extra` arguments) and waits for its hardware file.
+fn start_twin_with(
+    project: &Path,
+    mission: &Path,
+    seed: u64,
+    extra: &[String],
+) -> (Child, PathBuf, PathBuf) {
     let hw = project.join("target/hil.toml");
     let summary = project.join("target/twin.json");
     let child = budde()
@@ -89,6 +94,7 @@ fn start_twin(project: &Path, mission: &Path, seed: u64) -> (Child, PathBuf, Pat
         .args(["--hardware-out", hw.to_str().expect("utf-8")])
         .args(["--json-out", summary.to_str().expect("utf-8")])
         .args(["--max-time", "300", "--idle-exit", "2"])
+        .args(extra)
         .stdout(Stdio::null())
         .stderr(Stdio::inherit())
         .spawn()
@@ -102,6 +108,10 @@ fn start_twin(project: &Path, mission: &Path, seed: u64) -> (Child, PathBuf, Pat
         std::thread::sleep(Duration::from_millis(100));
     }
     (child, hw, summary)
+}
+
+fn start_twin(project: &Path, mission: &Path, seed: u64) -> (Child, PathBuf, PathBuf) {
+    start_twin_with(project, mission, seed, &[])
 }
 
 fn twin_summary(mut twin: Child, path: &Path) -> serde_json::Value {
@@ -248,31 +258,17 @@ fn a_killed_drive_is_stopped_by_the_twins_vcu() {
 #[ignore = "real time (about a minute and a half): run in release by .ci/run"]
 fn each_silent_device_stops_the_robot_within_its_watchdog_and_guidance_resumes() {
     let (dir, mission) = project();
-    let hw = dir.path().join("target/hil.toml");
-    let summary = dir.path().join("target/twin.json");
     // The watchdogs of the twin's hardware file: LiDAR 0.3 s, tether 0.1 s, VCU 0.2 s.
     let faults = [
         ("lidar-silent", 12.0, 0.3),
         ("tether-silent", 26.0, 0.1),
         ("vcu-silent", 40.0, 0.2),
     ];
-    let mut cmd = budde();
-    cmd.args(["hil", mission.to_str().expect("utf-8"), "--seed", "29"])
-        .args(["--hardware-out", hw.to_str().expect("utf-8")])
-        .args(["--json-out", summary.to_str().expect("utf-8")])
-        .args(["--max-time", "300", "--idle-exit", "2"]);
-    for (kind, at, _) in faults {
-        cmd.args(["--fault", &format!("{kind}@{at}+1")]);
-    }
-    let twin = cmd.stdout(Stdio::null()).spawn().expect("budde hil starts");
-    let t0 = Instant::now();
-    while !hw.exists() {
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "no hardware file from the twin"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let args: Vec<String> = faults
+        .iter()
+        .flat_map(|(kind, at, _)| ["--fault".to_string(), format!("{kind}@{at}+1")])
+        .collect();
+    let (twin, hw, summary) = start_twin_with(dir.path(), &mission, 29, &args);
     let out = budde()
         .args(["drive", mission.to_str().expect("utf-8"), "--hardware"])
         .arg(&hw)
