@@ -63,7 +63,7 @@ enum Command {
         /// A profile instead of the mission's default.
         #[arg(long)]
         profile: Option<PathBuf>,
-        /// Run in the simulator (the default until hardware drivers exist).
+        /// Run in the simulator (always, for `run`: on the robot, `budde drive`).
         #[arg(long, default_value_t = true)]
         sim: bool,
         #[arg(long, default_value_t = 1)]

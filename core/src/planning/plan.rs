@@ -198,6 +198,66 @@ impl MissionPlan {
         })
     }
 
+    /// The same plan along another polyline (a local change of the path, as
+    /// a pivot makes: `docs/clearance.md`): stations are measured again, the
+    /// start stays at 0 and the last stop at the new length, and each cue
+    /// keeps its place on the ground (its point is projected on the new path).
+    /// `None` if the polyline is empty or has a non-finite point.
+    pub fn with_polyline(&self, polyline: Vec<Vec2>) -> Option<Self> {
+        if polyline.is_empty() || !polyline.iter().all(|p| p.x.is_finite() && p.y.is_finite()) {
+            return None;
+        }
+        let mut joiner = Joiner {
+            polyline: Vec::with_capacity(polyline.len()),
+            stations_m: Vec::with_capacity(polyline.len()),
+        };
+        for p in polyline {
+            joiner.push(p);
+        }
+        let mut plan = Self {
+            legs: self.legs.clone(),
+            polyline: joiner.polyline,
+            stations_m: joiner.stations_m,
+            pois: Vec::new(),
+            cues: Vec::new(),
+        };
+        let old_length = self.length_m();
+        let new_length = plan.length_m();
+        let moved = |station_m: f64| {
+            plan.project(self.point_at(station_m), Some(station_m))
+                .map_or(station_m.min(new_length), |p| p.station_m)
+        };
+        let pois = self
+            .pois
+            .iter()
+            .map(|(name, s)| {
+                let s = if *s <= 0.0 {
+                    0.0
+                } else if *s >= old_length {
+                    new_length
+                } else {
+                    moved(*s)
+                };
+                (name.clone(), s)
+            })
+            .collect();
+        let mut cues: Vec<PlannedCue> = self
+            .cues
+            .iter()
+            .map(|c| PlannedCue {
+                station_m: moved(c.station_m),
+                ..c.clone()
+            })
+            .collect();
+        cues.sort_by(|a, b| a.station_m.total_cmp(&b.station_m));
+        plan.pois = pois;
+        plan.cues = cues;
+        if let [leg] = plan.legs.as_mut_slice() {
+            leg.length_m = new_length;
+        }
+        Some(plan)
+    }
+
     /// Total arc length of the joined polyline.
     pub fn length_m(&self) -> f64 {
         self.stations_m.last().copied().unwrap_or(0.0)

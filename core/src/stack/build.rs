@@ -4,6 +4,7 @@
 use super::Stack;
 use super::front::LocalizationFront;
 use super::params::StackParams;
+use super::pivot;
 use crate::config::mission::CueWhenLookup;
 use crate::config::{Mission, Profile, Robot};
 use crate::control::{ControlError, DistanceController};
@@ -103,6 +104,22 @@ impl Stack {
             legs.push(MissionPlan::build(graph, from, &[to])?);
             from = to;
         }
+        let bad =
+            |what: &str, e: &dyn std::fmt::Display| StackError::Parameter(format!("{what}: {e}"));
+        let dwa_cruise = Dwa::new(params.dwa.clone()).map_err(|e| bad("dwa", &e))?;
+        let mut dwa_low = Dwa::new(DwaParams {
+            v_max_mps: params.low_speed_mps,
+            ..params.dwa.clone()
+        })
+        .map_err(|e| bad("dwa", &e))?;
+        let costmap = Costmap::new(params.costmap.clone()).map_err(|e| bad("costmap", &e))?;
+        let mut scratch = costmap.clone();
+        // Sharp turns beside narrow places become pivots (pivot.rs).
+        let reach_m = 0.5 * params.dwa.footprint_width_m + params.dwa.narrow_gap_m;
+        let (legs, pivots): (Vec<MissionPlan>, Vec<Vec<pivot::Pivot>>) = legs
+            .iter()
+            .map(|leg| pivot::sharpen(leg, &maps.navigability, &mut scratch, &mut dwa_low, reach_m))
+            .unzip();
         let mut station = 0.0;
         let stop_cues: Vec<StopCue> = mission
             .stops
@@ -131,15 +148,6 @@ impl Stack {
             })
             .collect();
         let cues = CueEngine::new(params.cues.clone(), planned, stop_cues, whole.length_m());
-        let bad =
-            |what: &str, e: &dyn std::fmt::Display| StackError::Parameter(format!("{what}: {e}"));
-        let dwa_cruise = Dwa::new(params.dwa.clone()).map_err(|e| bad("dwa", &e))?;
-        let dwa_low = Dwa::new(DwaParams {
-            v_max_mps: params.low_speed_mps,
-            ..params.dwa.clone()
-        })
-        .map_err(|e| bad("dwa", &e))?;
-        let costmap = Costmap::new(params.costmap.clone()).map_err(|e| bad("costmap", &e))?;
         let supervisor = Supervisor::new(params.supervisor).map_err(|e| bad("supervisor", &e))?;
         let distance = DistanceController::new(
             params.gains,
@@ -162,6 +170,9 @@ impl Stack {
             total_length_m: whole.length_m(),
             whole,
             legs,
+            pivots,
+            pivots_done: 0,
+            pivot_turn_left: None,
             leg: 0,
             station_m: 0.0,
             leg_offset_m: 0.0,

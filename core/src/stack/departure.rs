@@ -40,8 +40,14 @@ const HEADING_AT_M: f64 = 0.3;
 /// Where a departure turn is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Departure {
-    /// Turning in place to `yaw_rad`, since `since_s`.
-    Turning { yaw_rad: f64, since_s: f64 },
+    /// Turning in place to `yaw_rad`, since `since_s`; then waiting for the
+    /// user if `await_user` (a turn round), else going on at once (a pivot,
+    /// `pivot.rs`: the user stays behind, to one side, and the handle leads).
+    Turning {
+        yaw_rad: f64,
+        since_s: f64,
+        await_user: bool,
+    },
     /// Turned; waiting for the user to come round, since `since_s` (the turn's start).
     AwaitingUser { since_s: f64 },
 }
@@ -90,7 +96,12 @@ pub fn step(
         *state = None;
         return None;
     }
-    if let Some(Departure::Turning { yaw_rad, since_s }) = *state {
+    if let Some(Departure::Turning {
+        yaw_rad,
+        since_s,
+        await_user,
+    }) = *state
+    {
         let err = wrap_angle(yaw_rad - pose.yaw_rad);
         if err.abs() > ALIGNED_RAD {
             let omega = (TURN_GAIN_PER_S * err).clamp(-TURN_RATE_MAX_RPS, TURN_RATE_MAX_RPS);
@@ -109,6 +120,10 @@ pub fn step(
                 user: held,
                 began,
             });
+        }
+        if !await_user {
+            *state = None;
+            return None;
         }
         *state = Some(Departure::AwaitingUser { since_s });
     }

@@ -9,6 +9,7 @@ mod departure;
 pub mod front;
 pub mod io;
 pub mod params;
+mod pivot;
 pub mod record;
 mod slice;
 mod tick;
@@ -48,6 +49,12 @@ pub struct Stack {
     lidar_x_m: f64,
     whole: MissionPlan,
     legs: Vec<MissionPlan>,
+    /// Each leg's pivots (`pivot.rs`), in station order.
+    pivots: Vec<Vec<pivot::Pivot>>,
+    /// How many of the current leg's pivots are behind the robot.
+    pivots_done: usize,
+    /// The side of the pivot turn that begins this tick, for its cue.
+    pivot_turn_left: Option<bool>,
     leg: usize,
     station_m: f64,
     leg_offset_m: f64,

@@ -20,6 +20,12 @@ use crate::tracking::Detection;
 
 /// The tether switches to STOP (reel held) below this robot speed, m/s.
 const TETHER_HOLD_BELOW_MPS: f64 = 0.05;
+/// The planner is told to stop at a pivot once it is this close ahead, m
+/// (beyond the braking distance from the low speed near a narrow place).
+const PIVOT_APPROACH_M: f64 = 3.0;
+/// A pivot the robot has passed by this much is dropped (it was driven
+/// through without the turn: a person in the way, a restart), m.
+const PIVOT_PASSED_M: f64 = 0.3;
 /// The zone behind the robot where the user holds the handle: its length
 /// from the rear edge and its half width, metres.
 const HANDLE_ZONE_LENGTH_M: f64 = 1.5;
@@ -155,6 +161,19 @@ impl Stack {
                     radius_m: MOVING_PERSON_RADIUS_M,
                 }),
         );
+        // A pivot ahead on this leg (pivot.rs): the planner stops at it.
+        let pivots = &self.pivots[self.leg];
+        while pivots
+            .get(self.pivots_done)
+            .is_some_and(|p| self.station_m > p.station_m + PIVOT_PASSED_M)
+        {
+            self.pivots_done += 1; // driven past (the turn was not needed)
+        }
+        let pivot = pivots
+            .get(self.pivots_done)
+            .filter(|p| p.station_m - self.station_m < PIVOT_APPROACH_M)
+            .copied();
+        dwa.set_stop_at(pivot.map(|p| p.station_m));
         let dwa_out = dwa.plan_among(
             pose,
             self.v_cmd_mps,
@@ -192,6 +211,22 @@ impl Stack {
             ),
         };
 
+        // At a pivot the robot stands at the corner: it turns in place to
+        // the run after it, then goes on.
+        if let Some(p) = pivot
+            && at_goal
+            && state_before.is_moving()
+        {
+            self.pivots_done += 1;
+            at_goal = false;
+            self.departure = Some(Departure::Turning {
+                yaw_rad: p.heading_out_rad,
+                since_s: t_s,
+                await_user: false,
+            });
+            self.pivot_turn_left = Some(p.turn_rad > 0.0);
+        }
+
         // A leg that leaves the way the robot came starts with a turn in
         // place and a wait for the user (departure.rs): it replaces the
         // planner's command while it lasts.
@@ -202,6 +237,7 @@ impl Stack {
                 self.departure = Some(Departure::Turning {
                     yaw_rad: heading,
                     since_s: t_s,
+                    await_user: true,
                 });
             }
         }
@@ -298,6 +334,7 @@ impl Stack {
             if self.leg + 1 < self.legs.len() {
                 self.leg_offset_m += leg_length;
                 self.leg += 1;
+                self.pivots_done = 0;
                 self.station_m = 0.0;
                 self.departure_pending = true;
             } else {
@@ -366,7 +403,10 @@ impl Stack {
             t_s,
         );
         if turn.is_some_and(|step| step.began) {
-            cues.push(self.cues.turn_around(t_s));
+            cues.push(match self.pivot_turn_left.take() {
+                Some(left) => self.cues.turn(t_s, left),
+                None => self.cues.turn_around(t_s),
+            });
         }
 
         let user_track = user.as_ref().map(|u| u.track_id);

@@ -48,6 +48,9 @@ pub enum CueEventKind {
     /// The robot turns round at a stop to leave the way it came, every
     /// verbosity (the user must come round to the handle); ours too.
     TurnAround,
+    /// The robot turns in place at a sharp corner beside a narrow place
+    /// (a doorway off a corridor), every verbosity; ours.
+    Turn,
 }
 
 /// One cue to speak or show.
@@ -212,6 +215,15 @@ impl CueEngine {
     /// Whether every stop has been announced as reached.
     pub fn is_finished(&self) -> bool {
         self.legs.iter().all(|l| l.arrived)
+    }
+
+    /// The cue of a turn in place at a sharp corner (`stack/pivot.rs`).
+    pub fn turn(&self, t_s: f64, left: bool) -> CueEvent {
+        CueEvent {
+            t_s,
+            kind: CueEventKind::Turn,
+            text: self.phrases.turn(left).to_owned(),
+        }
     }
 
     /// The cue of a turn in place at a stop (the stack decides when).

@@ -24,6 +24,8 @@ pub(super) trait Phrasebook: std::fmt::Debug + Sync {
     fn way_blocked(&self) -> &'static str;
     /// The robot turns round at a stop; the user comes round to the handle.
     fn turn_around(&self) -> &'static str;
+    /// The robot turns in place at a sharp corner (a doorway beside it).
+    fn turn(&self, left: bool) -> &'static str;
 }
 
 #[derive(Debug)]
@@ -82,6 +84,14 @@ impl Phrasebook for English {
 
     fn turn_around(&self) -> &'static str {
         "Turning round. Follow the handle round behind me."
+    }
+
+    fn turn(&self, left: bool) -> &'static str {
+        if left {
+            "Turning left."
+        } else {
+            "Turning right."
+        }
     }
 }
 

@@ -94,6 +94,10 @@ pub struct Dwa {
     lag_free: Vec<bool>,
     /// Whether far people are rejected cheaply (off only to test the bounds).
     filter_people: bool,
+    /// A station short of the plan's end where the robot is to stop (a
+    /// pivot, `stack/pivot.rs`): the braking profile and the goal test use
+    /// it, and the path beyond it is not scored.
+    stop_at_m: Option<f64>,
 }
 
 /// A trajectory under evaluation: its score and end state.
@@ -114,7 +118,15 @@ impl Dwa {
             scores: Vec::new(),
             lag_free: Vec::new(),
             filter_people: true,
+            stop_at_m: None,
         })
+    }
+
+    /// Stop at `station_m` of the plan instead of its end, from the next
+    /// cycle on (`None`: the end). [`DwaOutput::GoalReached`] then means the
+    /// robot stands at that station.
+    pub fn set_stop_at(&mut self, station_m: Option<f64>) {
+        self.stop_at_m = station_m.filter(|s| s.is_finite());
     }
 
     pub fn params(&self) -> &DwaParams {
@@ -184,7 +196,10 @@ impl Dwa {
         else {
             return DwaOutput::NoViableTrajectory;
         };
-        let remaining_m = plan.length_m() - now.station_m;
+        let end_m = self
+            .stop_at_m
+            .map_or(plan.length_m(), |s| s.min(plan.length_m()));
+        let remaining_m = end_m - now.station_m;
         let to_stop_m = (remaining_m - p.goal_tolerance_m).max(0.0);
         if to_stop_m <= 0.0 && v_mps.abs() <= p.stopped_speed_mps {
             return DwaOutput::GoalReached;
@@ -225,6 +240,7 @@ impl Dwa {
             people::all_people(moving, &mut self.near);
         }
         let check = Check {
+            end_m,
             stop_distance_m: v_measured_mps.abs() * p.stop_time_s,
             people: &self.near,
             half_length_m: 0.5 * p.footprint_length_m,
@@ -380,6 +396,9 @@ fn lag_prefix_free(
 /// What a trajectory is checked against besides the costmap.
 #[derive(Debug, Clone, Copy)]
 struct Check<'a> {
+    /// The station the robot is to stop at: points beyond it are scored
+    /// against it (their station is it, their lateral offset the distance to it).
+    end_m: f64,
     /// The footprint is checked at least this far along the trajectory, metres.
     stop_distance_m: f64,
     /// The walking people who may matter, with their cheap rejection bound.
@@ -520,16 +539,20 @@ fn evaluate(
             }
         }
     }
-    let end = plan.project_in_window(
+    let end = project_until(
+        plan,
         crate::geom::Vec2::new(end_x, end_y),
-        Some(station_now_m),
+        station_now_m,
         reach_m,
+        check.end_m,
     )?;
     let mid_lateral_m = if check.mid_lateral {
-        plan.project_in_window(
+        project_until(
+            plan,
             crate::geom::Vec2::new(mid_x, mid_y),
-            Some(station_now_m),
+            station_now_m,
             reach_m,
+            check.end_m,
         )?
         .lateral_m
     } else {
@@ -542,4 +565,27 @@ fn evaluate(
             + p.w_clearance * clearance
             + p.w_people * people_cost,
     )
+}
+
+/// `p` projected on the plan near `station_now_m`; beyond `end_m` (a stop
+/// short of the plan's end) the projection is the point at `end_m` and the
+/// offset the distance to it, so a trajectory that turns early for the path
+/// past the stop scores as far off.
+fn project_until(
+    plan: &MissionPlan,
+    p: crate::geom::Vec2,
+    station_now_m: f64,
+    reach_m: f64,
+    end_m: f64,
+) -> Option<crate::planning::plan::Projection> {
+    let proj = plan.project_in_window(p, Some(station_now_m), reach_m)?;
+    if proj.station_m <= end_m {
+        return Some(proj);
+    }
+    let q = plan.point_at(end_m);
+    Some(crate::planning::plan::Projection {
+        station_m: end_m,
+        lateral_m: (p - q).norm(),
+        point: q,
+    })
 }
