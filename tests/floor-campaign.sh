@@ -156,7 +156,7 @@ if os.environ.get("WRITE_DOCS") == "1":
         "**Status** (`docs/floor-campaign.md`, written by the campaign): on "
         "floors %d–%d of the generator, %d of %d floors set up with the "
         "commands alone; %d of %d runs (%.1f %%) arrive at every stop (%s); "
-        "%d collisions of the robot, %d of the user; worst handle-force p95 "
+        "collisions: %d of the robot, %d of the user; worst handle-force p95 "
         "%.1f N, worst single reading %.1f N; worst clearance while moving "
         "%.3f m."
         % (first, last, summary["floors_set_up"], summary["floors"],
