@@ -68,6 +68,18 @@ impl ToParent {
     }
 }
 
+/// Distance from a point to segment `a`–`b` (to `a` if the segment is a point).
+pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let e = b - a;
+    let len_sq = e.norm_squared();
+    let s = if len_sq > 0.0 {
+        ((p - a).dot(&e) / len_sq).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + e * s)).norm()
+}
+
 /// Wraps an angle to (-π, π].
 pub fn wrap_angle(a: f64) -> f64 {
     let mut r = a.rem_euclid(std::f64::consts::TAU);

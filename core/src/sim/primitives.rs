@@ -149,17 +149,7 @@ pub(crate) fn ray_segment_t(o: Vec2, d: Vec2, a: Vec2, b: Vec2, t_max: f64) -> O
     (t < t_max).then_some(t)
 }
 
-/// Distance from a point to segment `a`–`b`.
-pub(crate) fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
-    let e = b - a;
-    let len_sq = e.norm_squared();
-    let s = if len_sq > 0.0 {
-        ((p - a).dot(&e) / len_sq).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + e * s)).norm()
-}
+pub(crate) use crate::geom::point_segment_distance;
 
 /// Distance from a point to a polygonal region (0 inside).
 pub(crate) fn point_polygon_distance(p: Vec2, verts: &[Vec2]) -> f64 {

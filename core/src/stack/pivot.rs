@@ -23,7 +23,7 @@
 //! in place to the outgoing run (the departure turn's code, checked at every
 //! step) and goes on. A bend that fails a check is left as recorded.
 
-use crate::geom::{Pose2, Vec2, wrap_angle};
+use crate::geom::{Pose2, Vec2, point_segment_distance, wrap_angle};
 use crate::map::OccupancyGrid;
 use crate::planning::costmap::Costmap;
 use crate::planning::dwa::Dwa;
@@ -200,14 +200,11 @@ fn pivot_free(
     turn: f64,
 ) -> bool {
     let h_out = h_in + turn;
-    let run_free = |costmap: &mut Costmap, dwa: &mut Dwa, a: Vec2, b: Vec2, yaw: f64| {
+    let run_free = |costmap: &Costmap, dwa: &mut Dwa, a: Vec2, b: Vec2, yaw: f64| {
         let n = ((b - a).norm() / RUN_STEP_M).ceil().max(1.0) as usize;
         (0..=n).all(|k| {
             let p = a + (b - a) * (k as f64 / n as f64);
-            let pose = Pose2::new(p.x, p.y, yaw);
-            // The costmap is a window: keep it around the pose checked.
-            costmap.update(pose, map, &[], Vec2::new(f64::NAN, f64::NAN));
-            dwa.pose_free(costmap, pose)
+            dwa.pose_free(costmap, Pose2::new(p.x, p.y, yaw))
         })
     };
     // The runs are checked near the corner only: farther on they are the
@@ -222,11 +219,13 @@ fn pivot_free(
         }
     };
     let (p0, q1) = (near(p0, corner), near(q1, corner));
+    // One window around the corner holds both runs' checked parts (the
+    // costmap's window is 10 m; they reach 2 m and a footprint from it).
+    let pose = Pose2::new(corner.x, corner.y, h_in);
+    costmap.update(pose, map, &[], Vec2::new(f64::NAN, f64::NAN));
     if !run_free(costmap, dwa, p0, corner, h_in) || !run_free(costmap, dwa, corner, q1, h_out) {
         return false;
     }
-    let pose = Pose2::new(corner.x, corner.y, h_in);
-    costmap.update(pose, map, &[], Vec2::new(f64::NAN, f64::NAN));
     let n = (turn.abs() / TURN_STEP_RAD).ceil().max(1.0) as usize;
     (0..=n).all(|k| {
         let yaw = h_in + turn * k as f64 / n as f64;
@@ -250,7 +249,7 @@ fn simplify(points: &[Vec2], tolerance_m: f64) -> Vec<usize> {
         }
         let (a, b) = (points[i], points[j]);
         let (far, dist) = (i + 1..j)
-            .map(|k| (k, segment_distance(points[k], a, b)))
+            .map(|k| (k, point_segment_distance(points[k], a, b)))
             .fold((i, -1.0), |best, c| if c.1 > best.1 { c } else { best });
         if dist > tolerance_m {
             keep[far] = true;
@@ -262,17 +261,6 @@ fn simplify(points: &[Vec2], tolerance_m: f64) -> Vec<usize> {
         .enumerate()
         .filter_map(|(k, &on)| on.then_some(k))
         .collect()
-}
-
-/// Distance from `p` to the segment `a`–`b`.
-fn segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
-    let d = b - a;
-    let len2 = d.norm_squared();
-    if len2 == 0.0 {
-        return (p - a).norm();
-    }
-    let t = ((p - a).dot(&d) / len2).clamp(0.0, 1.0);
-    (p - (a + d * t)).norm()
 }
 
 #[cfg(test)]
