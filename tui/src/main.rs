@@ -404,7 +404,7 @@ fn main() -> ExitCode {
         Err(e) => {
             let _ = e.print();
             return if e.use_stderr() {
-                ExitCode::from(2)
+                ExitCode::FAILURE
             } else {
                 ExitCode::SUCCESS
             };
@@ -546,7 +546,7 @@ fn main() -> ExitCode {
                     eprintln!(
                         "  help: e.g. budde record --site maps/<site> --from entrance --to reception"
                     );
-                    return ExitCode::from(2);
+                    return ExitCode::FAILURE;
                 }
             };
             cmd::record::run(&cmd::record::RecordArgs {

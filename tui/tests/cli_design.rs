@@ -1,5 +1,5 @@
 //! `budde design` (issue 3 item 3): without the `lmi` feature it says how to
-//! enable it and exits 2; with it, re-designing yape reproduces the stored gains.
+//! enable it and exits 1; with it, re-designing yape reproduces the stored gains.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -23,9 +23,9 @@ fn budde(args: &[&str]) -> (i32, String, String) {
 
 #[cfg(not(feature = "lmi"))]
 #[test]
-fn without_the_feature_design_exits_2_and_says_how() {
+fn without_the_feature_design_exits_1_and_says_how() {
     let (code, _, stderr) = budde(&["design", "--robot", "missions/robots/yape.toml", "--json"]);
-    assert_eq!(code, 2);
+    assert_eq!(code, 1);
     assert!(stderr.contains("--features lmi"), "{stderr}");
 }
 

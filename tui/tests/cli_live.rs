@@ -44,8 +44,8 @@ fn a_bad_live_address_is_a_usage_error() {
         .current_dir(root())
         .output()
         .expect("run budde");
-    // clap's usage errors exit 2 and name the option.
-    assert_eq!(out.status.code(), Some(2));
+    // A usage error is bad input like any other: exit 1, naming the option.
+    assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--live"));
 }
 

@@ -77,6 +77,7 @@ impl Drop for Joystick {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests fail loudly by design
 mod tests {
     use super::*;
 
@@ -103,5 +104,40 @@ mod tests {
         }
         bytes.extend_from_slice(&[1, 2, 3]);
         assert_eq!(presses(&bytes, 304), 2);
+    }
+
+    /// The reader thread on a device file that grows: an event split across
+    /// two reads is counted once it is whole, and every press is counted.
+    #[test]
+    fn the_reader_counts_presses_split_across_reads() {
+        use std::io::Write;
+        let dir = std::env::temp_dir().join(format!("budde-joy-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("event0");
+        let press = event(EV_KEY, 304, 1);
+        let release = event(EV_KEY, 304, 0);
+        let mut f = std::fs::File::create(&path).unwrap();
+        f.write_all(&press).unwrap();
+        f.write_all(&release).unwrap();
+        f.write_all(&press[..10]).unwrap(); // half an event
+        f.flush().unwrap();
+        let joy = Joystick::start(path.to_str().unwrap(), 304).unwrap();
+        let wait_for = |n: u64| {
+            for _ in 0..250 {
+                if joy.presses.load(Ordering::Relaxed) >= n {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            joy.presses.load(Ordering::Relaxed)
+        };
+        assert_eq!(wait_for(1), 1);
+        f.write_all(&press[10..]).unwrap();
+        f.write_all(&event(EV_KEY, 305, 1)).unwrap(); // another button
+        f.write_all(&press).unwrap();
+        f.flush().unwrap();
+        assert_eq!(wait_for(3), 3);
+        drop(joy);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -153,7 +153,7 @@ pub fn design(models: &DiscreteModels, weights: &Weights) -> Result<H2Design, De
     super::lmi::design_two_mode(models, weights)
 }
 
-/// Without the `lmi` feature the design is unavailable; the CLI exits 2 on this.
+/// Without the `lmi` feature the design is unavailable; the CLI exits 1 on this, with the flag to build with.
 #[cfg(not(feature = "lmi"))]
 pub fn design(models: &DiscreteModels, weights: &Weights) -> Result<H2Design, DesignError> {
     check_models(models)?;

@@ -189,7 +189,7 @@ pub fn run(args: &BatchArgs) -> ExitCode {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
     let Ok(pool) = pool else {
         eprintln!("error: cannot start the worker threads");
-        return ExitCode::from(2);
+        return ExitCode::FAILURE;
     };
     if !args.json && !args.jsonl {
         let header = format!(

@@ -12,7 +12,7 @@ pub fn run(robot: &Path, q: Option<Vec<f64>>, r: Option<f64>, json: bool, write:
         Ok(s) => s,
         Err(d) => {
             eprintln!("{}", crate::render::render(&d));
-            return ExitCode::from(2);
+            return ExitCode::FAILURE;
         }
     };
     let parsed: Robot = match src.parse() {
@@ -26,7 +26,7 @@ pub fn run(robot: &Path, q: Option<Vec<f64>>, r: Option<f64>, json: bool, write:
     if let Some(q) = q {
         let Ok(q) = <[f64; 4]>::try_from(q.as_slice()) else {
             eprintln!("error: --q takes four numbers, e.g. --q 1,10,1,0.1");
-            return ExitCode::from(2);
+            return ExitCode::FAILURE;
         };
         weights.q_diag = q;
     }
@@ -45,7 +45,7 @@ pub fn run(robot: &Path, q: Option<Vec<f64>>, r: Option<f64>, json: bool, write:
         Ok(d) => d,
         Err(e @ DesignError::FeatureDisabled) => {
             eprintln!("error: {e}");
-            return ExitCode::from(2);
+            return ExitCode::FAILURE;
         }
         Err(e) => {
             eprintln!("error: the design failed: {e}");
@@ -82,7 +82,7 @@ pub fn run(robot: &Path, q: Option<Vec<f64>>, r: Option<f64>, json: bool, write:
         let tmp = robot.with_extension("toml.tmp");
         if let Err(e) = std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, robot)) {
             eprintln!("error: cannot write {}: {e}", robot.display());
-            return ExitCode::from(2);
+            return ExitCode::FAILURE;
         }
         if !json {
             println!(

@@ -264,7 +264,7 @@ pub fn sim_scan(
 ) -> ExitCode {
     let [x, y, yaw] = at else {
         eprintln!("error: --at takes X,Y,YAW (metres, metres, radians), e.g. --at 28,70,-1.57");
-        return ExitCode::from(2);
+        return ExitCode::FAILURE;
     };
     let people: Vec<(f64, f64)> = match people.map(parse_xy_list) {
         None => Vec::new(),
@@ -273,7 +273,7 @@ pub fn sim_scan(
             eprintln!(
                 "error: --people takes X,Y pairs separated by ';', e.g. --people \"28,73;29,73\""
             );
-            return ExitCode::from(2);
+            return ExitCode::FAILURE;
         }
     };
     let load = |p: &Path| Source::read(p).map_err(|d| eprintln!("{}", crate::render::render(&d)));

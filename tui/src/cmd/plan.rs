@@ -60,7 +60,7 @@ fn round3(x: f64) -> f64 {
 pub fn run(mission: &Path, profile: Option<PathBuf>, json: bool) -> ExitCode {
     if !mission.exists() {
         eprintln!("error: {} does not exist", mission.display());
-        return ExitCode::from(2);
+        return ExitCode::FAILURE;
     }
     let mut v = Validator::default();
     let bundle = v.load_mission(mission);

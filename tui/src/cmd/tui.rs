@@ -1,5 +1,5 @@
 //! `budde tui [--site maps/niguarda] [--missions missions]` (issue 7 items
-//! 2–3): the technician's terminal UI. Exit 0 on quit, 2 on usage or I/O.
+//! 2–3): the technician's terminal UI. Exit 0 on quit, 1 on usage or I/O.
 
 use budde_tui::app::App;
 use budde_tui::app::sim_launcher::SimLauncher;
@@ -14,7 +14,7 @@ pub fn run(site: &Path, missions: &Path) -> ExitCode {
             eprintln!(
                 "  help: run from the project root, or pass --site maps/<site> --missions missions"
             );
-            return ExitCode::from(2);
+            return ExitCode::FAILURE;
         }
     }
     let mut app = App::new(site, missions, Box::new(SimLauncher::new(site, missions)));
@@ -22,7 +22,7 @@ pub fn run(site: &Path, missions: &Path) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: the terminal failed: {e}");
-            ExitCode::from(2)
+            ExitCode::FAILURE
         }
     }
 }

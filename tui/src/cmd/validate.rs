@@ -31,7 +31,7 @@ pub fn run(paths: Vec<PathBuf>, json: bool) -> ExitCode {
         if !p.exists() {
             eprintln!("error: {} does not exist", p.display());
             eprintln!("  help: run from the project root, or name files or folders to validate");
-            return ExitCode::from(2);
+            return ExitCode::FAILURE;
         }
     }
     let report = validate_paths_with(&paths, &mut teleop_script);
