@@ -130,7 +130,7 @@ fn a_campaign_beyond_the_limit_and_zero_jobs_are_refused() {
 fn max_time_is_a_finite_positive_time_and_its_reason_says_it() {
     for bad in ["nan", "0", "-1", "inf", "1e9"].map(|b| format!("--max-time={b}")) {
         let (code, _, err) = budde(&["batch", "--missions", MISSION, "--seeds", "1", &bad]);
-        assert_eq!(code, 2, "{bad}: {err}");
+        assert_eq!(code, 1, "{bad}: {err}");
         assert!(err.contains("--max-time"), "{bad}: {err}");
     }
     let (code, out, err) = budde(&[

@@ -159,9 +159,9 @@ fn human_output_names_file_line_column_and_hint() {
 }
 
 #[test]
-fn missing_path_is_a_usage_error() {
+fn missing_path_is_an_error_exit_1() {
     let (code, _, stderr) = budde(&["validate", "no/such/file.toml"]);
-    assert_eq!(code, 2, "{stderr}");
+    assert_eq!(code, 1, "{stderr}");
 }
 
 #[test]

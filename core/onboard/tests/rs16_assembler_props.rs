@@ -32,10 +32,14 @@ fn fates(picks: &[(usize, bool)]) -> Vec<Fate> {
     let mut f = vec![Fate::Sent; 75];
     let mut last: Option<usize> = None;
     for &(i, lost) in picks {
-        if i < 1 || i >= 72 || last.is_some_and(|l| i.abs_diff(l) < 4) {
+        if !(1..72).contains(&i) || last.is_some_and(|l| i.abs_diff(l) < 4) {
             continue;
         }
-        f[i] = if lost { Fate::Lost } else { Fate::SwappedWithNext };
+        f[i] = if lost {
+            Fate::Lost
+        } else {
+            Fate::SwappedWithNext
+        };
         last = Some(i);
     }
     f
@@ -93,10 +97,11 @@ proptest! {
         prop_assert_eq!(a.counters.out_of_order, swaps);
         for (k, (scan, lost)) in scans.iter().zip(&lost_cols).enumerate() {
             let want = 2.0 + k as f32;
+            prop_assert_eq!(lost.len(), scan.cols);
             for row in 0..scan.rows {
-                for col in 0..scan.cols {
+                for (col, &col_lost) in lost.iter().enumerate().take(scan.cols) {
                     let r = scan.ranges_m[row * scan.cols + col];
-                    if lost[col] {
+                    if col_lost {
                         prop_assert_eq!(r, 0.0, "rotation {} column {} was lost", k, col);
                     } else {
                         prop_assert!((r - want).abs() < 0.003,
