@@ -14,6 +14,10 @@ pub const MAX_CONFIG_BYTES: u64 = 4 << 20;
 /// about 30 MB.
 pub const MAX_ROUTES_BYTES: u64 = 64 << 20;
 
+/// The most features (nodes and edges) of a route graph, counted on the
+/// text before it is parsed: a large hospital has a few hundred.
+pub const MAX_ROUTE_FEATURES: usize = 100_000;
+
 /// A map image (PGM or PNG): a 10 000 × 10 000 8-bit map is 100 MB as PGM.
 pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
 

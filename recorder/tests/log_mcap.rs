@@ -312,13 +312,16 @@ fn an_existing_log_is_not_overwritten() {
     assert!(matches!(err, LogError::Exists { .. }), "{err}");
     assert!(err.to_string().contains("already exists"), "{err}");
     assert_eq!(std::fs::read(&path).expect("read"), b"previous run");
-    // A device is something at the path too: said so, not "File exists".
+    // A device or a folder at the path: said to be no file, not "File exists".
     #[cfg(unix)]
     {
         let err = McapLog::create(std::path::Path::new("/dev/full"), context(None, None))
             .expect_err("must fail");
-        assert!(matches!(err, LogError::Exists { .. }), "{err}");
+        assert!(matches!(err, LogError::NotAFile { .. }), "{err}");
+        assert!(err.to_string().contains("not a regular file"), "{err}");
     }
+    let err = McapLog::create(dir.path(), context(None, None)).expect_err("must fail");
+    assert!(matches!(err, LogError::NotAFile { .. }), "{err}");
 }
 
 #[test]

@@ -135,6 +135,18 @@ pub struct Source {
 
 impl Source {
     pub fn read(path: &Path) -> Result<Source, Diagnostic> {
+        // A link in the project to a file outside it is refused unread, so
+        // that no diagnostic shows an outside file's lines.
+        if let Some(root) = paths::project_of(path)
+            && !paths::stays_inside(path, &root)
+        {
+            return Err(Diagnostic::error(
+                path,
+                "ref::outside-project",
+                format!("{} is a link to a file outside the project", path.display()),
+            )
+            .with_help("copy the file into the project instead of linking to it"));
+        }
         crate::limits::read_to_string_bounded(path, crate::limits::MAX_CONFIG_BYTES)
             .map(|text| Source {
                 path: path.to_path_buf(),

@@ -15,6 +15,26 @@ pub fn project_root_of(file: &Path) -> PathBuf {
     abs.parent().map(Path::to_path_buf).unwrap_or_default()
 }
 
+/// The project a file lies in, if any: the nearest ancestor holding both
+/// `missions/` and `maps/`.
+pub fn project_of(file: &Path) -> Option<PathBuf> {
+    let abs = absolute(file);
+    abs.ancestors()
+        .skip(1)
+        .find(|dir| dir.join("missions").is_dir() && dir.join("maps").is_dir())
+        .map(Path::to_path_buf)
+}
+
+/// Whether `path`, every symbolic link followed, still lies inside `root`
+/// (its links followed too). A path that cannot be resolved (it does not
+/// exist yet) is judged by the lexical rule alone, elsewhere.
+pub fn stays_inside(path: &Path, root: &Path) -> bool {
+    match (std::fs::canonicalize(path), std::fs::canonicalize(root)) {
+        (Ok(p), Ok(r)) => p.starts_with(r),
+        _ => true,
+    }
+}
+
 /// Why a path in a file cannot be used.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum PathError {
@@ -43,6 +63,13 @@ pub fn resolve(from: &Path, written: &str, root: &Path) -> Result<PathBuf, PathE
         return Err(PathError::Missing {
             written: written.to_string(),
             resolved: relative_to(&resolved, &root),
+        });
+    }
+    // Inside by its name, but a link may lead out: follow it.
+    if !stays_inside(&resolved, &root) {
+        return Err(PathError::OutsideProject {
+            written: written.to_string(),
+            root: PathBuf::from("."),
         });
     }
     Ok(resolved)
@@ -75,6 +102,45 @@ pub fn normalise(p: &Path) -> PathBuf {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod link_tests {
+    use super::*;
+
+    /// A link inside the tree to a file outside it is outside, by either
+    /// route: named from a file, or read as found in the tree.
+    #[cfg(unix)]
+    #[test]
+    fn a_link_out_of_the_tree_is_outside() {
+        let base = std::env::temp_dir().join(format!("budde-links-{}", std::process::id()));
+        let root = base.join("project");
+        std::fs::create_dir_all(root.join("missions/profiles")).unwrap();
+        std::fs::create_dir_all(root.join("maps")).unwrap();
+        std::fs::write(base.join("secret.toml"), "x = 1\n").unwrap();
+        std::fs::write(root.join("missions/profiles/inside.toml"), "x = 1\n").unwrap();
+        std::os::unix::fs::symlink(
+            base.join("secret.toml"),
+            root.join("missions/profiles/out.toml"),
+        )
+        .unwrap();
+        std::os::unix::fs::symlink(
+            root.join("missions/profiles/inside.toml"),
+            root.join("missions/profiles/in.toml"),
+        )
+        .unwrap();
+        let mission = root.join("missions/m.toml");
+        assert!(matches!(
+            resolve(&mission, "profiles/out.toml", &root),
+            Err(PathError::OutsideProject { .. })
+        ));
+        assert!(resolve(&mission, "profiles/in.toml", &root).is_ok());
+        let out = root.join("missions/profiles/out.toml");
+        assert_eq!(project_of(&out), Some(root.clone()));
+        assert!(!stays_inside(&out, &root));
+        assert!(stays_inside(&root.join("missions/profiles/in.toml"), &root));
+        let _ = std::fs::remove_dir_all(&base);
+    }
 }
 
 #[cfg(test)]

@@ -31,6 +31,8 @@ pub enum Bound {
     Within(f64, f64),
     /// An array of at least this many elements (`minItems`).
     MinItems(usize),
+    /// An array of at most this many elements (`maxItems`).
+    MaxItems(usize),
     /// One of these whole numbers (`enum`), e.g. a standard serial rate.
     OneOf(&'static [u32]),
 }
@@ -46,6 +48,7 @@ pub enum Broken {
     NotBelow,
     OutOfRange,
     TooFew { len: usize },
+    TooMany { len: usize },
     NotOneOf,
 }
 
@@ -61,7 +64,9 @@ const fn rule(path: &'static str, bound: Bound) -> FieldRule {
     FieldRule { path, bound }
 }
 
-use Bound::{AtLeast, AtMost, Below, Finite, MinItems, NonNegative, OneOf, Positive, Within};
+use Bound::{
+    AtLeast, AtMost, Below, Finite, MaxItems, MinItems, NonNegative, OneOf, Positive, Within,
+};
 
 /// The guiding speed cap of the product (paper): no profile may exceed it.
 pub const GUIDING_SPEED_CAP_MPS: f64 = 1.5;
@@ -70,6 +75,43 @@ pub const HANDLE_FORCE_MAX_N: f64 = 9.81;
 /// The lowest reference force that still reads as a pull.
 pub const HANDLE_FORCE_MIN_N: f64 = 1.0;
 
+// Physical ranges (issue 16). Each is far beyond any machine, building or
+// person we guide, and near enough that the work a value sets (cells swept
+// by a footprint, rays cast by a LiDAR, people simulated) stays bounded.
+/// The largest footprint side, m: a guide fits through a hospital door.
+pub const FOOTPRINT_MAX_M: f64 = 3.0;
+/// The heaviest robot, kg.
+pub const MASS_MAX_KG: f64 = 1000.0;
+/// The most LiDAR lasers (the densest spinning LiDARs have 128).
+pub const LIDAR_LASERS_MAX: f64 = 128.0;
+/// The most LiDAR columns a rotation: 0.01° steps.
+pub const LIDAR_COLUMNS_MAX: f64 = 36_000.0;
+/// The longest LiDAR range, m.
+pub const LIDAR_RANGE_MAX_M: f64 = 300.0;
+/// The fastest a guide robot may be declared to go, m/s (a run).
+pub const ROBOT_SPEED_MAX_MPS: f64 = 5.0;
+/// The largest time constant of the speed model, s.
+pub const MODEL_TIME_MAX_S: f64 = 100.0;
+/// The widest margin a route may be asked to keep beyond the footprint, m.
+pub const ROUTE_MARGIN_MAX_M: f64 = 2.0;
+/// Coordinates of anything in a site are within this of the map origin, m
+/// (a campus, not a continent).
+pub const COORDINATE_MAX_M: f64 = 10_000.0;
+/// The most wanderers in one box, and of boxes and flows in a world.
+pub const WANDERERS_MAX: f64 = 200.0;
+/// The most crowd groups (flows or wanderer boxes) of a world.
+pub const CROWD_GROUPS_MAX: usize = 50;
+/// The busiest flow, people a minute: one a second.
+pub const FLOW_RATE_MAX_PER_MIN: f64 = 60.0;
+/// The fastest walker, m/s.
+pub const WALK_SPEED_MAX_MPS: f64 = 3.0;
+/// The most walls, objects and doors of a world (each).
+pub const WORLD_OBJECTS_MAX: usize = 100_000;
+/// The most stops of a mission.
+pub const STOPS_MAX: usize = 100;
+/// The longest LOW SPEED start, s.
+pub const LOW_SPEED_START_MAX_S: f64 = 600.0;
+
 /// Profile rules, in the order `validate` reports them.
 pub const PROFILE: &[FieldRule] = &[
     rule("d0_m", Positive),
@@ -77,6 +119,12 @@ pub const PROFILE: &[FieldRule] = &[
     rule("speed_cap_mps", Positive),
     rule("curve_force_change_n", Finite),
     rule("low_speed_start_s", NonNegative),
+    rule("low_speed_start_s", AtMost(LOW_SPEED_START_MAX_S)),
+    rule("d0_m", AtMost(10.0)),
+    rule(
+        "curve_force_change_n",
+        Within(-HANDLE_FORCE_MAX_N, HANDLE_FORCE_MAX_N),
+    ),
     rule("speed_cap_mps", AtMost(GUIDING_SPEED_CAP_MPS)),
     rule(
         "force_ref_n",
@@ -118,6 +166,48 @@ pub const ROBOT: &[FieldRule] = &[
     rule("limits.accel_max_mps2", Positive),
     rule("limits.decel_max_mps2", Positive),
     rule("limits.yaw_accel_max_rps2", Positive),
+    rule("mass_kg", AtMost(MASS_MAX_KG)),
+    rule("footprint.length_m", AtMost(FOOTPRINT_MAX_M)),
+    rule("footprint.width_m", AtMost(FOOTPRINT_MAX_M)),
+    rule("lidar.z_m", AtMost(5.0)),
+    rule("lidar.max_range_m", AtMost(LIDAR_RANGE_MAX_M)),
+    rule("lidar.x_m", Within(-FOOTPRINT_MAX_M, FOOTPRINT_MAX_M)),
+    rule("lidar.pitch_deg", Within(-90.0, 90.0)),
+    rule("lidar.min_elevation_deg", Within(-90.0, 90.0)),
+    rule("lidar.max_elevation_deg", Within(-90.0, 90.0)),
+    rule("lidar.range_noise_m", AtMost(1.0)),
+    rule("lidar.lasers", AtMost(LIDAR_LASERS_MAX)),
+    rule("lidar.columns", AtMost(LIDAR_COLUMNS_MAX)),
+    rule("model.ts_s", AtMost(1.0)),
+    rule(
+        "model.acc.zero_s",
+        Within(-MODEL_TIME_MAX_S, MODEL_TIME_MAX_S),
+    ),
+    rule("model.acc.alpha_s", AtMost(MODEL_TIME_MAX_S)),
+    rule(
+        "model.acc.beta_s2",
+        AtMost(MODEL_TIME_MAX_S * MODEL_TIME_MAX_S),
+    ),
+    rule(
+        "model.dec.zero_s",
+        Within(-MODEL_TIME_MAX_S, MODEL_TIME_MAX_S),
+    ),
+    rule("model.dec.alpha_s", AtMost(MODEL_TIME_MAX_S)),
+    rule(
+        "model.dec.beta_s2",
+        AtMost(MODEL_TIME_MAX_S * MODEL_TIME_MAX_S),
+    ),
+    rule("controller.q_diag.*", AtMost(1e9)),
+    rule("controller.r", AtMost(1e9)),
+    rule("tether.stiffness_n_per_m", AtMost(1e5)),
+    rule("tether.rest_length_m", AtMost(10.0)),
+    rule("tether.travel_m", AtMost(10.0)),
+    rule("tether.load_cell_max_n", AtMost(1e4)),
+    rule("limits.speed_max_mps", AtMost(ROBOT_SPEED_MAX_MPS)),
+    rule("limits.yaw_rate_max_rps", AtMost(10.0)),
+    rule("limits.accel_max_mps2", AtMost(10.0)),
+    rule("limits.decel_max_mps2", AtMost(20.0)),
+    rule("limits.yaw_accel_max_rps2", AtMost(50.0)),
 ];
 
 /// The standard serial rates, bits per second.
@@ -158,10 +248,34 @@ pub const HARDWARE: &[FieldRule] = &[
 ];
 
 /// Mission rules.
-pub const MISSION: &[FieldRule] = &[rule("stops", MinItems(1))];
+pub const MISSION: &[FieldRule] = &[
+    rule("stops", MinItems(1)),
+    rule("stops", MaxItems(STOPS_MAX)),
+];
 
 /// Site rules.
-pub const SITE: &[FieldRule] = &[rule("route_margin_m", NonNegative)];
+pub const SITE: &[FieldRule] = &[
+    rule("route_margin_m", NonNegative),
+    rule("route_margin_m", AtMost(ROUTE_MARGIN_MAX_M)),
+    rule("gnss_datum.lat0_deg", Finite),
+    rule("gnss_datum.lon0_deg", Finite),
+    rule("gnss_datum.height0_m", Finite),
+    rule("gnss_datum.map_from_enu_x_m", Finite),
+    rule("gnss_datum.map_from_enu_y_m", Finite),
+    rule("gnss_datum.map_from_enu_yaw_rad", Finite),
+    rule("gnss_datum.lat0_deg", Within(-90.0, 90.0)),
+    rule("gnss_datum.lon0_deg", Within(-180.0, 180.0)),
+    rule("gnss_datum.height0_m", Within(-1000.0, 10_000.0)),
+    rule(
+        "gnss_datum.map_from_enu_x_m",
+        Within(-COORDINATE_MAX_M, COORDINATE_MAX_M),
+    ),
+    rule(
+        "gnss_datum.map_from_enu_y_m",
+        Within(-COORDINATE_MAX_M, COORDINATE_MAX_M),
+    ),
+    rule("gnss_datum.map_from_enu_yaw_rad", Within(-10.0, 10.0)),
+];
 
 /// World rules (the simulator's `world.toml`).
 pub const WORLD: &[FieldRule] = &[
@@ -181,7 +295,41 @@ pub const WORLD: &[FieldRule] = &[
     rule("crowd.flows.*.to", MinItems(2)),
     rule("crowd.flows.*.rate_per_min", NonNegative),
     rule("crowd.wanderers.*.area", MinItems(2)),
+    rule("walls", MaxItems(WORLD_OBJECTS_MAX)),
+    rule("objects", MaxItems(WORLD_OBJECTS_MAX)),
+    rule("doors", MaxItems(WORLD_OBJECTS_MAX)),
+    rule("ground.regions", MaxItems(WORLD_OBJECTS_MAX)),
+    rule("walls.*.polyline", MaxItems(WORLD_OBJECTS_MAX)),
+    rule("ground.regions.*.polygon", MaxItems(WORLD_OBJECTS_MAX)),
+    rule("objects.*.polygon", MaxItems(WORLD_OBJECTS_MAX)),
+    rule("walls.*.height_m", AtMost(100.0)),
+    rule("walls.*.thickness_m", AtMost(100.0)),
+    rule("objects.*.height_m", AtMost(100.0)),
+    rule("objects.*.radius_m", AtMost(100.0)),
+    rule("doors.*.height_m", AtMost(100.0)),
+    rule("doors.*.trigger_radius_m", AtMost(100.0)),
+    rule("doors.*.open_time_s", AtMost(600.0)),
+    rule("doors.*.hold_open_s", AtMost(3600.0)),
+    rule("crowd.flows", MaxItems(CROWD_GROUPS_MAX)),
+    rule("crowd.wanderers", MaxItems(CROWD_GROUPS_MAX)),
+    rule("crowd.flows.*.rate_per_min", AtMost(FLOW_RATE_MAX_PER_MIN)),
+    rule("crowd.flows.*.speed_mps.*", Within(0.0, WALK_SPEED_MAX_MPS)),
+    rule("crowd.wanderers.*.count", AtMost(WANDERERS_MAX)),
+    rule(
+        "crowd.wanderers.*.speed_mps.*",
+        Within(0.0, WALK_SPEED_MAX_MPS),
+    ),
 ];
+
+/// A value as a diagnostic shows it: plain below a million, else in
+/// scientific form (`1e300`, not three hundred digits).
+pub fn shown_number(v: f64) -> String {
+    if v.is_finite() && v.abs() >= 1e6 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
 
 /// The rules of one kind of file.
 pub fn rules_of(kind: ConfigKind) -> &'static [FieldRule] {
@@ -207,7 +355,7 @@ impl Bound {
             AtMost(max) => (v > max).then_some(Broken::AboveMaximum),
             Below(max) => (v.is_nan() || v >= max).then_some(Broken::NotBelow),
             Within(min, max) => (v < min || v > max).then_some(Broken::OutOfRange),
-            MinItems(_) => None,
+            MinItems(_) | MaxItems(_) => None,
             OneOf(set) => (!set.iter().any(|&s| f64::from(s) == v)).then_some(Broken::NotOneOf),
         }
     }
@@ -223,6 +371,7 @@ impl Bound {
             Below(max) => vec![("exclusiveMaximum", max)],
             Within(min, max) => vec![("minimum", min), ("maximum", max)],
             MinItems(n) => vec![("minItems", n as f64)],
+            MaxItems(n) => vec![("maxItems", n as f64)],
             // An `enum`, not a number: written by `apply_to_schema` itself.
             OneOf(_) => Vec::new(),
         }
@@ -314,7 +463,10 @@ pub fn violations(rules: &[FieldRule], file: &toml::Value) -> Vec<Violation> {
                 (MinItems(n), toml::Value::Array(items)) => {
                     (items.len() < n).then_some((Broken::TooFew { len: items.len() }, f64::NAN))
                 }
-                (MinItems(_), _) => None,
+                (MaxItems(n), toml::Value::Array(items)) => {
+                    (items.len() > n).then_some((Broken::TooMany { len: items.len() }, f64::NAN))
+                }
+                (MinItems(_) | MaxItems(_), _) => None,
                 (b, toml::Value::Float(x)) => b.check_number(*x).map(|k| (k, *x)),
                 (b, toml::Value::Integer(i)) => {
                     let x = *i as f64;
@@ -421,7 +573,7 @@ pub fn apply_to_schema(kind: ConfigKind, schema: &mut Value) -> Vec<String> {
 
 fn put_keyword(target: &mut Map<String, Value>, keyword: &str, v: f64) {
     let integer =
-        target.get("type").and_then(Value::as_str) == Some("integer") || keyword == "minItems";
+        target.get("type").and_then(Value::as_str) == Some("integer") || keyword.ends_with("Items");
     let tighter = match target.get(keyword).and_then(Value::as_f64) {
         None => v,
         Some(old) if keyword.contains("inimum") || keyword == "minItems" => old.max(v),
@@ -488,6 +640,23 @@ mod tests {
             let problems = apply_to_schema(kind, &mut schema);
             assert!(problems.is_empty(), "{kind:?}: {problems:?}");
         }
+    }
+
+    #[test]
+    fn too_many_items_break_max_items_and_land_as_max_items() {
+        let file: toml::Value = toml::from_str("stops = [1, 2, 3]\n").unwrap();
+        let rules = [rule("stops", MaxItems(2))];
+        let v = violations(&rules, &file);
+        assert_eq!(v.len(), 1);
+        assert_eq!(v[0].broken, Broken::TooMany { len: 3 });
+        assert!(violations(&[rule("stops", MaxItems(3))], &file).is_empty());
+        let mut schema = serde_json::json!({"type": "array"});
+        let mut target = schema.as_object_mut().unwrap().clone();
+        put_keyword(&mut target, "maxItems", 100.0);
+        schema = Value::Object(target);
+        assert_eq!(schema["maxItems"], serde_json::json!(100));
+        assert_eq!(shown_number(1e300), "1e300");
+        assert_eq!(shown_number(2.5), "2.5");
     }
 
     #[test]

@@ -111,13 +111,22 @@ impl Weights {
     }
 }
 
-/// Spectral radius of A + B K (u = +K x).
+/// Spectral radius of A + B K (u = +K x); infinite when the loop has a
+/// non-finite entry or the Schur iteration does not converge (nalgebra's
+/// unbounded `complex_eigenvalues` never returns on a NaN: issue 16).
 pub fn closed_loop_spectral_radius(model: &DiscreteModel, k: &[f64; 4]) -> f64 {
     let acl = model.a + model.b * RowVector4::from(*k);
-    acl.complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
+    if !acl.iter().all(|x| x.is_finite()) {
+        return f64::INFINITY;
+    }
+    match nalgebra::linalg::Schur::try_new(acl, f64::EPSILON, 10_000) {
+        Some(schur) => schur
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max),
+        None => f64::INFINITY,
+    }
 }
 
 /// Numerical certificate: P ≻ 0 and P − A_cl P A_clᵀ ≻ 0 for every mode, so V(x) =

@@ -31,6 +31,17 @@ pub enum MapError {
         yaml_path: PathBuf,
         image_path: PathBuf,
     },
+    /// The `image` named by a YAML inside a project leads out of it
+    /// (`..` or a link).
+    #[error(
+        "{}: the map image {} is outside the project (the map's image must sit inside it)",
+        yaml_path.display(),
+        image_path.display()
+    )]
+    ImageOutsideProject {
+        yaml_path: PathBuf,
+        image_path: PathBuf,
+    },
     /// The image is in a format we do not read (we read PNG and PGM/PPM).
     #[error("{}: unsupported image: {message}", path.display())]
     UnsupportedImage { path: PathBuf, message: String },
@@ -64,6 +75,7 @@ impl MapError {
             MapError::Io { .. } => "map::io",
             MapError::Yaml { .. } => "map::yaml",
             MapError::MissingImage { .. } => "map::missing-image",
+            MapError::ImageOutsideProject { .. } => "ref::outside-project",
             MapError::UnsupportedImage { .. } => "map::unsupported-image",
             MapError::CorruptImage { .. } => "map::corrupt-image",
             MapError::InvalidField { .. } => "map::invalid-field",

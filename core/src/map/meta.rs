@@ -13,6 +13,11 @@ use serde::Deserialize;
 use super::error::MapError;
 use crate::geom::Pose2;
 
+/// The finest map resolution we read, m a pixel.
+pub const RESOLUTION_MIN_M: f64 = 0.001;
+/// The coarsest, m a pixel.
+pub const RESOLUTION_MAX_M: f64 = 10.0;
+
 /// How gray values become occupancy values (Nav2's `MapMode`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MapMode {
@@ -126,6 +131,16 @@ impl MapMeta {
                 "resolution",
                 format!(
                     "expected a finite number of metres per pixel > 0, got {}",
+                    raw.resolution
+                ),
+            ));
+        }
+        // A physical range (docs/limits.md): map work is counted in cells.
+        if !(RESOLUTION_MIN_M..=RESOLUTION_MAX_M).contains(&raw.resolution) {
+            return Err(invalid(
+                "resolution",
+                format!(
+                    "expected {RESOLUTION_MIN_M}–{RESOLUTION_MAX_M} metres per pixel (SLAM maps are usually 0.05), got {}",
                     raw.resolution
                 ),
             ));

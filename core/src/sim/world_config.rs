@@ -309,6 +309,18 @@ impl WorldConfig {
             v.finite_points(&format!("{f}.to"), &fl.to);
             v.speed_range(&format!("{f}.speed_mps"), fl.speed_mps);
         }
+        let wanderers: u64 = self
+            .crowd
+            .wanderers
+            .iter()
+            .map(|w| u64::from(w.count))
+            .sum();
+        if wanderers > CROWD_TOTAL_MAX {
+            v.issue(
+                "crowd.wanderers",
+                &format!("expected at most {CROWD_TOTAL_MAX} wanderers in all, got {wanderers} (docs/limits.md)"),
+            );
+        }
         for (i, w) in self.crowd.wanderers.iter().enumerate() {
             let f = format!("crowd.wanderers[{i}]");
             v.finite_points(&format!("{f}.area"), &w.area);
@@ -322,16 +334,27 @@ impl WorldConfig {
     }
 }
 
+/// The most wanderers of a world in all: each social-force step weighs every
+/// pair of people, so the cost grows with the square of the crowd.
+pub const CROWD_TOTAL_MAX: u64 = 1000;
+
 /// How the simulator words a broken single-field rule.
 fn rule_reason(v: &crate::config::rules::Violation) -> String {
     use crate::config::rules::{Bound, Broken};
-    let x = v.value;
+    let x = crate::config::rules::shown_number(v.value);
     match (v.rule.bound, v.broken) {
         (Bound::Finite, _) => "expected a finite number".to_string(),
         (Bound::Positive, _) => format!("expected a finite number > 0, got {x}"),
         (Bound::NonNegative, _) => format!("expected a finite number ≥ 0, got {x}"),
         (Bound::MinItems(n), Broken::TooFew { len }) => {
             format!("expected at least {n} points, got {len}")
+        }
+        (Bound::MaxItems(n), Broken::TooMany { len }) => {
+            format!("expected at most {n} entries, got {len} (docs/limits.md)")
+        }
+        (Bound::AtMost(max), _) => format!("expected at most {max}, got {x} (docs/limits.md)"),
+        (Bound::Within(min, max), _) => {
+            format!("expected a value within {min}–{max}, got {x} (docs/limits.md)")
         }
         (bound, _) => format!("expected a value within {bound:?}, got {x}"),
     }
@@ -361,8 +384,14 @@ impl Validator {
     }
 
     fn finite_points(&mut self, field: &str, pts: &[Point2]) {
+        use crate::config::rules::COORDINATE_MAX_M;
         if pts.iter().flatten().any(|c| !c.is_finite()) {
             self.issue(field, "expected finite coordinates");
+        } else if pts.iter().flatten().any(|c| c.abs() > COORDINATE_MAX_M) {
+            self.issue(
+                field,
+                &format!("expected coordinates within ±{COORDINATE_MAX_M} m of the map origin (docs/limits.md)"),
+            );
         }
     }
 

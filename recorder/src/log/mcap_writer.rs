@@ -34,10 +34,18 @@ impl McapLog {
     pub fn create(path: &Path, context: LogContext<'_>) -> Result<McapLog, LogError> {
         // Anything at the path, a device such as /dev/full included, is not
         // overwritten: said as such, not as the OS's "File exists".
-        if path.symlink_metadata().is_ok() {
-            return Err(LogError::Exists {
-                path: path.to_path_buf(),
-            });
+        match path.symlink_metadata() {
+            Ok(meta) if meta.is_file() || meta.is_symlink() => {
+                return Err(LogError::Exists {
+                    path: path.to_path_buf(),
+                });
+            }
+            Ok(_) => {
+                return Err(LogError::NotAFile {
+                    path: path.to_path_buf(),
+                });
+            }
+            Err(_) => {}
         }
         let ctx = Context::new();
         // Converts the map first, so a malformed map leaves no half-made file.

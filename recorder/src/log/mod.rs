@@ -91,6 +91,10 @@ pub enum LogError {
         "the log {path} already exists (a run's log is kept, never overwritten): name another file, or remove this one"
     )]
     Exists { path: PathBuf },
+    #[error(
+        "{path} is not a regular file (a device, a folder or a pipe): a run's log is a new .mcap file, written whole and then kept; name a file that does not exist yet"
+    )]
+    NotAFile { path: PathBuf },
     #[error("cannot create the log {path}: {source}")]
     Create {
         path: PathBuf,

@@ -18,6 +18,10 @@ pub const MAX_SCRIPT_SPEED_MPS: f64 = 1.5;
 /// Largest |omega| a script may command, rad/s (the yaw rate cap, SPEC §4.14).
 pub const MAX_SCRIPT_YAW_RATE_RPS: f64 = 1.0;
 
+/// The longest drive a script may describe, s: an hour, far beyond any route
+/// between two POIs (the recorder simulates every 0.1 s of it).
+pub const MAX_SCRIPT_DURATION_S: f64 = 3600.0;
+
 /// A teleop recording script.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -192,6 +196,25 @@ impl TeleopScript {
                     format!("commands[{i}]: {message}"),
                 ));
             }
+        }
+        let total = script.duration_s();
+        if total > MAX_SCRIPT_DURATION_S {
+            // Located at the command that crosses the limit.
+            let mut t_s = 0.0;
+            let crossing = script
+                .commands
+                .iter()
+                .position(|c| {
+                    t_s += c.duration_s;
+                    t_s > MAX_SCRIPT_DURATION_S
+                })
+                .unwrap_or(0);
+            return Err(error_at(
+                nth_command_offset(text, crossing),
+                format!(
+                    "the commands last {total} s in all, more than the {MAX_SCRIPT_DURATION_S} s a script may drive (docs/limits.md); record a long route as several edges"
+                ),
+            ));
         }
         Ok(script)
     }

@@ -266,6 +266,15 @@ pub fn sim_scan(
         eprintln!("error: --at takes X,Y,YAW (metres, metres, radians), e.g. --at 28,70,-1.57");
         return ExitCode::FAILURE;
     };
+    if !at
+        .iter()
+        .all(|v| v.is_finite() && v.abs() <= budde_core::config::rules::COORDINATE_MAX_M)
+    {
+        eprintln!(
+            "error: --at takes finite X,Y,YAW within ±10 km of the map origin (docs/limits.md), e.g. --at 28,70,-1.57"
+        );
+        return ExitCode::FAILURE;
+    }
     let people: Vec<(f64, f64)> = match people.map(parse_xy_list) {
         None => Vec::new(),
         Some(Some(p)) => p,
@@ -276,6 +285,21 @@ pub fn sim_scan(
             return ExitCode::FAILURE;
         }
     };
+    // The site (its map, routes and world, each inside the project) and the
+    // robot are validated first: a LiDAR of 10⁹ columns is refused, not cast.
+    let report = budde_core::config::validate::validate_paths(&[
+        site_dir.join("site.toml"),
+        robot_path.to_path_buf(),
+    ]);
+    if report.error_count() > 0 {
+        for d in report.diagnostics.iter().filter(|d| d.is_error()) {
+            eprintln!("{}", crate::render::render(d));
+        }
+        eprintln!(
+            "error: the site or the robot is invalid: fix the errors above (see `budde validate`)"
+        );
+        return ExitCode::FAILURE;
+    }
     let load = |p: &Path| Source::read(p).map_err(|d| eprintln!("{}", crate::render::render(&d)));
     let Ok(site_src) = load(&site_dir.join("site.toml")) else {
         return ExitCode::from(1);

@@ -32,7 +32,7 @@ pub(crate) fn check_rules<T: serde::Serialize>(
 /// where a field has one, else the bound's usual wording.
 fn rule_diagnostic(src: &Source, v: &Violation) -> Diagnostic {
     let key = v.dotted();
-    let value = v.value;
+    let value = crate::config::rules::shown_number(v.value);
     let (min, max) = match v.rule.bound {
         Bound::Within(min, max) => (min, max),
         Bound::AtLeast(min) => (min, f64::INFINITY),
@@ -139,6 +139,13 @@ fn rule_diagnostic(src: &Source, v: &Violation) -> Diagnostic {
             "value::too-few",
             format!("`{key}` needs at least {} entries, has {len}", min_items(v)),
         ),
+        (_, Broken::TooMany { len }) => src
+            .error_at(
+                &key,
+                "value::too-many",
+                format!("`{key}` takes at most {} entries, has {len}", max_items(v)),
+            )
+            .with_help("the limit and its reason are in docs/limits.md"),
     }
 }
 
@@ -146,6 +153,13 @@ fn allowed(v: &Violation) -> &'static [u32] {
     match v.rule.bound {
         Bound::OneOf(set) => set,
         _ => &[],
+    }
+}
+
+fn max_items(v: &Violation) -> usize {
+    match v.rule.bound {
+        Bound::MaxItems(n) => n,
+        _ => 0,
     }
 }
 
@@ -160,6 +174,20 @@ fn min_items(v: &Violation) -> usize {
 /// the warnings about values that are allowed but unusual.
 pub fn check_profile(src: &Source, p: &Profile, out: &mut Vec<Diagnostic>) {
     check_rules(src, ConfigKind::Profile, p, out);
+    if !is_language_tag(&p.language) {
+        out.push(
+            src.error_at(
+                "language",
+                "profile::language",
+                if p.language.is_empty() {
+                    "`language` is empty".to_string()
+                } else {
+                    format!("`{}` is not a language tag", p.language.escape_debug())
+                },
+            )
+            .with_help("a BCP 47 tag: a 2–3 letter language, then optional subtags, e.g. \"en\", \"it\", \"en-GB\""),
+        );
+    }
     let curved = p.force_ref_n + p.curve_force_change_n;
     if p.force_ref_n.is_finite()
         && p.curve_force_change_n.is_finite()
@@ -257,5 +285,39 @@ pub fn check_profile_against_robot(
                 p.force_ref_n, robot.tether.load_cell_max_n
             ),
         ));
+    }
+}
+
+/// A BCP 47 tag's shape: a 2–3 letter primary language, then subtags of 1–8
+/// letters or digits joined by `-` (the registry itself is not checked).
+fn is_language_tag(tag: &str) -> bool {
+    let mut parts = tag.split('-');
+    let primary = parts.next().unwrap_or_default();
+    (2..=3).contains(&primary.len())
+        && primary.chars().all(|c| c.is_ascii_alphabetic())
+        && parts.all(|s| (1..=8).contains(&s.len()) && s.chars().all(|c| c.is_ascii_alphanumeric()))
+}
+
+#[cfg(test)]
+mod language_tests {
+    use super::is_language_tag;
+
+    #[test]
+    fn language_tags_by_shape() {
+        for good in ["en", "it", "en-GB", "zh-Hant-TW", "ast"] {
+            assert!(is_language_tag(good), "{good}");
+        }
+        for bad in [
+            "",
+            "e",
+            "english",
+            "en-",
+            "en GB",
+            "-en",
+            "en-toolongsubtag",
+            "é",
+        ] {
+            assert!(!is_language_tag(bad), "{bad}");
+        }
     }
 }

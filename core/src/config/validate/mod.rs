@@ -503,6 +503,31 @@ impl Validator {
         if !known || m.stops.is_empty() {
             return;
         }
+        // A stop where the robot already is makes a leg of no length.
+        let mut here = (m.start.as_str(), "the mission's start");
+        let mut still = false;
+        for (i, s) in m.stops.iter().enumerate() {
+            if s.poi == here.0 {
+                still = true;
+                self.push(
+                    src.error_at(
+                        &format!("stops.{i}.poi"),
+                        "mission::stop-where-it-is",
+                        format!(
+                            "stop {} is `{}`, where the robot already is ({})",
+                            i + 1,
+                            s.poi,
+                            here.1
+                        ),
+                    )
+                    .with_help("remove the stop, or stop at another POI in between"),
+                );
+            }
+            here = (s.poi.as_str(), "the stop before");
+        }
+        if still {
+            return;
+        }
         let stops: Vec<&str> = m.stops.iter().map(|s| s.poi.as_str()).collect();
         if let Err(PlanError::Unreachable {
             leg,
@@ -547,6 +572,16 @@ impl Validator {
         let Ok((_, start)) = crate::stack::mission_plan(m, &site.graph) else {
             return;
         };
+        // Sizes out of range are reported by the rules; not swept.
+        use crate::config::rules::{FOOTPRINT_MAX_M, ROUTE_MARGIN_MAX_M};
+        let sane = |x: f64, max: f64| x.is_finite() && (0.0..=max).contains(&x);
+        if !(sane(robot.footprint.length_m, FOOTPRINT_MAX_M)
+            && sane(robot.footprint.width_m, FOOTPRINT_MAX_M)
+            && sane(site.site.route_margin_m, ROUTE_MARGIN_MAX_M)
+            && sane(profile.d0_m, 10.0))
+        {
+            return;
+        }
         let rule = poi::PoiRule {
             length_m: robot.footprint.length_m,
             width_m: robot.footprint.width_m,

@@ -48,6 +48,9 @@ pub fn check_robot(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
 /// The stored gains must come from this file's model and weights (their hash),
 /// and must stabilise both modes of the discretized model.
 fn check_gains(src: &Source, r: &Robot, out: &mut Vec<Diagnostic>) {
+    if !r.controller.k.iter().all(|k| k.is_finite()) {
+        return; // reported by the rules
+    }
     let Ok(models) =
         crate::model::DiscreteModels::from_model(&r.longitudinal_model(), r.model.ts_s)
     else {

@@ -35,6 +35,18 @@ impl RouteGraph {
     /// Parses a route graph; `file` names the source in error locations.
     #[allow(clippy::should_implement_trait)] // FromStr cannot take the file name for messages.
     pub fn from_str(text: &str, file: &str) -> Result<Self, RouteError> {
+        // Counted on the text, before a JSON tree of every feature is built.
+        let marks = locate_features(text);
+        if let Some(beyond) = marks.get(crate::limits::MAX_ROUTE_FEATURES) {
+            return Err(RouteError::Schema {
+                location: Some(Location::at_offset(file, text, beyond.start)),
+                message: format!(
+                    "the graph has {} features, more than the {} nodes and edges a route graph may have (docs/limits.md)",
+                    marks.len(),
+                    crate::limits::MAX_ROUTE_FEATURES
+                ),
+            });
+        }
         let root: Value = serde_json::from_str(text).map_err(|e| RouteError::Json {
             location: Some(Location::at_line_column(file, text, e.line(), e.column())),
             message: e.to_string(),
@@ -61,7 +73,6 @@ impl RouteGraph {
         let Some(Value::Array(features)) = members.remove("features") else {
             return Err(schema(whole(), "expected a \"features\" array".into()));
         };
-        let marks = locate_features(text);
         let mut graph = RouteGraph {
             collection_members: members,
             ..RouteGraph::default()
@@ -169,6 +180,17 @@ fn classify(
     let kind = match geometry_type.as_deref() {
         Some("Point") => ElementKind::Node,
         Some("LineString" | "MultiLineString") => ElementKind::Edge,
+        // A feature that names its ends is meant as an edge: any other
+        // geometry is a mistake, not a feature to keep.
+        other if names_ends(&members) => {
+            let found = other.map_or_else(|| "none".to_string(), |t| format!("a {t}"));
+            return Err(schema(
+                mark.geometry.unwrap_or(mark.start),
+                format!(
+                    "a feature with properties.startid and endid is an edge: its geometry must be a LineString or MultiLineString, found {found}"
+                ),
+            ));
+        }
         // Not part of the graph (Nav2 skips these too): keep verbatim.
         _ => return Ok(Parsed::Other(Value::Object(members))),
     };
@@ -207,6 +229,9 @@ fn classify(
             let position = coordinates
                 .and_then(position)
                 .ok_or_else(|| bad("a Point needs coordinates [x, y]".into()))?;
+            if !near_origin(&[position]) {
+                return Err(bad(beyond_message()));
+            }
             Ok(Parsed::Node(RouteNode {
                 id,
                 position,
@@ -227,6 +252,9 @@ fn classify(
             if polyline.len() == 1 {
                 return Err(bad("a line needs at least two points".into()));
             }
+            if !near_origin(&polyline) {
+                return Err(bad(beyond_message()));
+            }
             Ok(Parsed::Edge(RouteEdge {
                 id,
                 start_id,
@@ -242,6 +270,29 @@ fn classify(
             }))
         }
     }
+}
+
+/// Whether a feature's properties name an edge's two ends.
+fn names_ends(members: &serde_json::Map<String, Value>) -> bool {
+    members
+        .get("properties")
+        .and_then(Value::as_object)
+        .is_some_and(|p| p.contains_key("startid") && p.contains_key("endid"))
+}
+
+/// Every point within [`crate::config::rules::COORDINATE_MAX_M`] of the map
+/// origin on both axes: a site is a campus, and the clearance check walks an
+/// edge cell by cell.
+fn near_origin(points: &[Vec2]) -> bool {
+    let max = crate::config::rules::COORDINATE_MAX_M;
+    points.iter().all(|p| p.x.abs() <= max && p.y.abs() <= max)
+}
+
+fn beyond_message() -> String {
+    format!(
+        "coordinates beyond ±{} m of the map origin (docs/limits.md)",
+        crate::config::rules::COORDINATE_MAX_M
+    )
 }
 
 fn position(value: &Value) -> Option<Vec2> {

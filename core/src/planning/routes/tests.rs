@@ -517,3 +517,62 @@ proptest! {
         }
     }
 }
+
+/// A graph of more features than the limit is refused from a count on the
+/// text, before any feature is parsed, at the first feature beyond it; one
+/// at the limit loads (issue 16: a million nodes took 30 s and 2.5 GB).
+#[test]
+fn a_graph_beyond_the_feature_limit_is_refused_where_it_crosses_it() {
+    let limit = crate::limits::MAX_ROUTE_FEATURES;
+    let feature = |i: usize| {
+        format!(
+            "{{\"type\":\"Feature\",\"properties\":{{\"id\":{i}}},\"geometry\":{{\"type\":\"Point\",\"coordinates\":[{}.0,{}.0]}}}}",
+            i % 1000,
+            i / 1000
+        )
+    };
+    let text = |n: usize| {
+        let body: Vec<String> = (0..n).map(feature).collect();
+        format!(
+            "{{\"type\":\"FeatureCollection\",\"features\":[\n{}\n]}}",
+            body.join(",\n")
+        )
+    };
+    let at_limit = RouteGraph::from_str(&text(limit), "big.geojson").expect("at the limit");
+    assert_eq!(at_limit.node_count(), limit);
+    match RouteGraph::from_str(&text(limit + 1), "big.geojson") {
+        Err(RouteError::Schema { location, message }) => {
+            assert!(message.contains(&format!("{}", limit + 1)), "{message}");
+            // Line 1 is the collection's head; feature k is on line k + 2.
+            assert_eq!(location.map(|l| l.line), Some(limit + 2));
+        }
+        other => panic!("expected the feature limit, got {other:?}"),
+    }
+}
+
+/// An edge (a feature naming `startid` and `endid`) with a geometry other
+/// than a line is an error, not a feature kept aside; coordinates beyond
+/// ±10 km of the origin are refused.
+#[test]
+fn an_edge_of_the_wrong_geometry_or_far_away_is_refused() {
+    let edge = |geometry: &str| {
+        format!(
+            "{{\"type\":\"FeatureCollection\",\"features\":[{N0},{N1},{{\"type\":\"Feature\",\"properties\":{{\"id\":2,\"startid\":0,\"endid\":1}},\"geometry\":{geometry}}}]}}"
+        )
+    };
+    let polygon = edge("{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,0],[1,1],[0,0]]]}");
+    assert!(matches!(
+        RouteGraph::from_str(&polygon, "p.geojson"),
+        Err(RouteError::Schema { message, .. }) if message.contains("found a Polygon")
+    ));
+    let far = edge("{\"type\":\"LineString\",\"coordinates\":[[0,0],[1e9,0],[1,0]]}");
+    assert!(matches!(
+        RouteGraph::from_str(&far, "f.geojson"),
+        Err(RouteError::BadGeometry { message, .. }) if message.contains("beyond")
+    ));
+    // A feature without ends keeps Nav2's rule: any geometry, kept verbatim.
+    let other = format!(
+        "{{\"type\":\"FeatureCollection\",\"features\":[{N0},{N1},{{\"type\":\"Feature\",\"properties\":{{\"id\":9}},\"geometry\":{{\"type\":\"Polygon\",\"coordinates\":[]}}}}]}}"
+    );
+    assert!(RouteGraph::from_str(&other, "o.geojson").is_ok());
+}
