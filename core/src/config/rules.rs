@@ -94,6 +94,9 @@ pub const ROBOT_SPEED_MAX_MPS: f64 = 5.0;
 pub const MODEL_TIME_MAX_S: f64 = 100.0;
 /// The widest margin a route may be asked to keep beyond the footprint, m.
 pub const ROUTE_MARGIN_MAX_M: f64 = 2.0;
+/// The longest guiding distance d0 a profile may ask for, m.
+pub const D0_MAX_M: f64 = 10.0;
+
 /// Coordinates of anything in a site are within this of the map origin, m
 /// (a campus, not a continent).
 pub const COORDINATE_MAX_M: f64 = 10_000.0;
@@ -112,6 +115,17 @@ pub const STOPS_MAX: usize = 100;
 /// The longest LOW SPEED start, s.
 pub const LOW_SPEED_START_MAX_S: f64 = 600.0;
 
+/// Whether footprint and margin sizes are inside their ranges, so that the
+/// sweeps whose work grows with their square (the clearance check, the
+/// start room) may run on them. Out-of-range sizes are reported by the
+/// rules above; the sweeps are not started on them.
+pub fn sweepable_sizes(length_m: f64, width_m: f64, margin_m: f64) -> bool {
+    let within = |x: f64, max: f64| x.is_finite() && (0.0..=max).contains(&x);
+    within(length_m, FOOTPRINT_MAX_M)
+        && within(width_m, FOOTPRINT_MAX_M)
+        && within(margin_m, ROUTE_MARGIN_MAX_M)
+}
+
 /// Profile rules, in the order `validate` reports them.
 pub const PROFILE: &[FieldRule] = &[
     rule("d0_m", Positive),
@@ -120,7 +134,7 @@ pub const PROFILE: &[FieldRule] = &[
     rule("curve_force_change_n", Finite),
     rule("low_speed_start_s", NonNegative),
     rule("low_speed_start_s", AtMost(LOW_SPEED_START_MAX_S)),
-    rule("d0_m", AtMost(10.0)),
+    rule("d0_m", AtMost(D0_MAX_M)),
     rule(
         "curve_force_change_n",
         Within(-HANDLE_FORCE_MAX_N, HANDLE_FORCE_MAX_N),

@@ -35,28 +35,14 @@ pub fn load_map(yaml_path: &Path) -> Result<OccupancyGrid, MapError> {
     let image_path = meta.image_path(yaml_path);
     // Inside a project the image stays inside it (a SLAM map imported from
     // elsewhere names what it likes).
-    if let Some(root) = crate::config::paths::project_of(yaml_path) {
-        let lexical = crate::config::paths::normalise(&image_path);
-        let root_abs = crate::config::paths::normalise(&root);
-        let yaml_abs = crate::config::paths::normalise(
-            &std::env::current_dir()
-                .map_or_else(|_| yaml_path.to_path_buf(), |c| c.join(yaml_path)),
-        );
-        let lexical = if lexical.is_absolute() {
-            lexical
-        } else {
-            crate::config::paths::normalise(
-                &yaml_abs.parent().unwrap_or(&root_abs).join(&meta.image),
-            )
-        };
-        if !lexical.starts_with(&root_abs)
-            || !crate::config::paths::stays_inside(&lexical, &root_abs)
-        {
-            return Err(MapError::ImageOutsideProject {
-                yaml_path: yaml_path.to_path_buf(),
-                image_path: meta.image.clone(),
-            });
-        }
+    if let Some(root) = crate::config::paths::project_of(yaml_path)
+        && let Err(crate::config::paths::PathError::OutsideProject { .. }) =
+            crate::config::paths::resolve(yaml_path, &meta.image.to_string_lossy(), &root)
+    {
+        return Err(MapError::ImageOutsideProject {
+            yaml_path: yaml_path.to_path_buf(),
+            image_path: meta.image.clone(),
+        });
     }
     let bytes = crate::limits::read_bounded(&image_path, crate::limits::MAX_IMAGE_BYTES).map_err(
         |source| {

@@ -573,12 +573,12 @@ impl Validator {
             return;
         };
         // Sizes out of range are reported by the rules; not swept.
-        use crate::config::rules::{FOOTPRINT_MAX_M, ROUTE_MARGIN_MAX_M};
-        let sane = |x: f64, max: f64| x.is_finite() && (0.0..=max).contains(&x);
-        if !(sane(robot.footprint.length_m, FOOTPRINT_MAX_M)
-            && sane(robot.footprint.width_m, FOOTPRINT_MAX_M)
-            && sane(site.site.route_margin_m, ROUTE_MARGIN_MAX_M)
-            && sane(profile.d0_m, 10.0))
+        use crate::config::rules::{D0_MAX_M, sweepable_sizes};
+        if !(sweepable_sizes(
+            robot.footprint.length_m,
+            robot.footprint.width_m,
+            site.site.route_margin_m,
+        ) && (0.0..=D0_MAX_M).contains(&profile.d0_m))
         {
             return;
         }

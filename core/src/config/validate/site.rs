@@ -255,14 +255,7 @@ pub(super) fn check_clearance(
             .unwrap_or_else(|| format!("node {id}"))
     };
     let (length_m, width_m) = (robot.footprint.length_m, robot.footprint.width_m);
-    // Out-of-range sizes are reported by the rules; the sweep's work grows
-    // with their square, so it is not started on them.
-    use crate::config::rules::{FOOTPRINT_MAX_M, ROUTE_MARGIN_MAX_M};
-    let sane = |x: f64, max: f64| x.is_finite() && (0.0..=max).contains(&x);
-    if !(sane(length_m, FOOTPRINT_MAX_M)
-        && sane(width_m, FOOTPRINT_MAX_M)
-        && sane(site.site.route_margin_m, ROUTE_MARGIN_MAX_M))
-    {
+    if !crate::config::rules::sweepable_sizes(length_m, width_m, site.site.route_margin_m) {
         return;
     }
     for edge in site.graph.edges() {
