@@ -129,6 +129,21 @@ fn twin_summary(mut twin: Child, path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).expect("twin summary")).expect("json")
 }
 
+/// Keeps a test's measurements for the docs: with `BUDDE_HIL_FIGURES` set
+/// to a folder, `name.json` there holds `value` (tests/hil-figures.sh
+/// writes docs/onboard.md's figures from them).
+fn keep_figures(name: &str, value: serde_json::Value) {
+    if let Some(dir) = std::env::var_os("BUDDE_HIL_FIGURES") {
+        let dir = PathBuf::from(dir);
+        std::fs::create_dir_all(&dir).expect("figures folder");
+        std::fs::write(
+            dir.join(format!("{name}.json")),
+            serde_json::to_string_pretty(&value).expect("json"),
+        )
+        .expect("write figures");
+    }
+}
+
 /// The states a run entered, in order, without repeats in a row.
 fn entered(states: impl IntoIterator<Item = String>) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
@@ -157,6 +172,10 @@ fn a_drive_against_the_twin_arrives_as_the_dry_run_does() {
         .unwrap_or_else(|e| panic!("drive JSON: {e}; stderr: {stderr}"));
     let twin = twin_summary(twin, &twin_json);
     eprintln!("drive: {drive:#}\ntwin: {twin:#}");
+    keep_figures(
+        "nominal",
+        serde_json::json!({ "seed": seed, "drive": drive, "twin": twin }),
+    );
     assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
     assert_eq!(drive["outcome"], "arrived");
     assert_eq!(drive["reached"], serde_json::json!(["hall"]));
@@ -233,6 +252,7 @@ fn a_killed_drive_is_stopped_by_the_twins_vcu() {
     let _ = drive.wait();
     let twin = twin_summary(twin, &twin_json);
     eprintln!("twin: {twin:#}");
+    keep_figures("kill", serde_json::json!({ "seed": 23, "twin": twin }));
     assert!(
         twin["distance_m"].as_f64().expect("distance") > 2.0,
         "the robot was moving"
@@ -278,6 +298,10 @@ fn each_silent_device_stops_the_robot_within_its_watchdog_and_guidance_resumes()
     let drive: serde_json::Value = serde_json::from_slice(&out.stdout).expect("drive JSON");
     let twin = twin_summary(twin, &summary);
     eprintln!("drive: {drive:#}\ntwin: {twin:#}");
+    keep_figures(
+        "silent",
+        serde_json::json!({ "seed": 29, "drive": drive, "twin": twin }),
+    );
     // Guidance resumed after every fault (the acknowledgement the FSM asks for).
     assert_eq!(drive["outcome"], "arrived");
     assert_eq!(twin["robot_collisions"], 0);
@@ -321,4 +345,58 @@ fn each_silent_device_stops_the_robot_within_its_watchdog_and_guidance_resumes()
             "no {device} watchdog trip: {trips:?}"
         );
     }
+}
+
+#[test]
+#[ignore = "real time (about a minute): run in release by .ci/run"]
+fn garbage_on_every_wire_is_counted_and_the_drive_goes_on() {
+    let (dir, mission) = project();
+    // Each wire's fault in a window of its own: dropped LiDAR datagrams,
+    // random bytes between the tether MCU's frames and between the NMEA
+    // sentences, and the VCU's frames with a wrong checksum (rejected, so
+    // the VCU watchdog stops the robot until they are good again).
+    let faults = [
+        "lidar-drop@12+4",
+        "tether-garbage@20+4",
+        "can-bad-checksum@30+1",
+        "gnss-garbage@36+8",
+    ];
+    let args: Vec<String> = faults
+        .iter()
+        .flat_map(|f| ["--fault".to_string(), (*f).to_string()])
+        .collect();
+    let (twin, hw, summary) = start_twin_with(dir.path(), &mission, 31, &args);
+    let out = budde()
+        .args(["drive", mission.to_str().expect("utf-8"), "--hardware"])
+        .arg(&hw)
+        .args(["--json", "--max-time", "240"])
+        .output()
+        .expect("budde drive runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // No panic: a summary, and the exit code of a drive that ended.
+    let drive: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("drive JSON: {e}; stderr: {stderr}"));
+    let twin = twin_summary(twin, &summary);
+    eprintln!("drive: {drive:#}\ntwin: {twin:#}");
+    keep_figures(
+        "garbage",
+        serde_json::json!({ "seed": 31, "faults": faults, "drive": drive, "twin": twin }),
+    );
+    assert!(
+        matches!(out.status.code(), Some(0 | 3)),
+        "exit {:?}: {stderr}",
+        out.status.code()
+    );
+    assert!(drive["lidar"]["dropped_packets"].as_u64().expect("count") > 0);
+    assert!(drive["tether_errors"].as_u64().expect("count") > 0);
+    assert!(drive["vcu"]["bad_frames"].as_u64().expect("count") > 0);
+    assert!(
+        drive["gnss_dropped_lines"].as_u64().expect("a GNSS line") > 0,
+        "{drive}"
+    );
+    // The good frames between the bad bytes still came through.
+    assert!(drive["tether_frames_ok"].as_u64().expect("count") > 1000);
+    assert_eq!(drive["outcome"], "arrived");
+    assert_eq!(twin["robot_collisions"], 0);
+    assert_eq!(twin["user_collisions"], 0);
 }

@@ -118,6 +118,10 @@ pub struct DriveSummary {
     pub vcu: VcuCounters,
     pub tether_frames_ok: u64,
     pub tether_errors: u64,
+    /// NMEA lines received (None: no GNSS receiver in the hardware file).
+    pub gnss_sentences: Option<u64>,
+    /// NMEA lines dropped: too long, not UTF-8 or not starting with `$`.
+    pub gnss_dropped_lines: Option<u64>,
     pub spoken: u64,
     pub speech_dropped: u64,
     pub duration_s: f64,
@@ -170,6 +174,7 @@ pub fn drive(
     let mut presses_seen = 0u64;
     let mut outcome = DriveOutcome::TimeLimit;
     let mut last_scan_at = start;
+    let mut gnss_sentences = 0u64;
     loop {
         let deadline = start + period.mul_f64(index as f64);
         let now = Instant::now();
@@ -199,6 +204,7 @@ pub fn drive(
             .as_ref()
             .map(|g| g.sentences.drain())
             .unwrap_or_default();
+        gnss_sentences += nmea.len() as u64;
         let presses = dev.tether.presses.load(Ordering::Relaxed)
             + dev
                 .joystick
@@ -367,6 +373,11 @@ pub fn drive(
             + ts.unknown_ids
             + ts.bad_lengths
             + ts.bad_values,
+        gnss_sentences: Some(gnss_sentences).filter(|_| dev.gnss.is_some()),
+        gnss_dropped_lines: dev
+            .gnss
+            .as_ref()
+            .map(|g| g.dropped_lines.load(Ordering::Relaxed)),
         spoken: dev.speech.spoken(),
         speech_dropped: dev.speech.dropped.load(Ordering::Relaxed),
         duration_s: start.elapsed().as_secs_f64(),

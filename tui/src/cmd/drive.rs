@@ -159,6 +159,9 @@ fn print_summary(s: &DriveSummary) {
         s.tether_frames_ok,
         s.tether_errors
     );
+    if let (Some(n), Some(bad)) = (s.gnss_sentences, s.gnss_dropped_lines) {
+        println!("gnss: {n} sentences ({bad} lines dropped)");
+    }
 }
 
 pub fn run(args: &DriveArgs) -> ExitCode {
