@@ -21,6 +21,10 @@ pub const MAX_ROUTE_FEATURES: usize = 100_000;
 /// A map image (PGM or PNG): a 10 000 × 10 000 8-bit map is 100 MB as PGM.
 pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
 
+/// The largest drive log `budde replay` reads, bytes: it is read whole. An
+/// hour of a drive's wires is about 2 GB before compression.
+pub const MAX_DRIVE_LOG_BYTES: u64 = 4 << 30;
+
 /// A map image's pixels (width × height), checked from its header before
 /// any pixel buffer is allocated: 8192 × 8192, 410 m a side at 5 cm.
 pub const MAX_MAP_PIXELS: u64 = 64 << 20;

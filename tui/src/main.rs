@@ -114,9 +114,25 @@ enum Command {
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
-        /// Write the drive to an MCAP file for Foxglove.
+        /// Write the drive to an MCAP file: the run log's views for
+        /// Foxglove, every wire's bytes with their receive times, and each
+        /// tick's record (`budde replay` reruns it).
         #[arg(long)]
         mcap: Option<PathBuf>,
+    },
+    /// Replay a drive from its log (`budde drive --mcap`): the same stack on
+    /// the same inputs, every command compared bit for bit with the one sent.
+    Replay {
+        /// The mission the drive ran.
+        mission: PathBuf,
+        /// The drive's MCAP log.
+        log: PathBuf,
+        /// The profile the drive used, when not the mission's.
+        #[arg(long)]
+        profile: Option<PathBuf>,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// The hardware-in-the-loop twin: the simulator in real time as the
     /// robot's devices on their own wires (UDP, pseudo-terminals), for
@@ -232,12 +248,17 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
-    /// The technician's terminal UI: sites, validation, map, recording and dry runs.
+    /// The technician's terminal UI: sites, validation, map, recording and
+    /// runs, in the simulator or, with --hardware, on the robot.
     Tui {
         #[arg(long, default_value = "maps/niguarda")]
         site: PathBuf,
         #[arg(long, default_value = "missions")]
         missions: PathBuf,
+        /// The robot's hardware file: the run screen drives the robot's
+        /// devices (as `budde drive`) instead of the simulator.
+        #[arg(long)]
+        hardware: Option<PathBuf>,
     },
     /// Run the perception pipeline on a range image from elsewhere.
     Perceive {
@@ -464,6 +485,12 @@ fn main() -> ExitCode {
             json,
             mcap,
         }),
+        Command::Replay {
+            mission,
+            log,
+            profile,
+            json,
+        } => cmd::replay::run(&mission, &log, profile.as_deref(), json),
         Command::Hil {
             mission,
             profile,
@@ -559,7 +586,11 @@ fn main() -> ExitCode {
                 seed,
             })
         }
-        Command::Tui { site, missions } => cmd::tui::run(&site, &missions),
+        Command::Tui {
+            site,
+            missions,
+            hardware,
+        } => cmd::tui::run(&site, &missions, hardware.as_deref()),
         Command::Perceive {
             range_image,
             meta,

@@ -10,9 +10,15 @@
 //! run and run by `.ci/run` in release:
 //! `cargo test --release -p budde-tui --test hil -- --ignored`.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+
+use budde_tui::app::hw_launcher::HardwareLauncher;
+use budde_tui::app::{App, Mode};
+use ratatui::crossterm::event::KeyCode;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -161,10 +167,12 @@ fn a_drive_against_the_twin_arrives_as_the_dry_run_does() {
     let (dir, mission) = project();
     let seed = 17;
     let (twin, hw, twin_json) = start_twin(dir.path(), &mission, seed);
+    let log = dir.path().join("target/drive.mcap");
     let out = budde()
         .args(["drive", mission.to_str().expect("utf-8"), "--hardware"])
         .arg(&hw)
-        .args(["--json", "--max-time", "240"])
+        .args(["--json", "--max-time", "240", "--mcap"])
+        .arg(&log)
         .output()
         .expect("budde drive runs");
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -232,6 +240,26 @@ fn a_drive_against_the_twin_arrives_as_the_dry_run_does() {
         dry_states[dry_states.len() + 1 - drive_states.len()..],
         "drive {drive_states:?}, dry run {dry_states:?}"
     );
+
+    // The log replays exactly: the same stack on the logged inputs (the
+    // LiDAR's from its datagrams) answers every command as it was sent.
+    assert_eq!(drive["log_dropped"], 0);
+    let replay = budde()
+        .args(["replay", mission.to_str().expect("utf-8")])
+        .arg(&log)
+        .arg("--json")
+        .output()
+        .expect("budde replay runs");
+    let replay: serde_json::Value = serde_json::from_slice(&replay.stdout).unwrap_or_else(|e| {
+        panic!(
+            "replay JSON: {e}; stderr: {}",
+            String::from_utf8_lossy(&replay.stderr)
+        )
+    });
+    eprintln!("replay: {replay:#}");
+    assert_eq!(replay["identical"], true, "{replay}");
+    assert_eq!(replay["ticks"], drive["ticks"]);
+    assert_eq!(replay["rotations"], drive["lidar"]["rotations"]);
 }
 
 #[test]
@@ -399,4 +427,58 @@ fn garbage_on_every_wire_is_counted_and_the_drive_goes_on() {
     assert_eq!(drive["outcome"], "arrived");
     assert_eq!(twin["robot_collisions"], 0);
     assert_eq!(twin["user_collisions"], 0);
+}
+
+#[test]
+#[ignore = "real time (about a minute): run in release by .ci/run"]
+fn the_tui_run_screen_drives_the_robot_through_the_hardware_file() {
+    let (dir, mission) = project();
+    let (twin, hw, twin_json) = start_twin(dir.path(), &mission, 37);
+    let site = dir.path().join("maps/niguarda");
+    let missions = dir.path().join("missions");
+    let mut app = App::new(
+        &site,
+        &missions,
+        Box::new(HardwareLauncher::new(&site, &missions, &hw)),
+    );
+    // Run mode; the project's one mission with the first profile (blind).
+    common::press(&mut app, KeyCode::Char('g'));
+    assert_eq!(app.mode, Mode::Run);
+    common::press(&mut app, KeyCode::Enter);
+    assert!(app.run.is_running(), "{}", app.status);
+    assert!(app.run.on_robot());
+    assert_eq!(app.run.title, "entrance-to-hall with blind");
+    // The speed keys do not leave real time on the robot.
+    common::press(&mut app, KeyCode::Char('3'));
+    assert_eq!(app.step_rate(), budde_tui::app::StepRate::PerSecond(10.0));
+    // The screen's event loop: a step a tick until the drive ends.
+    let t0 = Instant::now();
+    let mut frames = 0;
+    while app.run.finished.is_none() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(240),
+            "the drive did not end"
+        );
+        app.tick(1);
+        frames += 1;
+    }
+    let finished = app.run.finished.clone().expect("finished");
+    let cues: Vec<String> = app.run.cues.iter().map(|c| c.1.clone()).collect();
+    // Leaving the screen ends the drive's thread.
+    common::press(&mut app, KeyCode::Esc);
+    drop(app);
+    let twin = twin_summary(twin, &twin_json);
+    eprintln!("screen: {finished}\ncues: {cues:?}\ntwin: {twin:#}");
+    assert!(
+        finished.starts_with("arrived on the robot: reached hall"),
+        "{finished}"
+    );
+    assert!(frames > 200, "{frames} ticks drawn");
+    assert!(
+        cues.iter().any(|c| c.contains("hall")),
+        "the cues reached the screen: {cues:?}"
+    );
+    assert_eq!(twin["robot_collisions"], 0);
+    assert_eq!(twin["user_collisions"], 0);
+    assert!(twin["distance_m"].as_f64().expect("distance") > 30.0);
 }

@@ -13,7 +13,11 @@ use budde_core::stack::SiteMaps;
 /// A dry run of entrance → cardiology with the LiDAR simulated; `None` when
 /// the bundled files cannot be loaded (the benchmark then says so).
 pub fn dry_run(seed: u64, crowd: CrowdLevel) -> Option<DryRun> {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    // The project root above the bench's crate (core/ or core/onboard/).
+    let root: PathBuf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .find(|d| d.join("missions").is_dir())?
+        .to_path_buf();
     let mut v = Validator::default();
     let b = v.load_mission(&root.join("missions/sites/niguarda/entrance-to-cardiology.toml"))?;
     let world = WorldConfig::load(b.site.world_path.as_ref()?).ok()?;

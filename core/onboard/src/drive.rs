@@ -8,7 +8,8 @@
 //! device is back. However the loop ends (arrival, interruption, a panic),
 //! the last frames sent are a stop.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use budde_core::control::TetherMode;
@@ -22,6 +23,7 @@ use crate::links::{GnssLink, TetherLink, TetherStopper};
 use crate::speech::Speech;
 use crate::stats::{Percentiles, Series};
 use crate::vcu_link::{VcuCounters, VcuLink, VcuStopper};
+use crate::wirelog::{DriveLog, DriveTick, LoggedTether, WireTap};
 
 /// The loop's timing and watchdog bounds (from the hardware file).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,6 +56,20 @@ pub struct Devices {
     pub gnss: Option<GnssLink>,
     pub speech: Speech,
     pub joystick: Option<Joystick>,
+    /// The technician's keys (the TUI's run screen), beside the handle
+    /// button and the joystick.
+    pub operator: Operator,
+    /// Where the drivers put their traffic for the log (off: nothing kept).
+    pub tap: WireTap,
+}
+
+/// The technician's acknowledgement and stop keys, shared with whoever
+/// reads them (the TUI): a press adds one to `presses`; `stop` asks for a
+/// manual stop at the next tick (and is cleared by it).
+#[derive(Debug, Clone, Default)]
+pub struct Operator {
+    pub presses: Arc<AtomicU64>,
+    pub stop: Arc<AtomicBool>,
 }
 
 /// A device whose silence stops the robot.
@@ -124,6 +140,8 @@ pub struct DriveSummary {
     pub gnss_dropped_lines: Option<u64>,
     pub spoken: u64,
     pub speech_dropped: u64,
+    /// Wire records the log lost because it fell behind (0 without a log).
+    pub log_dropped: u64,
     pub duration_s: f64,
 }
 
@@ -153,6 +171,7 @@ pub fn drive(
     opts: &DriveOptions,
     interrupted: &AtomicBool,
     sinks: &mut [&mut dyn TickSink],
+    mut log: Option<&mut dyn DriveLog>,
 ) -> DriveSummary {
     let period = Duration::from_secs_f64(opts.period_s);
     let start = Instant::now();
@@ -189,8 +208,10 @@ pub fn drive(
 
         // Newest readings.
         let imu = dev.vcu.imu.get();
+        let mut scan_at = None;
         let mut scan = dev.lidar.scans.take().map(|(s, at)| {
             last_scan_at = at;
+            scan_at = Some(at);
             s
         });
         if let (Some(s), Some((imu, _))) = (scan.as_mut(), imu) {
@@ -209,7 +230,9 @@ pub fn drive(
             + dev
                 .joystick
                 .as_ref()
-                .map_or(0, |j| j.presses.load(Ordering::Relaxed));
+                .map_or(0, |j| j.presses.load(Ordering::Relaxed))
+            + dev.operator.presses.load(Ordering::Relaxed);
+        let operator_stop = dev.operator.stop.swap(false, Ordering::Relaxed);
         let acknowledge = presses > presses_seen;
         presses_seen = presses;
 
@@ -283,7 +306,7 @@ pub fn drive(
                 }),
             buttons: Buttons {
                 acknowledge,
-                manual_stop: any_tripped,
+                manual_stop: any_tripped || operator_stop,
             },
         };
         let outputs = stack.tick(&inputs, dt);
@@ -332,6 +355,41 @@ pub fn drive(
         for s in sinks.iter_mut() {
             s.record(&record);
         }
+        if let Some(log) = log.as_deref_mut() {
+            let ns = |at: Instant| at.saturating_duration_since(start).as_nanos() as u64;
+            for r in dev.tap.drain() {
+                log.wire(r.wire, ns(r.at), &r.bytes);
+            }
+            log.tick(
+                ns(begun),
+                &record,
+                &DriveTick {
+                    tick: ticks,
+                    t_s,
+                    dt_s: dt,
+                    begun_ns: ns(begun),
+                    scan_at_ns: scan_at.map(ns),
+                    v_meas_mps: inputs.odometry.v_mps,
+                    yaw_rate_meas_rps: inputs.odometry.yaw_rate_rps,
+                    imu_yaw_rate_rps: inputs.imu.yaw_rate_rps,
+                    imu_pitch_rad: inputs.imu.pitch_rad,
+                    imu_roll_rad: inputs.imu.roll_rad,
+                    imu_accel_x_mps2: inputs.imu.accel_x_mps2,
+                    tether: LoggedTether::of(&inputs.tether),
+                    nmea: inputs.nmea.clone(),
+                    acknowledge,
+                    manual_stop: inputs.buttons.manual_stop,
+                    tripped: any_tripped,
+                    state: outputs.state.paper_name().to_string(),
+                    v_ref_mps: outputs.v_ref_mps,
+                    omega_ref_rps: outputs.omega_ref_rps,
+                    tether_stop: setpoint.mode == TetherMode::Stop,
+                    force_ref_n: setpoint.force_ref_n,
+                    v_sent_mps: v,
+                    omega_sent_rps: w,
+                },
+            );
+        }
         ticks += 1;
         if outputs.mission_complete {
             outcome = DriveOutcome::Arrived;
@@ -353,8 +411,18 @@ pub fn drive(
             index += missed;
         }
     }
-    // The stop frames go out now, before the summary is printed.
+    // The stop frames go out now, before the summary is printed; the log
+    // keeps them too.
     drop(guard);
+    if let Some(log) = log {
+        for r in dev.tap.drain() {
+            log.wire(
+                r.wire,
+                r.at.saturating_duration_since(start).as_nanos() as u64,
+                &r.bytes,
+            );
+        }
+    }
     let ts = dev.tether.stats();
     DriveSummary {
         outcome,
@@ -380,6 +448,7 @@ pub fn drive(
             .map(|g| g.dropped_lines.load(Ordering::Relaxed)),
         spoken: dev.speech.spoken(),
         speech_dropped: dev.speech.dropped.load(Ordering::Relaxed),
+        log_dropped: dev.tap.dropped(),
         duration_s: start.elapsed().as_secs_f64(),
     }
 }

@@ -3,6 +3,7 @@
 //! run uses, and the hardware-in-the-loop twin that plays the robot's devices
 //! from the simulator over the same wires.
 
+pub mod devices;
 pub mod drive;
 pub mod joystick;
 pub mod latest;
@@ -14,3 +15,4 @@ pub mod stats;
 pub mod twin;
 pub mod twin_vcu;
 pub mod vcu_link;
+pub mod wirelog;

@@ -20,6 +20,7 @@ use budde_core::perception::rs16::{
 };
 
 use crate::latest::Latest;
+use crate::wirelog::{Wire, WireTap};
 
 /// The azimuth of block `b` of an MSOP packet (0.01°), if the packet is long enough.
 fn block_azimuth_cdeg(packet: &[u8], b: usize) -> Option<u16> {
@@ -153,10 +154,13 @@ pub struct LidarDriver {
 
 impl LidarDriver {
     /// Binds the MSOP and DIFOP ports and starts receiving.
+    /// With `tap` on, every datagram is logged (in the order the assembler
+    /// takes them, with the receive time the rotation carries).
     pub fn start(
         msop: SocketAddr,
         difop: SocketAddr,
         sensor_height_m: f64,
+        tap: &WireTap,
     ) -> std::io::Result<LidarDriver> {
         let msop_sock = UdpSocket::bind(msop)?;
         let difop_sock = UdpSocket::bind(difop)?;
@@ -171,11 +175,12 @@ impl LidarDriver {
         )));
         let mut threads = Vec::new();
         for (sock, is_msop) in [(msop_sock, true), (difop_sock, false)] {
-            let (scans, stop, counters, assembler) = (
+            let (scans, stop, counters, assembler, tap) = (
                 scans.clone(),
                 Arc::clone(&stop),
                 Arc::clone(&counters),
                 Arc::clone(&assembler),
+                tap.clone(),
             );
             threads.push(std::thread::spawn(move || {
                 let mut buf = vec![0u8; 2048];
@@ -185,6 +190,12 @@ impl LidarDriver {
                     let mut a = assembler
                         .lock()
                         .unwrap_or_else(std::sync::PoisonError::into_inner);
+                    let wire = if is_msop {
+                        Wire::LidarMsop
+                    } else {
+                        Wire::LidarDifop
+                    };
+                    tap.record(wire, at, &buf[..n]);
                     if is_msop {
                         if let Some(scan) = a.push_msop(&buf[..n]) {
                             scans.put(scan, at);

@@ -13,7 +13,8 @@ use budde_wire::tether::{
 };
 
 use crate::latest::{Latest, Queue};
-use crate::serial::{self, Reader, Writer};
+use crate::serial::{self, PortLog, Reader, Writer};
+use crate::wirelog::{Wire, WireTap};
 
 /// What the drive loop reads of the tether: the stack's report and the
 /// handle button.
@@ -92,7 +93,8 @@ impl TetherStopper {
 }
 
 impl TetherLink {
-    pub fn open(path: &str, baud: u32) -> Result<TetherLink, serialport::Error> {
+    /// Opens the MCU's line; with `tap` on, its traffic is logged.
+    pub fn open(path: &str, baud: u32, tap: &WireTap) -> Result<TetherLink, serialport::Error> {
         let port = serial::open(path, baud)?;
         let readings = Latest::default();
         let presses = Arc::new(AtomicU64::new(0));
@@ -100,7 +102,12 @@ impl TetherLink {
         let (r, p, s) = (readings.clone(), Arc::clone(&presses), Arc::clone(&stats));
         let mut decoder = UplinkDecoder::new();
         let mut was_pressed = false;
-        let (reader, writer) = Reader::start(port, move |bytes, at| {
+        let log = tap.is_on().then(|| PortLog {
+            tap: tap.clone(),
+            rx: Wire::TetherRx,
+            tx: Wire::TetherTx,
+        });
+        let (reader, writer) = Reader::start(port, log, move |bytes, at| {
             for frame in decoder.push(bytes) {
                 if let TetherUplink::Report(report) = frame.msg {
                     let reading = reading_of(&report);
@@ -193,7 +200,8 @@ pub struct GnssLink {
 }
 
 impl GnssLink {
-    pub fn open(path: &str, baud: u32) -> Result<GnssLink, serialport::Error> {
+    /// Opens the receiver's line; with `tap` on, what it sends is logged.
+    pub fn open(path: &str, baud: u32, tap: &WireTap) -> Result<GnssLink, serialport::Error> {
         let port = serial::open(path, baud)?;
         // A receiver sends a few sentences per fix; 64 is seconds of them.
         let sentences = Queue::new(64);
@@ -205,7 +213,12 @@ impl GnssLink {
             Arc::clone(&dropped_lines),
         );
         let mut lines = NmeaLines::default();
-        let (reader, writer) = Reader::start(port, move |bytes, at| {
+        let log = tap.is_on().then(|| PortLog {
+            tap: tap.clone(),
+            rx: Wire::GnssRx,
+            tx: Wire::GnssRx,
+        });
+        let (reader, writer) = Reader::start(port, log, move |bytes, at| {
             lines.push(bytes, |s| {
                 q.push(s);
                 l.put((), at);

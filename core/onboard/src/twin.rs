@@ -232,20 +232,22 @@ impl Twin {
         let (ti, te) = (tether_in.clone(), std::sync::Arc::clone(&tether_errors));
         let mut decoder = DownlinkDecoder::new();
         let mut n = 0u64;
-        let (tether_reader, tether_out) = Reader::start(Box::new(tether_m), move |bytes, at| {
-            for frame in decoder.push(bytes) {
-                let TetherDownlink::Command(c) = frame.msg;
-                n += 1;
-                ti.put((c, n), at);
-            }
-            let s = decoder.stats();
-            te.store(
-                s.crc_errors + s.framing_errors + s.unknown_ids + s.bad_lengths + s.bad_values,
-                Ordering::Relaxed,
-            );
-        })
-        .map_err(err)?;
-        let (gnss_reader, gnss_out) = Reader::start(Box::new(gnss_m), |_, _| {}).map_err(err)?;
+        let (tether_reader, tether_out) =
+            Reader::start(Box::new(tether_m), None, move |bytes, at| {
+                for frame in decoder.push(bytes) {
+                    let TetherDownlink::Command(c) = frame.msg;
+                    n += 1;
+                    ti.put((c, n), at);
+                }
+                let s = decoder.stats();
+                te.store(
+                    s.crc_errors + s.framing_errors + s.unknown_ids + s.bad_lengths + s.bad_values,
+                    Ordering::Relaxed,
+                );
+            })
+            .map_err(err)?;
+        let (gnss_reader, gnss_out) =
+            Reader::start(Box::new(gnss_m), None, |_, _| {}).map_err(err)?;
         let vcu = VcuTwin::open(Box::new(can_m)).map_err(err)?;
         let ports = TwinPorts {
             tether: tether_name,

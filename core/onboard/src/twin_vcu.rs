@@ -68,7 +68,7 @@ impl VcuTwin {
         let bad_lines = Arc::new(AtomicU64::new(0));
         let (q, b) = (inbox.clone(), Arc::clone(&bad_lines));
         let mut decoder = SlcanDecoder::new();
-        let (reader, writer) = Reader::start(port, move |bytes, at| {
+        let (reader, writer) = Reader::start(port, None, move |bytes, at| {
             for item in decoder.push(bytes) {
                 if let SlcanItem::Frame { frame, .. } = item {
                     q.push((frame, at));

@@ -14,7 +14,8 @@ use budde_wire::vcu::{
 use serde::Serialize;
 
 use crate::latest::Latest;
-use crate::serial::{self, Reader, Writer};
+use crate::serial::{self, PortLog, Reader, Writer};
+use crate::wirelog::{Wire, WireTap};
 
 /// Counters of the CAN link.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
@@ -92,6 +93,7 @@ impl VcuLink {
         baud: u32,
         bitrate: Bitrate,
         dbc: VcuDbc,
+        tap: &WireTap,
     ) -> Result<VcuLink, serialport::Error> {
         let port = serial::open(path, baud)?;
         let odometry = Latest::default();
@@ -107,7 +109,12 @@ impl VcuLink {
         let rx_dbc = dbc.clone();
         let mut decoder = SlcanDecoder::new();
         let mut checks: [CounterCheck; 3] = std::array::from_fn(|_| CounterCheck::new());
-        let (reader, writer) = Reader::start(port, move |bytes, at: Instant| {
+        let log = tap.is_on().then(|| PortLog {
+            tap: tap.clone(),
+            rx: Wire::VcuRx,
+            tx: Wire::VcuTx,
+        });
+        let (reader, writer) = Reader::start(port, log, move |bytes, at: Instant| {
             for item in decoder.push(bytes) {
                 let SlcanItem::Frame { frame, .. } = item else {
                     continue;

@@ -15,11 +15,12 @@ use std::time::Duration;
 
 use budde_core::config::validate::Validator;
 use budde_core::stack::{SiteMaps, Stack, TickRecord, TickSink};
-use budde_onboard::drive::{Devices, DriveOptions, drive};
+use budde_onboard::drive::{Devices, DriveOptions, Operator, drive};
 use budde_onboard::lidar::LidarDriver;
 use budde_onboard::links::TetherLink;
 use budde_onboard::speech::Speech;
 use budde_onboard::vcu_link::VcuLink;
+use budde_onboard::wirelog::WireTap;
 use budde_wire::slcan::{Bitrate, SlcanDecoder, SlcanItem};
 use budde_wire::tether::{DownlinkDecoder, TetherDownlink, TetherMode};
 use budde_wire::vcu::{RequestedMode, VcuDbc, VcuMessage};
@@ -88,18 +89,26 @@ fn a_panic_in_the_loop_sends_a_stop_to_the_wheels_and_the_tether() {
     let (can_bytes, can_reader) = collect(can_master, Arc::clone(&stop));
     let any = "127.0.0.1:0".parse().expect("addr");
     let mut devices = Devices {
-        lidar: LidarDriver::start(any, any, b.robot.lidar.z_m).expect("udp"),
-        tether: TetherLink::open(&tether_slave.name().expect("name"), 115_200).expect("tether"),
+        lidar: LidarDriver::start(any, any, b.robot.lidar.z_m, &WireTap::default()).expect("udp"),
+        tether: TetherLink::open(
+            &tether_slave.name().expect("name"),
+            115_200,
+            &WireTap::default(),
+        )
+        .expect("tether"),
         vcu: VcuLink::open_slcan(
             &can_slave.name().expect("name"),
             115_200,
             Bitrate::from_bits_per_s(500_000).expect("bitrate"),
             dbc.clone(),
+            &WireTap::default(),
         )
         .expect("slcan"),
         gnss: None,
         speech: Speech::start(&[]).expect("no speech"),
         joystick: None,
+        operator: Operator::default(),
+        tap: WireTap::default(),
     };
     let stops: Vec<String> = b.mission.stops.iter().map(|s| s.poi.clone()).collect();
     let interrupted = AtomicBool::new(false);
@@ -114,6 +123,7 @@ fn a_panic_in_the_loop_sends_a_stop_to_the_wheels_and_the_tether() {
             &DriveOptions::default(),
             &interrupted,
             &mut sinks,
+            None,
         )
     }));
     assert!(result.is_err(), "the sink's panic unwinds out of the loop");

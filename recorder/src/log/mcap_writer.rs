@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use budde_core::stack::{TickRecord, TickSink};
-use foxglove::{Context, McapWriterHandle};
+use foxglove::{ChannelBuilder, Context, McapWriterHandle, PartialMetadata, RawChannel};
 
 use super::channels::RunChannels;
 use super::{LogContext, LogError, LogStats};
@@ -23,9 +23,12 @@ use super::{LogContext, LogError, LogStats};
 pub struct McapLog {
     path: PathBuf,
     /// Owns the channels and the sink; dropped with the log.
-    _context: Arc<Context>,
+    context: Arc<Context>,
     handle: McapWriterHandle<BufWriter<File>>,
     channels: RunChannels,
+    /// Channels of bytes with no schema (a drive's wires, its tick records),
+    /// made when first written to; with their message counts.
+    raw: BTreeMap<String, (Arc<RawChannel>, u64)>,
 }
 
 impl McapLog {
@@ -65,10 +68,32 @@ impl McapLog {
         handle.write_metadata("run", run).map_err(create_error)?;
         Ok(McapLog {
             path: path.to_path_buf(),
-            _context: ctx,
+            context: ctx,
             handle,
             channels,
+            raw: BTreeMap::new(),
         })
+    }
+
+    /// Writes `bytes` at `t_ns` on `topic`, a channel of messages in
+    /// `encoding` with no schema (made on its first message). A channel that
+    /// cannot be made loses its messages; none can fail once an encoding is
+    /// given.
+    pub fn log_raw(&mut self, topic: &str, encoding: &str, bytes: &[u8], t_ns: u64) {
+        if !self.raw.contains_key(topic) {
+            let Ok(channel) = ChannelBuilder::new(topic)
+                .message_encoding(encoding)
+                .context(&self.context)
+                .build_raw()
+            else {
+                return;
+            };
+            self.raw.insert(topic.to_string(), (channel, 0));
+        }
+        if let Some((channel, count)) = self.raw.get_mut(topic) {
+            channel.log_with_meta(bytes, PartialMetadata::with_log_time(t_ns));
+            *count += 1;
+        }
     }
 
     /// Messages written per topic so far.
@@ -82,8 +107,12 @@ impl McapLog {
         if !self.channels.has_published() {
             self.channels.publish_static(0);
         }
+        let mut messages_per_channel = self.channels.counts().clone();
+        for (topic, (_, count)) in &self.raw {
+            messages_per_channel.insert(topic.clone(), *count);
+        }
         let stats = LogStats {
-            messages_per_channel: self.channels.counts().clone(),
+            messages_per_channel,
         };
         let rejected = self.channels.take_error();
         self.handle.close().map_err(|source| LogError::Finish {

@@ -10,6 +10,7 @@
 
 pub mod guided;
 pub mod home;
+pub mod hw_launcher;
 pub mod keys;
 pub mod map_view;
 pub mod poi_edit;
@@ -31,7 +32,7 @@ use poi_edit::PoiEditor;
 use profile_form::ProfileForm;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use record::RecordState;
-use run::RunState;
+use run::{RunState, SimSpeed};
 use site::SiteData;
 use site_form::NewSiteForm;
 use source::Launcher;
@@ -254,6 +255,9 @@ impl App {
         match self.mode {
             Mode::Record if self.guided.is_driving() => StepRate::AsFastAsPossible,
             Mode::Record if self.record.is_driving() => StepRate::PerSecond(record::TELEOP_RATE_HZ),
+            Mode::Run if self.run.on_robot() && self.run.finished.is_none() => {
+                SimSpeed::RealTime.rate()
+            }
             Mode::Run if self.run.is_running() && self.run.finished.is_none() => {
                 self.run.speed.rate()
             }

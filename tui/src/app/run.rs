@@ -96,6 +96,11 @@ impl RunState {
         self.source.is_some()
     }
 
+    /// Whether the run is on the robot's devices (real time, whatever the speed).
+    pub fn on_robot(&self) -> bool {
+        self.source.as_ref().is_some_and(|s| s.real_time())
+    }
+
     fn record(&mut self, frame: RunFrame) {
         let o = &frame.outputs;
         for cue in &o.cues {
@@ -237,6 +242,10 @@ impl App {
                     s.manual_stop();
                 }
             }
+            // A robot keeps the wall clock.
+            Command::SpeedRealTime | Command::SpeedTen | Command::SpeedMax if r.on_robot() => {
+                self.status = "on the robot the run keeps real time".into();
+            }
             Command::SpeedRealTime => r.speed = SimSpeed::RealTime,
             Command::SpeedTen => r.speed = SimSpeed::TenTimes,
             Command::SpeedMax => r.speed = SimSpeed::AsFastAsPossible,
@@ -261,6 +270,8 @@ impl App {
         let Some(mut source) = r.source.take() else {
             return;
         };
+        // On the robot each step waits for the next tick: one at a time.
+        let steps = if source.real_time() { 1 } else { steps };
         for _ in 0..steps {
             match source.step() {
                 Some(frame) => r.record(frame),
@@ -296,8 +307,12 @@ impl App {
                     Style::new().add_modifier(Modifier::REVERSED | Modifier::BOLD),
                 ),
                 ratatui::text::Span::raw(format!(
-                    "  remaining {remaining:.1} m  speed {speed:.2} m/s  t {t_s:.1} s  sim {}",
-                    r.speed.label()
+                    "  remaining {remaining:.1} m  speed {speed:.2} m/s  t {t_s:.1} s  {}",
+                    if r.on_robot() {
+                        "on the robot".to_string()
+                    } else {
+                        format!("sim {}", r.speed.label())
+                    }
                 )),
             ]),
             Line::from(format!(

@@ -75,7 +75,7 @@ impl SimLauncher {
 }
 
 /// A mission checked as `budde validate` checks it, with what the simulator needs.
-fn prepare(
+pub(crate) fn prepare(
     mission: &Path,
     profile: &Path,
 ) -> Result<

@@ -29,6 +29,11 @@ pub trait RunSource {
     fn manual_stop(&mut self);
     /// A one-paragraph summary, once finished.
     fn summary(&self) -> Option<String>;
+    /// A run on the robot's devices: it keeps the wall clock, one tick a
+    /// step, whatever the speed keys ask (`step` waits for the tick).
+    fn real_time(&self) -> bool {
+        false
+    }
 }
 
 /// The simulated (or real) robot driven by keys while recording.

@@ -10,16 +10,9 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use budde_core::config::hardware::{CanLink, load_hardware};
-use budde_core::stack::{Stack, TickSink};
-use budde_onboard::drive::{Devices, DriveOptions, DriveOutcome, DriveSummary, drive};
-use budde_onboard::joystick::Joystick;
-use budde_onboard::lidar::LidarDriver;
-use budde_onboard::links::{GnssLink, TetherLink};
-use budde_onboard::speech::Speech;
-use budde_onboard::vcu_link::VcuLink;
-use budde_wire::slcan::Bitrate;
-use budde_wire::vcu::VcuDbc;
+use budde_core::config::hardware::load_hardware;
+use budde_core::stack::Stack;
+use budde_onboard::drive::{DriveOptions, DriveOutcome, DriveSummary, drive};
 
 use crate::render::render;
 
@@ -32,80 +25,6 @@ pub struct DriveArgs {
     pub max_time_s: Option<f64>,
     pub json: bool,
     pub mcap: Option<PathBuf>,
-}
-
-fn open_devices(
-    hw: &budde_core::config::hardware::HardwareFile,
-    hw_path: &std::path::Path,
-    sensor_height_m: f64,
-) -> Result<Devices, String> {
-    let (Some(msop), Some(difop)) = (hw.lidar.msop_addr(), hw.lidar.difop_addr()) else {
-        return Err(format!(
-            "lidar.bind `{}` is not an IP address",
-            hw.lidar.bind
-        ));
-    };
-    let lidar = LidarDriver::start(msop, difop, sensor_height_m)
-        .map_err(|e| format!("cannot listen for the LiDAR on {msop} and {difop}: {e}"))?;
-    let tether = TetherLink::open(&hw.tether.port, hw.tether.baud).map_err(|e| {
-        format!(
-            "cannot open the tether's serial port {}: {e} (is the MCU plugged in, and may this user open it? see docs/onboard.md)",
-            hw.tether.port
-        )
-    })?;
-    let dbc_path = hw_path
-        .parent()
-        .unwrap_or(std::path::Path::new("."))
-        .join(&hw.vcu.dbc);
-    let dbc_text =
-        budde_core::limits::read_to_string_bounded(&dbc_path, budde_core::limits::MAX_CONFIG_BYTES)
-            .map_err(|e| format!("cannot read the VCU's DBC file {}: {e}", dbc_path.display()))?;
-    let dbc = VcuDbc::parse(&dbc_text).map_err(|e| format!("{}: {e}", dbc_path.display()))?;
-    let bitrate = Bitrate::from_bits_per_s(hw.vcu.bitrate)
-        .ok_or_else(|| format!("vcu.bitrate {} is not a CAN bit rate", hw.vcu.bitrate))?;
-    let vcu = match hw.vcu.can_link() {
-        Some(CanLink::Slcan { port, baud }) => VcuLink::open_slcan(port, baud, bitrate, dbc)
-            .map_err(|e| format!("cannot open the SLCAN adapter {port}: {e}"))?,
-        Some(CanLink::Socketcan { interface }) => {
-            return Err(format!(
-                "vcu.transport = \"socketcan\" ({interface}) is not built into this version: connect the VCU through an SLCAN (USB-CAN) adapter and set transport = \"slcan\" (docs/onboard.md)"
-            ));
-        }
-        None => {
-            return Err(
-                "the [vcu] table misses its transport's fields (see `budde validate`)".into(),
-            );
-        }
-    };
-    let gnss = match &hw.gnss {
-        Some(g) => Some(
-            GnssLink::open(&g.port, g.baud)
-                .map_err(|e| format!("cannot open the GNSS receiver {}: {e}", g.port))?,
-        ),
-        None => None,
-    };
-    let argv = hw
-        .speech
-        .as_ref()
-        .map(|s| s.command.clone())
-        .unwrap_or_default();
-    let speech = Speech::start(&argv)
-        .map_err(|e| format!("cannot start the speech command `{}`: {e}", argv.join(" ")))?;
-    let joystick = match &hw.joystick {
-        Some(j) => Some(
-            Joystick::start(&j.device, j.ack_button)
-                .map_err(|e| format!("cannot open the joystick {}: {e}", j.device))?,
-        ),
-        None => None,
-    };
-    Ok(Devices {
-        lidar,
-        tether,
-        vcu,
-        gnss,
-        speech,
-        joystick,
-    })
 }
 
 fn print_summary(s: &DriveSummary) {
@@ -210,13 +129,19 @@ pub fn run(args: &DriveArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let mut devices = match open_devices(&hw, &args.hardware, b.robot.lidar.z_m) {
-        Ok(d) => d,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(1);
-        }
+    let tap = if args.mcap.is_some() {
+        budde_onboard::wirelog::WireTap::on()
+    } else {
+        budde_onboard::wirelog::WireTap::default()
     };
+    let mut devices =
+        match budde_onboard::devices::open(&hw, &args.hardware, b.robot.lidar.z_m, &tap) {
+            Ok(d) => d,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
+        };
     let mut log = match &args.mcap {
         Some(path) => match crate::cmd::logs::open(path, &prepared) {
             Ok(l) => Some(l),
@@ -239,20 +164,16 @@ pub fn run(args: &DriveArgs) -> ExitCode {
         vcu_timeout_s: hw.vcu.timeout_s,
     };
     let stops: Vec<String> = b.mission.stops.iter().map(|s| s.poi.clone()).collect();
-    let summary = {
-        let mut sinks: Vec<&mut dyn TickSink> = Vec::new();
-        if let Some(l) = log.as_mut() {
-            sinks.push(l.as_sink());
-        }
-        drive(
-            &mut stack,
-            &stops,
-            &mut devices,
-            &opts,
-            &interrupted,
-            &mut sinks,
-        )
-    };
+    let summary = drive(
+        &mut stack,
+        &stops,
+        &mut devices,
+        &opts,
+        &interrupted,
+        &mut [],
+        log.as_mut()
+            .map(|l| l as &mut dyn budde_onboard::wirelog::DriveLog),
+    );
     if let Some(l) = log.take()
         && let Err(e) = l.finish()
     {

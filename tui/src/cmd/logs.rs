@@ -91,6 +91,31 @@ impl RunLog {
 }
 
 /// The mission plan of `prepared`, for `/scene/plan` (none when it does not build).
+/// A drive's log: the run log's views, every wire's bytes with their
+/// receive times, and the tick records (docs/onboard.md, "The drive log").
+impl budde_onboard::wirelog::DriveLog for RunLog {
+    fn wire(&mut self, wire: budde_onboard::wirelog::Wire, t_ns: u64, bytes: &[u8]) {
+        self.0.log_raw(wire.topic(), wire.encoding(), bytes, t_ns);
+    }
+
+    fn tick(
+        &mut self,
+        t_ns: u64,
+        record: &TickRecord<'_>,
+        tick: &budde_onboard::wirelog::DriveTick,
+    ) {
+        self.0.record(record);
+        if let Ok(json) = serde_json::to_vec(tick) {
+            self.0.log_raw(
+                budde_onboard::wirelog::DRIVE_TICK_TOPIC,
+                "json",
+                &json,
+                t_ns,
+            );
+        }
+    }
+}
+
 pub fn plan_of(prepared: &super::run::Prepared) -> Option<MissionPlan> {
     let b = &prepared.bundle;
     let stops: Vec<&str> = b.mission.stops.iter().map(|s| s.poi.as_str()).collect();

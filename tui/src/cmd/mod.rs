@@ -16,6 +16,7 @@ pub mod logs;
 pub mod perceive;
 pub mod plan;
 pub mod record;
+pub mod replay;
 pub mod run;
 pub mod site;
 pub mod tui;
