@@ -8,14 +8,15 @@ missions/ and schemas/.
     tests/limits-probe.py [BUDDE] [CASE ...]     print the table
     WRITE_DOCS=1 tests/limits-probe.py           also write it into docs/limits.md
 
-A case passes when it exits with its expected code (1 for a bad input),
+A case passes when it exits with its expected code (1 for a bad input; 3
+for a run stopped by its time limit; 141, SIGPIPE's, for a closed pipe),
 within 1 s and 200 MB; the script exits 1 when any case does not. Needs
 python3, GNU time (/usr/bin/time) and timeout."""
 import json, os, re, shutil, struct, subprocess, sys, tempfile, time, zlib
 
 HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 args = sys.argv[1:]
-BUDDE = args.pop(0) if args and os.path.sep in args[0] else os.path.join(HERE, "target/release/budde")
+BUDDE = os.path.abspath(args.pop(0)) if args and os.path.sep in args[0] else os.path.join(HERE, "target/release/budde")
 ONLY = set(args)
 TIME_LIMIT_S, MEMORY_LIMIT_MB = 1.0, 200
 S = "maps/niguarda"
@@ -48,12 +49,21 @@ def run(name, d, argv, expect=1, shell=False, want=None):
     mem = re.findall(r"MEM (\d+)", p.stderr)
     mem_mb = int(mem[-1]) / 1024 if mem else float("nan")
     lines = [l for l in (p.stderr + p.stdout).splitlines() if l.strip() and not l.startswith("MEM")]
-    said = next((l for l in lines if "error" in l.lower()), lines[0] if lines else "")
+    # The first error: miette's `×` line (file:line:column and the rule) or
+    # an `error:` line; the validator's count line is not the error.
+    at = next((i for i, l in enumerate(lines) if l.strip().startswith(("×", "error"))), 0)
+    said = lines[at].strip().lstrip("×").strip() if lines else ""
+    # miette wraps a message onto `│ …` lines.
+    for l in lines[at + 1:]:
+        if not l.strip().startswith("│") or len(l.strip()) < 2:
+            break
+        said += " " + l.strip().lstrip("│").strip()
     said = said.replace(d, ".").replace(tempfile.gettempdir(), "<tmp>")
-    ok = p.returncode == expect and dt <= TIME_LIMIT_S and mem_mb <= MEMORY_LIMIT_MB
+    expect = expect if isinstance(expect, tuple) else (expect,)
+    ok = p.returncode in expect and dt <= TIME_LIMIT_S and mem_mb <= MEMORY_LIMIT_MB
     if want is not None and not re.search(want, p.stdout + p.stderr):
         ok = False
-    rows.append((name, p.returncode, expect, dt, mem_mb, said.strip()[:120], ok))
+    rows.append((name, p.returncode, " or ".join(map(str, expect)), dt, mem_mb, said[:120], ok))
     if not ok:
         failed.append(name)
 
@@ -136,7 +146,7 @@ def max_time(d):
 def jobs(d):
     run("`batch --jobs 10000` (capped)", d,
         ["batch", "--missions", M, "--seeds", "1", "--jobs", "10000", "--max-time", "0.5"],
-        expect=0, want=r"cores")
+        expect=3, want=r"capped at the machine's \d+ cores")
 
 
 @case
@@ -171,11 +181,11 @@ def png_huge(d):
 def dev_zero(d):
     run("`/dev/zero` as a mission", d, ["run", "/dev/zero"])
     run("`/dev/zero` as a profile", d, ["run", M, "--profile", "/dev/zero"])
-    meta = os.path.join(HERE, "core/tests/fixtures")
-    metas = [os.path.join(r, f) for r, _, fs in os.walk(meta) for f in fs if f.endswith(".json")]
-    if metas:
-        run("`/dev/zero` as perceive's range file", d,
-            ["perceive", "--range-image", "/dev/zero", "--meta", metas[0]])
+    meta = {"rows": 16, "cols": 1800, "row_angles_deg": [-15 + 2 * i for i in range(16)],
+            "col_angles_deg": [i * 0.2 for i in range(1800)], "pitch_deg": 0.0, "sensor_height_m": 1.0}
+    json.dump(meta, open(f"{d}/meta.json", "w"))
+    run("`/dev/zero` as perceive's range file", d,
+        ["perceive", "--range-image", "/dev/zero", "--meta", "meta.json"])
     run("`/dev/zero` as perceive's metadata", d,
         ["perceive", "--range-image", "/dev/zero", "--meta", "/dev/zero"])
 
@@ -255,10 +265,12 @@ def many_stops(d):
 
 @case
 def pipes(d):
+    # A closed pipe ends the process quietly with a shell's SIGPIPE status,
+    # 141, or 0 when everything fitted in the pipe before it closed.
     run("`validate | head -1` (ends quietly)", d, "BUDDE validate | head -1 >/dev/null; exit ${PIPESTATUS[0]}",
-        expect=0, shell=True)
+        expect=(0, 141), shell=True)
     run("`run --trace | head -3` (ends quietly)", d,
-        f"BUDDE run {M} --trace | head -3 >/dev/null; exit ${{PIPESTATUS[0]}}", expect=0, shell=True)
+        f"BUDDE run {M} --trace | head -3 >/dev/null; exit ${{PIPESTATUS[0]}}", expect=(0, 141), shell=True)
 
 
 @case
