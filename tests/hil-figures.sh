@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The onboard runtime's figures: runs the four real-time HIL tests (`budde hil`
+# The onboard runtime's figures: runs the real-time HIL tests (`budde hil`
 # and `budde drive` as two processes, tui/tests/hil.rs) in release, one at a
 # time, with BUDDE_HIL_FIGURES set so each keeps what it measured, and writes
 # them between the `hil-figures` markers of docs/onboard.md, with the
@@ -32,7 +32,7 @@ nominal, kill, silent, garbage = (load(n) for n in ("nominal", "kill", "silent",
 def pct(p):
     return "%.2f / %.2f / %.2f / %.2f ms" % (p["p50_ms"], p["p90_ms"], p["p99_ms"], p["max_ms"])
 md = [
-    "Written by `tests/hil-figures.sh` from the four real-time HIL tests "
+    "Written by `tests/hil-figures.sh` from the real-time HIL tests "
     "(`tui/tests/hil.rs`, release build, one test at a time, on a 2-core "
     "machine). Do not edit by hand.",
     "",
