@@ -218,6 +218,7 @@ const SITE: &str = include_str!("../../maps/niguarda/site.toml");
 const MISSION: &str = include_str!("../../missions/sites/niguarda/entrance-bar-cardiology.toml");
 const MAP_YAML: &str = include_str!("../../maps/niguarda/navigability.yaml");
 const ROUTES: &str = include_str!("../../maps/niguarda/routes.geojson");
+const TELEOP: &str = include_str!("../../maps/niguarda/teleop/edge-00-0-1.toml");
 const PNG: &[u8] = include_bytes!("../interop/nav2/testmap.png");
 const PGM: &[u8] = include_bytes!("../interop/nav2/depot.pgm");
 
@@ -385,4 +386,144 @@ fn range_image_files_never_panic_the_loader() {
         std::fs::write(&meta_path, bytes).expect("write meta");
         let _ = budde_core::perception::file_io::load_range_image(&bin, &meta_path);
     });
+}
+
+#[test]
+fn teleop_scripts_never_panic_the_parser() {
+    use budde_recorder::route::TeleopScript;
+    assert!(
+        TeleopScript::parse(TELEOP, "seed.toml").is_ok(),
+        "the seed is valid"
+    );
+    fuzz("teleop script", TELEOP.as_bytes(), |bytes| {
+        let _ = TeleopScript::parse(&String::from_utf8_lossy(bytes), "case.toml");
+    });
+}
+
+/// A drive log as `budde drive --mcap` writes its wires and ticks (without
+/// the views, which replay does not read): a DIFOP datagram, one rotation of
+/// MSOP datagrams and two tick records, the second taking the rotation. With
+/// `compression` `None` the mutations reach the records themselves; with
+/// zstd (what the drive writes) they reach the compressed stream.
+fn drive_log_seed(compression: Option<mcap::Compression>) -> Vec<u8> {
+    use budde_core::perception::RangeImage;
+    use budde_core::perception::rs16::{default_laser_elevation_rad, encode_difop, encode_scan};
+    use budde_onboard::wirelog::{DRIVE_TICK_TOPIC, DriveTick, LoggedTether, Wire};
+    let mut w = mcap::WriteOptions::new()
+        .compression(compression)
+        .create(std::io::Cursor::new(Vec::new()))
+        .expect("writer");
+    let none = std::collections::BTreeMap::new();
+    let difop = w
+        .add_channel(0, Wire::LidarDifop.topic(), "rs16", &none)
+        .expect("channel");
+    let msop = w
+        .add_channel(0, Wire::LidarMsop.topic(), "rs16", &none)
+        .expect("channel");
+    let ticks = w
+        .add_channel(0, DRIVE_TICK_TOPIC, "json", &none)
+        .expect("channel");
+    let mut seq = 0;
+    let mut put = |w: &mut mcap::Writer<_>, channel_id, t_ns, data: &[u8]| {
+        seq += 1;
+        w.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id,
+                sequence: seq,
+                log_time: t_ns,
+                publish_time: t_ns,
+            },
+            data,
+        )
+        .expect("message");
+    };
+    put(
+        &mut w,
+        difop,
+        1,
+        &encode_difop(600, &std::array::from_fn(default_laser_elevation_rad)),
+    );
+    let mut img = RangeImage::empty_rs16(1.0);
+    img.ranges_m.iter_mut().for_each(|r| *r = 4.0);
+    let packets = encode_scan(&img, 9).expect("encodes");
+    let last = packets.len() as u64 + 1;
+    for (k, p) in packets.iter().enumerate() {
+        put(&mut w, msop, 2 + k as u64, p);
+    }
+    for (k, scan_at_ns) in [(0u64, None), (1, Some(last))] {
+        let t = DriveTick {
+            tick: k,
+            t_s: k as f64 * 0.1,
+            dt_s: 0.1,
+            begun_ns: 100_000_000 * k + 1000,
+            scan_at_ns,
+            v_meas_mps: 0.5,
+            yaw_rate_meas_rps: 0.01,
+            imu_yaw_rate_rps: 0.01,
+            imu_pitch_rad: 0.02,
+            imu_roll_rad: -0.01,
+            imu_accel_x_mps2: 0.1,
+            tether: LoggedTether {
+                force_n: Some(4.9),
+                cable_length_m: Some(1.2),
+                at_full_travel: false,
+                fault: None,
+            },
+            nmea: vec!["$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47".into()],
+            acknowledge: k == 1,
+            manual_stop: false,
+            tripped: false,
+            state: "STOPPED HUMAN".into(),
+            v_ref_mps: 0.0,
+            omega_ref_rps: 0.0,
+            tether_stop: true,
+            force_ref_n: 4.9,
+            v_sent_mps: 0.0,
+            omega_sent_rps: 0.0,
+        };
+        let json = serde_json::to_vec(&t).expect("json");
+        put(&mut w, ticks, t.begun_ns, &json);
+    }
+    w.finish().expect("finish");
+    w.into_inner().into_inner()
+}
+
+/// `budde replay`'s reader of drive logs (MCAP, the LiDAR datagrams, the
+/// tick records): the bytes are flipped, cut and grown anywhere.
+#[test]
+fn drive_logs_never_panic_the_reader() {
+    use budde_onboard::replay::{LogEvent, read_log};
+    use std::ops::ControlFlow;
+    for compression in [None, Some(mcap::Compression::Zstd)] {
+        let seed = drive_log_seed(compression);
+        let mut events = (0, 0);
+        let ticks = read_log(&seed, 1.0, |e| {
+            match e {
+                LogEvent::Rotation { .. } => events.0 += 1,
+                LogEvent::Tick(_) => events.1 += 1,
+            }
+            ControlFlow::Continue(())
+        });
+        assert_eq!(ticks, Ok(2), "the seed reads ({compression:?})");
+        assert_eq!(events, (1, 2), "one rotation and two ticks");
+        let mut runner = TestRunner::new(Config {
+            cases: cases(),
+            failure_persistence: None,
+            ..Config::default()
+        });
+        let flips = proptest::collection::vec((any::<usize>(), any::<u8>()), 0..8);
+        let result = runner.run(&(flips, edits()), |(flips, e)| {
+            let mut bytes = seed.clone();
+            for (at, b) in flips {
+                let i = at % bytes.len();
+                bytes[i] = b;
+            }
+            let bytes = apply(&bytes, &e);
+            let _ = read_log(&bytes, 1.0, |_| ControlFlow::Continue(()));
+            Ok(())
+        });
+        if let Err(e) = result {
+            panic!("drive log ({compression:?}): {e}");
+        }
+    }
 }

@@ -9,6 +9,7 @@ pub mod joystick;
 pub mod latest;
 pub mod lidar;
 pub mod links;
+pub mod replay;
 pub mod serial;
 pub mod speech;
 pub mod stats;
