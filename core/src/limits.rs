@@ -22,7 +22,8 @@ pub const MAX_ROUTE_FEATURES: usize = 100_000;
 pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
 
 /// The largest drive log `budde replay` reads, bytes: it is read whole. An
-/// hour of a drive's wires is about 2 GB before compression.
+/// hour of a drive's wires is about 3.5 GB before compression (the LiDAR's
+/// datagrams, about 0.95 MB/s), and the log is zstd-compressed.
 pub const MAX_DRIVE_LOG_BYTES: u64 = 4 << 30;
 
 /// A map image's pixels (width × height), checked from its header before
