@@ -186,6 +186,11 @@ def dev_zero(d):
     json.dump(meta, open(f"{d}/meta.json", "w"))
     run("`/dev/zero` as perceive's range file", d,
         ["perceive", "--range-image", "/dev/zero", "--meta", "meta.json"])
+    run("`/dev/zero` as a drive log (`budde replay`)", d, ["replay", M, "/dev/zero"])
+    # A regular file is refused by its size, unread (1 TiB, sparse).
+    with open(f"{d}/huge.mcap", "wb") as f:
+        f.truncate(1 << 40)
+    run("a 1 TiB file as a drive log", d, ["replay", M, "huge.mcap"])
     run("`/dev/zero` as perceive's metadata", d,
         ["perceive", "--range-image", "/dev/zero", "--meta", "/dev/zero"])
 

@@ -25,7 +25,7 @@ use budde_core::perception::rs16::{default_laser_elevation_rad, encode_difop, en
 use budde_core::sim::CrowdLevel;
 use budde_core::stack::{Imu, Inputs, Odometry, Stack, TetherReport};
 use budde_onboard::lidar::RotationAssembler;
-use budde_onboard::links::{NmeaLines, command_of, reading_of};
+use budde_onboard::links::{NmeaLines, command_of, reading_of, wire_report_of};
 use budde_wire::slcan::{self, SlcanDecoder, SlcanItem};
 use budde_wire::tether::{self as wire, TetherDownlink, TetherUplink, UplinkDecoder};
 use budde_wire::vcu::{
@@ -85,26 +85,11 @@ fn wire_bytes(inputs: &Inputs, dbc: &VcuDbc, k: u8) -> (Vec<Vec<u8>>, Vec<u8>, V
             can.extend(slcan::encode_frame(&f, None));
         }
     }
-    let r = &inputs.tether;
-    let report = wire::TetherReport {
-        force_n: if r.force_n.is_finite() {
-            r.force_n
-        } else {
-            0.0
-        },
-        cable_length_m: if r.cable_length_m.is_finite() {
-            r.cable_length_m
-        } else {
-            0.0
-        },
-        load_cell_ok: r.force_n.is_finite(),
-        encoder_ok: r.cable_length_m.is_finite(),
-        at_full_travel: r.at_full_travel,
-        at_min_travel: false,
-        handle_button_pressed: false,
-        fault_latched: false,
-        mode: wire::TetherMode::Normal,
-    };
+    let report = wire_report_of(
+        &inputs.tether,
+        false,
+        budde_core::control::TetherMode::Normal,
+    );
     let mut tether = Vec::new();
     for j in 0..10u8 {
         tether.extend(wire::encode(

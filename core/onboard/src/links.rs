@@ -47,6 +47,31 @@ pub fn reading_of(r: &wire::TetherReport) -> TetherReading {
     }
 }
 
+/// The MCU's report of a tether state, the inverse of [`reading_of`] (the
+/// twin's MCU and the benchmark send it): a NaN reading goes as a failed
+/// sensor, a stuck load cell as a latched fault.
+pub fn wire_report_of(
+    r: &TetherReport,
+    handle_button_pressed: bool,
+    mode: TetherMode,
+) -> wire::TetherReport {
+    let finite_or_zero = |x: f64| if x.is_finite() { x } else { 0.0 };
+    wire::TetherReport {
+        force_n: finite_or_zero(r.force_n),
+        cable_length_m: finite_or_zero(r.cable_length_m),
+        load_cell_ok: r.force_n.is_finite() && r.fault != Some(TetherFault::NanReading),
+        encoder_ok: r.cable_length_m.is_finite() && r.fault != Some(TetherFault::EncoderFault),
+        at_full_travel: r.at_full_travel,
+        at_min_travel: false,
+        handle_button_pressed,
+        fault_latched: r.fault == Some(TetherFault::StuckLoadCell),
+        mode: match mode {
+            TetherMode::Normal => wire::TetherMode::Normal,
+            TetherMode::Stop => wire::TetherMode::Stop,
+        },
+    }
+}
+
 /// The wire form of the stack's tether setpoint.
 pub fn command_of(setpoint: &TetherSetpoint) -> TetherCommand {
     TetherCommand {

@@ -495,31 +495,8 @@ impl Twin {
                 );
             }
             if !self.fault(WireFaultKind::TetherSilent, t_s) {
-                let r = &inputs.tether;
-                let report = wire::TetherReport {
-                    force_n: if r.force_n.is_finite() {
-                        r.force_n
-                    } else {
-                        0.0
-                    },
-                    cable_length_m: if r.cable_length_m.is_finite() {
-                        r.cable_length_m
-                    } else {
-                        0.0
-                    },
-                    load_cell_ok: r.force_n.is_finite()
-                        && r.fault != Some(budde_core::control::TetherFault::NanReading),
-                    encoder_ok: r.cable_length_m.is_finite()
-                        && r.fault != Some(budde_core::control::TetherFault::EncoderFault),
-                    at_full_travel: r.at_full_travel,
-                    at_min_travel: false,
-                    handle_button_pressed: t_s < press_until_s,
-                    fault_latched: r.fault == Some(budde_core::control::TetherFault::StuckLoadCell),
-                    mode: match tether_mode {
-                        TetherMode::Normal => wire::TetherMode::Normal,
-                        TetherMode::Stop => wire::TetherMode::Stop,
-                    },
-                };
+                let report =
+                    crate::links::wire_report_of(&inputs.tether, t_s < press_until_s, tether_mode);
                 if self.fault(WireFaultKind::TetherGarbage, t_s) {
                     let _ = self.tether_out.send(&garbage());
                 }

@@ -11,7 +11,6 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use budde_core::config::hardware::load_hardware;
-use budde_core::stack::Stack;
 use budde_onboard::drive::{DriveOptions, DriveOutcome, DriveSummary, drive};
 
 use crate::render::render;
@@ -115,19 +114,9 @@ pub fn run(args: &DriveArgs) -> ExitCode {
         );
         return ExitCode::from(1);
     }
-    let mut stack = match Stack::new(
-        &b.mission,
-        &b.site.graph,
-        &prepared.maps,
-        &b.robot,
-        &prepared.profile,
-        b.site.site.gnss_datum,
-    ) {
+    let mut stack = match super::run::stack_of(&prepared) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(1);
-        }
+        Err(code) => return code,
     };
     let tap = if args.mcap.is_some() {
         budde_onboard::wirelog::WireTap::on()

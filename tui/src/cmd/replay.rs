@@ -10,7 +10,6 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use budde_core::stack::Stack;
 use budde_onboard::replay::replay;
 
 pub fn run(mission: &Path, log: &Path, profile: Option<&Path>, json: bool) -> ExitCode {
@@ -19,20 +18,18 @@ pub fn run(mission: &Path, log: &Path, profile: Option<&Path>, json: bool) -> Ex
         Err(code) => return code,
     };
     let b = &prepared.bundle;
-    let mut stack = match Stack::new(
-        &b.mission,
-        &b.site.graph,
-        &prepared.maps,
-        &b.robot,
-        &prepared.profile,
-        b.site.site.gnss_datum,
-    ) {
+    let mut stack = match super::run::stack_of(&prepared) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(1);
-        }
+        Err(code) => return code,
     };
+    // A log is a file: a device or a pipe is not read (it could be endless).
+    if !log.is_file() {
+        eprintln!(
+            "error: {} is not a drive log: name the .mcap file `budde drive --mcap` wrote",
+            log.display()
+        );
+        return ExitCode::from(1);
+    }
     let bytes = match budde_core::limits::read_bounded(log, budde_core::limits::MAX_DRIVE_LOG_BYTES)
     {
         Ok(b) => b,

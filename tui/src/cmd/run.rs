@@ -90,6 +90,24 @@ pub fn prepare(mission: &Path, profile: Option<&Path>) -> Result<Prepared, ExitC
     })
 }
 
+/// The stack of a prepared mission, for the commands that tick it on
+/// something other than the simulator (`drive`, `replay`); prints why not.
+pub fn stack_of(prepared: &Prepared) -> Result<budde_core::stack::Stack, ExitCode> {
+    let b = &prepared.bundle;
+    budde_core::stack::Stack::new(
+        &b.mission,
+        &b.site.graph,
+        &prepared.maps,
+        &b.robot,
+        &prepared.profile,
+        b.site.site.gnss_datum,
+    )
+    .map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(1)
+    })
+}
+
 /// Loads a scenario file (TOML), with diagnostics.
 /// Longest `--max-time`, s: a week of simulated guidance.
 pub const MAX_SIM_TIME_S: f64 = 7.0 * 24.0 * 3600.0;
