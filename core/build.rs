@@ -1,5 +1,5 @@
 //! Links the system OpenBLAS when the `lmi` feature (clarabel with PSD cones) is on
-//! (SPEC §8): clarabel's `sdp-openblas` would download OpenBLAS and fails offline.
+//! (docs/design.md §8): clarabel's `sdp-openblas` would download OpenBLAS and fails offline.
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");

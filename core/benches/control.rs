@@ -1,4 +1,4 @@
-//! Control benchmarks (SPEC §4.2, §4.3): one distance-controller step (target
+//! Control benchmarks (docs/design.md §4.2, §4.3): one distance-controller step (target
 //! ≤ 1 µs) and, with `--features lmi`, the two-mode H2 design solve (target ≤ 50 ms).
 
 use std::hint::black_box;

@@ -1,5 +1,5 @@
 //! The whole dry run entrance → cardiology, seed 5 (which arrives), nominal
-//! crowd, LiDAR simulated: SPEC §5 "faster than real time", issue 6 target
+//! crowd, LiDAR simulated: docs/design.md §5 "faster than real time", target
 //! ≥ 50× real time (stretch 100×). Criterion times whole runs; the speed-up
 //! (simulated seconds per wall second) is printed per run. The run loop and
 //! its parallel stages run on rayon's threads, both cores, the idle one
@@ -45,6 +45,21 @@ fn bench(c: &mut Criterion) {
         })
     });
     group.finish();
+    // The run's simulated time, beside criterion's estimates, for the real-time
+    // factor of docs/benchmarks.md (`tests/bench-report.py`).
+    if let Some(summary) = demo_site::dry_run(5, CrowdLevel::Nominal).map(|mut r| r.run(&mut [])) {
+        let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(
+            || std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target"),
+            std::path::PathBuf::from,
+        );
+        let dir = target.join("criterion/dry_run/entrance_to_cardiology_seed5_lidar_wall");
+        let _ = std::fs::create_dir_all(&dir).and_then(|()| {
+            std::fs::write(
+                dir.join("simulated_s.txt"),
+                format!("{}\n", summary.sim_time_s),
+            )
+        });
+    }
 }
 
 criterion_group!(benches, bench);

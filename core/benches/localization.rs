@@ -1,4 +1,4 @@
-//! One localization tick (SPEC §4.7): EKF prediction + correlative scan match
+//! One localization tick (docs/design.md §4.7): EKF prediction + correlative scan match
 //! of a 360-point scan + update + quality, on the synthetic indoor map of the
 //! tests. Target: ≤ 2 ms median. Also the match alone and the field build.
 

@@ -1,5 +1,5 @@
 //! Load time of a real Nav2 map (warehouse: 1006 × 1674 px PGM) and save time of
-//! the grid (SPEC §3 "Maps"). Run: `cargo bench -p budde-core --bench map_load`.
+//! the grid (docs/design.md §3 "Maps"). Run: `cargo bench -p budde-core --bench map_load`.
 
 #![allow(clippy::unwrap_used)] // a benchmark setup failure should stop the run
 

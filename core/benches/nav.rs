@@ -1,4 +1,4 @@
-//! Hot paths of the local planner (SPEC §4.9, §4.10): a costmap update with a
+//! Hot paths of the local planner (docs/design.md §4.9, §4.10): a costmap update with a
 //! crowded scan (5000 returns, ray clearing on), on all cores and on one, and
 //! one DWA cycle at the default 20 × 40 sampling in a 2 m corridor with people in it (standing, in
 //! the costmap, and walking, predicted by the planner).

@@ -1,4 +1,4 @@
-//! Perception speed (SPEC §4.5 targets): the pipeline on a crowded 16 × 1800 scan
+//! Perception speed (docs/design.md §4.5 targets): the pipeline on a crowded 16 × 1800 scan
 //! (24 people, target ≤ 3 ms median on one core) and decoding one rotation of
 //! RS16 packets (75 MSOP packets, target ≤ 0.3 ms).
 

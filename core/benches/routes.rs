@@ -1,4 +1,4 @@
-//! Route graph and mission plan speed (SPEC §4.8): parsing a Nav2 graph,
+//! Route graph and mission plan speed (docs/design.md §4.8): parsing a Nav2 graph,
 //! shortest paths on a 900-node grid, plan building, and the per-tick
 //! projection of the robot onto the plan (hinted and unhinted).
 

@@ -1,9 +1,9 @@
 //! One RS16 scan (16 × 1800 rays) in a site-sized world: ~500 wall segments
 //! (a 10 × 10 grid of rooms with door gaps), 50 objects, 20 people, grass and
-//! step-down regions. Target (issue 4): ≤ 2 ms a scan. And one scan of the
+//! step-down regions. Target: ≤ 2 ms a scan. And one scan of the
 //! demo world `maps/niguarda/world.toml` with 20 people around the robot, as
 //! the dry run casts it (30 m range), on rayon's threads and on one thread
-//! (the scan's CPU cost; issue 6: ≤ 0.5 ms wall on 2 cores).
+//! (the scan's CPU cost; target ≤ 0.5 ms wall on 2 cores).
 
 use budde_core::geom::Vec2;
 use budde_core::sim::{

@@ -1,6 +1,6 @@
 //! One SimWorld tick (sense + step) on the demo world `maps/niguarda/world.toml`
-//! with the nominal crowd, with and without the LiDAR (SPEC §5 "faster than
-//! real time"; issue 4: ≈ 3 ms with the LiDAR, ≪ 1 ms without).
+//! with the nominal crowd, with and without the LiDAR (docs/design.md §5 "faster than
+//! real time"; target ≈ 3 ms with the LiDAR, ≪ 1 ms without).
 
 use std::path::PathBuf;
 

@@ -1,4 +1,4 @@
-//! One full `Stack::tick` on a crowded scan of the demo site (SPEC §2; issue 4
+//! One full `Stack::tick` on a crowded scan of the demo site (docs/design.md §2;
 //! target ≤ 5 ms median): the dry run entrance → cardiology with the dense
 //! crowd is driven through the real stack until eight pedestrians are within
 //! 10 m of the robot; the next ten sensor frames are recorded with a copy of

@@ -1,4 +1,4 @@
-//! One tracker update with 20 people (SPEC §4.6; target ≤ 0.2 ms): a warmed-up
+//! One tracker update with 20 people (docs/design.md §4.6; target ≤ 0.2 ms): a warmed-up
 //! tracker holding 20 confirmed tracks receives the next scan's 20 detections.
 
 #![allow(clippy::unwrap_used)] // test code: a failed unwrap is a failed test

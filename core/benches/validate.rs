@@ -1,4 +1,4 @@
-//! Validating the whole bundled demo site (issue 2: target ≤ 100 ms, release, one core).
+//! Validating the whole bundled demo site (target ≤ 100 ms, release, one core).
 //! Both 3000 × 2000 maps are decoded in full (missions carry them); the 8-bit gray
 //! fast path of `map::load_map` took this from 133 ms to 15 ms.
 

@@ -1,5 +1,5 @@
-//! Generates the synthetic demo site `maps/niguarda/` (issue 2 item 5), modelled
-//! on the paper's final demo at Niguarda hospital (SPEC §7): the entrance
+//! Generates the synthetic demo site `maps/niguarda/`, modelled
+//! on the paper's final demo at Niguarda hospital (docs/design.md §7): the entrance
 //! building with automatic double doors and a coffee bar, an outdoor stretch
 //! with bollards and a grass-edged sidewalk, the Blocco Sud building with a
 //! cashiers' area and descending stairs near its exit, and the cardiology ward.
@@ -524,7 +524,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn write(path: &Path, text: &str) -> std::io::Result<()> {
-    let tmp = path.with_extension("toml.tmp");
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(tmp, path)
+    Ok(budde_core::atomic_write::write_atomic(
+        path,
+        text.as_bytes(),
+    )?)
 }

@@ -1,7 +1,8 @@
-//! BUDD-e onboard stack (see `SPEC.md` §2): configuration, maps, route graph,
+//! BUDD-e onboard stack (see docs/design.md §2): configuration, maps, route graph,
 //! longitudinal model and controllers, perception, tracking, localization,
 //! supervisor and the simulator. Pure library: no I/O in the tick, no clock.
 
+pub mod atomic_write;
 pub mod config;
 pub mod control;
 pub mod geom;

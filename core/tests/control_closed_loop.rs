@@ -1,4 +1,4 @@
-//! Closed-loop tests of the distance controllers on the switching plant (SPEC §4.3):
+//! Closed-loop tests of the distance controllers on the switching plant (docs/design.md §4.3):
 //! (a) d0 steps with a standing user, (b) a walking user with a noisy speed
 //! estimate, (c) a biased speed estimate. Gains: the robust H2 design with
 //! `--features lmi`, otherwise the Riccati (LQR) fallback, so these always run.
@@ -100,7 +100,7 @@ fn b_walking_user_noisy_estimate_bounded_error() {
             m.rms_error
         );
         // Bound: 0.75 m over the whole run, speed-up transient included (below the
-        // 1.0 m "user too far" margin of SPEC §4.14); RMS below 0.35 m.
+        // 1.0 m "user too far" margin of docs/design.md §4.14); RMS below 0.35 m.
         assert!(max_abs < 0.75, "{kind:?} max error {max_abs}");
         assert!(m.rms_error < 0.35, "{kind:?} RMS {}", m.rms_error);
         assert!(tr.v_ref_mps.iter().all(|v| v.is_finite()));

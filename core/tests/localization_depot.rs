@@ -1,5 +1,5 @@
 //! The Nav2 depot map (`tests/interop/nav2/depot.pgm`), driven 50 m through its
-//! aisles with the indoor numbers of issue 5: position RMS ≤ 0.10 m, heading
+//! aisles with the indoor localization bar: position RMS ≤ 0.10 m, heading
 //! RMS ≤ 2°, never LOST.
 
 mod localization_support;

@@ -1,4 +1,4 @@
-//! NMEA GGA/RMC parsing and the datum → map conversion (SPEC §4.7, GNSS layer).
+//! NMEA GGA/RMC parsing and the datum → map conversion (docs/design.md §4.7, GNSS layer).
 
 use budde_core::localization::nmea::{self, NmeaError, NmeaSentence};
 use budde_core::localization::{Datum, FixQuality};

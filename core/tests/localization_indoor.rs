@@ -1,4 +1,4 @@
-//! Indoor scenario (SPEC §4.7, issue 5): 50 m through the ring corridor of a
+//! Indoor scenario (docs/design.md §4.7): 50 m through the ring corridor of a
 //! synthetic building with realistic odometry drift (2 % scale, 0.01 rad/s gyro
 //! bias, noise), 360-beam scans with 2 cm noise. Targets: position RMS ≤ 0.10 m,
 //! heading RMS ≤ 2°, never LOST.

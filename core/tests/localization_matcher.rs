@@ -1,4 +1,4 @@
-//! Correlative scan matcher (SPEC §4.7): the coarse-to-fine search returns the
+//! Correlative scan matcher (docs/design.md §4.7): the coarse-to-fine search returns the
 //! brute-force optimum, recovers a known offset, and its covariance reflects the
 //! shape of the score surface (long along a featureless corridor).
 

@@ -1,4 +1,4 @@
-//! Outdoor and door transition (SPEC §4.7, issue 5): a sidewalk with sparse
+//! Outdoor and door transition (docs/design.md §4.7): a sidewalk with sparse
 //! walls and bollards plus GNSS (σ 0.3 m, 5 Hz) → position RMS ≤ 0.30 m,
 //! heading RMS ≤ 2°, never LOST; outdoor (GNSS) → indoor (no GNSS) through a
 //! door without a jump of the estimate over 0.2 m.

@@ -1,4 +1,4 @@
-//! Kidnap and bad input (SPEC §4.7, issue 5): a 3 m kidnap makes the quality
+//! Kidnap and bad input (docs/design.md §4.7): a 3 m kidnap makes the quality
 //! drop within 1 s and the wide search relocalizes within 10 s standing still;
 //! empty scans, NaN points and NaN odometry leave the state finite and lower
 //! the quality.

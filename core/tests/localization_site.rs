@@ -1,4 +1,4 @@
-//! Localization on the demo site (issue 5; SPEC §4.7, §5): the robot is driven
+//! Localization on the demo site (docs/design.md §4.7, §5): the robot is driven
 //! along entrance → cardiology by a technician (pure pursuit on the ground
 //! truth), with the simulator's odometry drift, while the stack's own
 //! localization front estimates the pose from the sensor boundary alone.

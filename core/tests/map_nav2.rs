@@ -1,4 +1,4 @@
-//! Conformance of `core::map` with Nav2's map_server (SPEC §3 "Maps") on every
+//! Conformance of `core::map` with Nav2's map_server (docs/design.md §3 "Maps") on every
 //! file of `tests/interop/nav2/`. Expected values come from the files' own
 //! bytes, read here independently of the decoder, and from Nav2's own test
 //! (nav2_map_server/test/test_constants.cpp).

@@ -1,4 +1,4 @@
-//! Closed loop (SPEC §4.9 + §4.10): a unicycle integrated with the DWA's
+//! Closed loop (docs/design.md §4.9 + §4.10): a unicycle integrated with the DWA's
 //! commands follows a 30 m L-shaped plan in a 2 m corridor of the map, never
 //! touching an occupied map cell, and stops at the end.
 

@@ -1,4 +1,4 @@
-//! Modified DWA behaviours (SPEC §4.10): straight corridor, swerve, blocked
+//! Modified DWA behaviours (docs/design.md §4.10): straight corridor, swerve, blocked
 //! corridor, turn sign, goal, hostile input.
 
 #![allow(clippy::unwrap_used)] // tests fail loudly by design

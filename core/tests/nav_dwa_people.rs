@@ -1,4 +1,4 @@
-//! The DWA among walking people (SPEC §4.10 plus our additions in
+//! The DWA among walking people (docs/design.md §4.10 plus our additions in
 //! `planning::dwa::moving`): a head-on pedestrian is checked where they will
 //! be, and the scoring asks for room, so the planner gives way earlier than
 //! the hard check alone would make it.

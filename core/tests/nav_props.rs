@@ -1,4 +1,4 @@
-//! Property tests of the DWA (SPEC §4.10): the dynamic window respects the
+//! Property tests of the DWA (docs/design.md §4.10): the dynamic window respects the
 //! acceleration limits, and no returned trajectory touches a lethal cell.
 
 #![allow(clippy::unwrap_used)] // tests fail loudly by design

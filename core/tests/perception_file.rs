@@ -1,4 +1,4 @@
-//! The `perceive` file format (SPEC §4.5): loading, its errors, and the timed run.
+//! The `perceive` file format (docs/design.md §4.5): loading, its errors, and the timed run.
 
 use std::path::Path;
 

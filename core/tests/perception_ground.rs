@@ -1,4 +1,4 @@
-//! Ground-removal scenarios (SPEC §4.5): a pitching robot on flat ground and a
+//! Ground-removal scenarios (docs/design.md §4.5): a pitching robot on flat ground and a
 //! descending staircase ahead, scored against the scene generator's truth.
 
 use budde_core::perception::testscene::{PitchMotion, Scene, StepDown, SurfaceHit};

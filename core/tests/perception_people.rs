@@ -1,4 +1,4 @@
-//! People scenarios (SPEC §4.5): a person behind the robot, two people side by
+//! People scenarios (docs/design.md §4.5): a person behind the robot, two people side by
 //! side, a crowd, and bit-identical output for the same seed.
 
 use budde_core::geom::Vec2;

@@ -1,4 +1,4 @@
-//! RS16 packets (SPEC §4.5): encoder → decoder round trip, DIFOP calibration,
+//! RS16 packets (docs/design.md §4.5): encoder → decoder round trip, DIFOP calibration,
 //! and hostile bytes never panic the decoder.
 
 use budde_core::perception::rs16::{

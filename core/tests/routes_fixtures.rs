@@ -1,6 +1,6 @@
 //! Route-graph fixtures (dora-style `valid-*` / `invalid-*` files): each invalid
 //! file is rejected with its code at the line of the offending text, and the
-//! valid hospital graph plans the three missions SPEC §3 ships.
+//! valid hospital graph plans the three missions docs/design.md §3 ships.
 
 // Tests fail loudly on a broken fixture; unwrap is the clearest way to say so.
 #![allow(clippy::unwrap_used)]

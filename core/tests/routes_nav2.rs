@@ -1,4 +1,4 @@
-//! Conformance of the route graph with Nav2 Route Server files (SPEC §3):
+//! Conformance of the route graph with Nav2 Route Server files (docs/design.md §3):
 //! the three sample graphs from navigation2 load, keep every property through
 //! save/reload, and give shortest paths equal to an independent Floyd–Warshall
 //! computed straight from the raw JSON.

@@ -1,5 +1,5 @@
-//! The committed JSON Schemas under `schemas/` must match the types (issue 2
-//! item 2). Regenerate with `BUDDE_UPDATE_SCHEMAS=1 cargo test -p budde-core --test schemas`.
+//! The committed JSON Schemas under `schemas/` must match the types.
+//! Regenerate with `BUDDE_UPDATE_SCHEMAS=1 cargo test -p budde-core --test schemas`.
 
 use budde_core::config::ConfigKind;
 use budde_core::config::schema::schema_json;

@@ -1,4 +1,4 @@
-//! RS16 simulation (SPEC §4.5, §5) against closed forms: the floor ring of each
+//! RS16 simulation (docs/design.md §4.5, §5) against closed forms: the floor ring of each
 //! laser, its shift with the robot's pitch, a wall, a person, a step-down
 //! region; noise and quantization statistics; bit-identical scans per seed.
 #![allow(clippy::unwrap_used)] // tests: a panic is the failure report

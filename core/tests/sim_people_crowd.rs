@@ -1,4 +1,4 @@
-//! Pedestrians and scripted actors (SPEC §5): nobody walks through walls or
+//! Pedestrians and scripted actors (docs/design.md §5): nobody walks through walls or
 //! each other, side-by-side walkers keep their offset, the blocker stands in
 //! its window then leaves, crossers and touchers come when scheduled; faults
 //! fire on time; same seed → bit-identical inputs and truth.

@@ -1,4 +1,4 @@
-//! The tether and the guided user together (SPEC §4.4, §5): handle force near
+//! The tether and the guided user together (docs/design.md §4.4, §5): handle force near
 //! F_ref while guiding, never above 1 kgf; the blind user follows the pull and
 //! stops with the robot; the low-vision user keeps up closer and with less force.
 #![allow(clippy::unwrap_used)] // tests: a panic is the failure report

@@ -1,4 +1,4 @@
-//! The simulated robot and its sensors (SPEC §5, §4.1): speed against the
+//! The simulated robot and its sensors (docs/design.md §5, §4.1): speed against the
 //! switching plant, yaw-rate lag, pitch under acceleration, collisions,
 //! odometry drift, IMU, NMEA GNSS outdoors only, the LiDAR's moving scan.
 #![allow(clippy::unwrap_used)] // tests: a panic is the failure report

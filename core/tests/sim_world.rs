@@ -1,4 +1,4 @@
-//! Plan-view queries of the world (SPEC §5): ground and surface lookup,
+//! Plan-view queries of the world (docs/design.md §5): ground and surface lookup,
 //! blocking, clearance, line of sight, doors in time, and the world extruded
 //! from an occupancy grid.
 #![allow(clippy::unwrap_used)] // tests: a panic is the failure report

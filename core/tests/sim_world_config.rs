@@ -1,4 +1,4 @@
-//! World file parsing and validation (SPEC §3 "World"): the valid fixture loads
+//! World file parsing and validation (docs/design.md §3 "World"): the valid fixture loads
 //! and builds; each invalid fixture is rejected with the offending field's
 //! line and column.
 #![allow(clippy::unwrap_used)] // tests: a panic is the failure report

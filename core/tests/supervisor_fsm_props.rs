@@ -1,4 +1,4 @@
-//! Property tests of the supervisor FSM (SPEC §4.12, STYLE "property tests"):
+//! Property tests of the supervisor FSM (docs/design.md §4.12, docs/style.md "Tests, benchmarks, determinism"):
 //! after STOPPED HUMAN it never moves without an acknowledgement, and from LOST
 //! it never moves without a held quality recovery and then an acknowledgement.
 

@@ -1,4 +1,4 @@
-//! A scripted mission through the whole supervisor stage (SPEC §4.11–§4.13):
+//! A scripted mission through the whole supervisor stage (docs/design.md §4.11–§4.13):
 //! FSM → velocity selector → cue engine → text sink, with a person blocking the
 //! corridor, the user falling behind and the arrival. The kinematics are a toy
 //! (the robot moves at the selected speed); the point is the stage's wiring.

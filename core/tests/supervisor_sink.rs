@@ -1,4 +1,4 @@
-//! Cue sinks (SPEC §4.13): the text sink collects in order; espeak-ng is used
+//! Cue sinks (docs/design.md §4.13): the text sink collects in order; espeak-ng is used
 //! only when found on PATH, and speaking never waits for the utterance.
 
 use std::ffi::OsString;

@@ -1,4 +1,4 @@
-//! Smart-tether closed loop (SPEC §4.4, §4.14): a user whose speed varies between
+//! Smart-tether closed loop (docs/design.md §4.4, §4.14): a user whose speed varies between
 //! 0.5 and 1.2 m/s walks behind the robot (distance Controller 2 keeps d0 = 1.5 m);
 //! the PI force loop at 100 Hz must keep the handle force near F_ref = 5 N and below
 //! 1 kgf (9.81 N); slack cable and each sensor fault must raise the fault flag.

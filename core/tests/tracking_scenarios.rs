@@ -1,4 +1,4 @@
-//! Tracking scenarios of SPEC §4.6 with synthetic detections (seeded noise
+//! Tracking scenarios of docs/design.md §4.6 with synthetic detections (seeded noise
 //! σ = 0.05 m, 5 % missed detections): the paper's side-by-side walk, a
 //! standing user from the first scan, a 20-person crowd (MOTA), determinism.
 

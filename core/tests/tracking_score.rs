@@ -1,5 +1,5 @@
 //! CLEAR MOT and user-selection scores against hand-computed small sequences
-//! (SPEC §4.6 "Metrics"). All tolerances 1e-12 (exact arithmetic up to rounding).
+//! (docs/design.md §4.6 "Metrics"). All tolerances 1e-12 (exact arithmetic up to rounding).
 
 #![allow(clippy::unwrap_used)] // test code: a failed unwrap is a failed test
 

@@ -1,5 +1,5 @@
-//! Issue 4's tracking scenarios end to end through the simulated RS16 (SPEC
-//! §4.5, §4.6, §5): SimWorld's LiDAR → perception → tracker → user selection
+//! The tracking scenarios end to end through the simulated RS16
+//! (docs/design.md §4.5, §4.6, §5): SimWorld's LiDAR → perception → tracker → user selection
 //! inside `Stack::tick`, in the demo world, scored against the ground truth
 //! (CLEAR MOT within 10 m, 0.5 m gate). Numbers print with `--nocapture`.
 
@@ -156,7 +156,7 @@ fn twenty_pedestrians_by_the_cashiers_mota() {
 /// box over 1 m, desk and door fragments taken for people) and ID switches
 /// after occlusions longer than the tracker's 0.5 s of coasting.
 #[test]
-#[ignore = "issue 4's bar MOTA ≥ 0.9 over everybody within 10 m is not met yet (≈ 0.69): occlusion, see the report"]
+#[ignore = "the bar MOTA ≥ 0.9 over everybody within 10 m is not met yet (≈ 0.69): occlusion, see the report"]
 fn twenty_pedestrians_by_the_cashiers_meet_the_issue_bar() {
     let site = niguarda();
     for seed in [1, 2] {

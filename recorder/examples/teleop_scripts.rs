@@ -1,4 +1,4 @@
-//! Teleop scripts for every edge of a drawn route graph (issue 7: re-recording
+//! Teleop scripts for every edge of a drawn route graph (for re-recording
 //! the demo routes), and the measure of a re-recorded graph against the drawn one.
 //!
 //! ```text

@@ -1,4 +1,4 @@
-//! MCAP run logs read back with the `mcap` crate (SPEC §6): topics, schema
+//! MCAP run logs read back with the `mcap` crate (docs/design.md §6): topics, schema
 //! names and encodings, message counts, log times, decoded contents, and bad
 //! input (paths, times, maps) giving typed errors.
 

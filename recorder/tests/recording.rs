@@ -1,4 +1,4 @@
-//! A scripted drive through the recorder (issue 7 item 1): accuracy and
+//! A scripted drive through the recorder: accuracy and
 //! sparsity of the edge, snapping, new POIs, two-way edges, metadata, hostile poses.
 
 mod common;

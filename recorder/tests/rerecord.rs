@@ -1,4 +1,4 @@
-//! The demo routes are recorded, not drawn (issue 7): every edge of
+//! The demo routes are recorded, not drawn: every edge of
 //! `maps/niguarda/routes.geojson` was recorded by `budde record --script`
 //! from its teleop script in `maps/niguarda/teleop/`. Re-recording one edge
 //! from its script (same seed: the simulator is deterministic) lands within

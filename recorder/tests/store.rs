@@ -1,4 +1,4 @@
-//! The routes store (issue 7 item 1): atomic commits under an injected crash,
+//! The routes store: atomic commits under an injected crash,
 //! journal recovery, re-recording diffs with confirmation, undo.
 
 mod common;

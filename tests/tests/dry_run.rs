@@ -1,5 +1,5 @@
 //! End-to-end dry runs on the demo site through the real stack and the
-//! simulator (issue 6): what holds today. Ground truth is used only to check.
+//! simulator: what holds today. Ground truth is used only to check.
 
 use budde_core::config::validate::Validator;
 use budde_core::run::{AckPolicy, DryRun, RunConfig};
@@ -141,7 +141,9 @@ fn a_kidnap_makes_the_robot_lost_and_it_stands_still() {
     }
 }
 
-/// Issue 6's first scenario at the bar it sets. Seeds 1–6 all meet it (see
+/// The first dry-run scenario (entrance → cardiology, blind user, nominal
+/// crowd) at its bar: arrived, no collision, clearance ≥ 0.2 m while driving,
+/// handle force p95 under 9.81 N. Seeds 1–6 all meet it (see
 /// the README); these two are checked here: seed 2 meets a pedestrian head-on
 /// about 93 m along the route, where the robot used to pass at 0.16 m before
 /// the DWA's approach cost for walking people.

@@ -1,5 +1,5 @@
 //! Structure-aware fuzzing of every parser and decoder the binary runs on
-//! files from elsewhere (issue 16 item 5; docs/limits.md "Fuzzing"): each
+//! files from elsewhere (docs/limits.md "Fuzzing"): each
 //! starts from a valid bundled input and mutates it the way broken files are
 //! broken: numbers swapped for extreme ones (NaN, 1e300, 2³²−1, −0, 1e-300),
 //! lines dropped, repeated or swapped, the text cut short, bytes inserted.

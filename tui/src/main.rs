@@ -1,4 +1,4 @@
-//! `budde`: the technician's command line (SPEC §1).
+//! `budde`: the technician's command line (docs/design.md §1).
 
 mod cmd;
 mod render;

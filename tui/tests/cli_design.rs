@@ -1,4 +1,4 @@
-//! `budde design` (issue 3 item 3): without the `lmi` feature it says how to
+//! `budde design`: without the `lmi` feature it says how to
 //! enable it and exits 1; with it, re-designing yape reproduces the stored gains.
 
 use std::path::PathBuf;

@@ -1,5 +1,5 @@
 //! Runs the real `budde` binary on every fixture under `tests/valid/` and
-//! `tests/invalid/` (issue 2 item 8): each invalid case must exit 1 with the
+//! `tests/invalid/`: each invalid case must exit 1 with the
 //! diagnostic its `expect.toml` names (code, file, line).
 
 use serde::Deserialize;
@@ -78,7 +78,7 @@ fn every_invalid_fixture_exits_1_with_its_diagnostic() {
     let cases = cases("invalid");
     assert!(
         cases.len() >= 25,
-        "issue 2 asks for at least 25 invalid fixtures, found {}",
+        "the suite keeps at least 25 invalid fixtures, found {}",
         cases.len()
     );
     let mut failures = Vec::new();

@@ -1,4 +1,4 @@
-//! `budde run --live` (SPEC §6): with the `live` feature a short dry run
+//! `budde run --live` (docs/design.md §6): with the `live` feature a short dry run
 //! serves its channels over Foxglove's WebSocket protocol on the address it
 //! prints (a client on loopback completes the handshake and is told of the
 //! run's topics); without it the option parses and exits 1 with a clear

@@ -1,4 +1,4 @@
-//! `budde sim localize` (issue 5): the localization dry run on the demo
+//! `budde sim localize`: the localization dry run on the demo
 //! mission, cut to its first 30 m (out of the entrance building through its
 //! doors), prints a JSON report meeting the bar (exit 0); bad input exits 1.
 

@@ -1,4 +1,4 @@
-//! `budde record --script` (issue 7): a scripted drive from `bar` becomes two
+//! `budde record --script`: a scripted drive from `bar` becomes two
 //! edges and a new POI in a copy of the demo site; the graph still validates;
 //! `--undo` restores the graph (same edges, no new POI).
 

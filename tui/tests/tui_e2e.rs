@@ -1,5 +1,5 @@
 //! The technician's whole workflow in the TUI on a COPY of the demo site,
-//! against the simulator (issue 7 item 3): record bar → a new POI `pharmacy`
+//! against the simulator: record bar → a new POI `pharmacy`
 //! by driving the simulated robot with the keys (the recorder gets the
 //! localizer's poses), save, validate, then run the mission bar → pharmacy
 //! as a real dry run (the stack in `SimWorld`, no crowd) until the run

@@ -1,5 +1,5 @@
 //! Home screen: the listed files with their validation status, and the
-//! diagnostics of a selected invalid file (issue 7 item 2).
+//! diagnostics of a selected invalid file.
 
 mod common;
 

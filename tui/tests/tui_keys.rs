@@ -1,5 +1,5 @@
 //! The key table feeds both the key bar and the `?` help overlay: in every
-//! scope, every live binding appears in both (STYLE.md "TUI"); `q` quits;
+//! scope, every live binding appears in both (docs/style.md "TUI"); `q` quits;
 //! the screens lay out at 80 × 24 and on resize.
 
 mod common;

@@ -1,4 +1,4 @@
-//! The profile form (SPEC §3 "Profiles"): validation as you type with the
+//! The profile form (docs/design.md §3 "Profiles"): validation as you type with the
 //! validator's own checks, and writing with comments kept.
 
 mod common;

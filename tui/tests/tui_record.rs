@@ -1,4 +1,4 @@
-//! Record mode end to end on a COPY of the demo site (issue 7 item 3): start
+//! Record mode end to end on a COPY of the demo site: start
 //! at POI `bar`, drive a short route with the keys, name the end POI
 //! `pharmacy`, save, validate the site; undo; re-recording asks first;
 //! journal recovery on entry.

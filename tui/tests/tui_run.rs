@@ -1,4 +1,4 @@
-//! Run mode from a `ScriptedRun` (issue 7 item 2): live FSM state and the
+//! Run mode from a `ScriptedRun`: live FSM state and the
 //! last transition's reason, remaining distance, speed, sparklines over the
 //! last 30 s, spoken cues; acknowledge, stop and simulation speed keys.
 

@@ -1,4 +1,4 @@
-//! Diagnostics for people (SPEC §3 "Every file is validated…"): each names the
+//! Diagnostics for people (docs/design.md §3 "Every file is validated…"): each names the
 //! file, line and column, says what was expected and, where it can, how to fix it.
 
 use serde::Serialize;

@@ -1,4 +1,4 @@
-//! Missions `missions/sites/<site>/<name>.toml` and the site file they name (SPEC §3).
+//! Missions `missions/sites/<site>/<name>.toml` and the site file they name (docs/design.md §3).
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};

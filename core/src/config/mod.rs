@@ -1,4 +1,4 @@
-//! The declarative configuration framework (SPEC §3): typed, validated structs
+//! The declarative configuration framework (docs/design.md §3): typed, validated structs
 //! for sites, missions, profiles, robots and their hardware; diagnostics that
 //! name file, line and column; the JSON Schemas editors use to complete our
 //! TOML files.

@@ -1,5 +1,5 @@
 //! Resolving paths written inside configuration files: relative to the file
-//! that names them, and never outside the project tree (SPEC §3).
+//! that names them, and never outside the project tree (docs/design.md §3).
 
 use std::path::{Component, Path, PathBuf};
 

@@ -1,9 +1,9 @@
-//! A user's guidance profile (SPEC §3 "Profiles", §4.14 defaults).
+//! A user's guidance profile (docs/design.md §3 "Profiles", §4.14 defaults).
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// How the guided person sees; it changes how they walk with the robot (SPEC §5).
+/// How the guided person sees; it changes how they walk with the robot (docs/design.md §5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Vision {
@@ -35,9 +35,9 @@ pub struct Profile {
     pub name: String,
     /// Blind or low-vision. Example: `vision = "blind"`
     pub vision: Vision,
-    /// Reference robot–user distance d0 along the path, metres (SPEC §4.3). Example: `d0_m = 1.5`
+    /// Reference robot–user distance d0 along the path, metres (docs/design.md §4.3). Example: `d0_m = 1.5`
     pub d0_m: f64,
-    /// Reference handle force, newtons; allowed 1–9.81 N (SPEC §4.14). Example: `force_ref_n = 5.0`
+    /// Reference handle force, newtons; allowed 1–9.81 N (docs/design.md §4.14). Example: `force_ref_n = 5.0`
     pub force_ref_n: f64,
     /// Speed cap while guiding this person, m/s; at most the robot's limit and 1.5 m/s. Example: `speed_cap_mps = 1.2`
     pub speed_cap_mps: f64,

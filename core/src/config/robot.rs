@@ -1,4 +1,4 @@
-//! The robot file `missions/robots/<name>.toml` (SPEC §3 "Robot", §4.1–§4.4, §4.14).
+//! The robot file `missions/robots/<name>.toml` (docs/design.md §3 "Robot", §4.1–§4.4, §4.14).
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -15,11 +15,11 @@ pub struct Robot {
     pub footprint: Footprint,
     /// LiDAR mount and beams. Example: `[lidar]`
     pub lidar: Lidar,
-    /// Longitudinal speed model (SPEC §4.1). Example: `[model]`
+    /// Longitudinal speed model (docs/design.md §4.1). Example: `[model]`
     pub model: Model,
-    /// Distance controller weights and designed gains (SPEC §4.2–§4.3). Example: `[controller]`
+    /// Distance controller weights and designed gains (docs/design.md §4.2–§4.3). Example: `[controller]`
     pub controller: Controller,
-    /// Smart-tether constants (SPEC §4.4). Example: `[tether]`
+    /// Smart-tether constants (docs/design.md §4.4). Example: `[tether]`
     pub tether: Tether,
     /// Motion limits. Example: `[limits]`
     pub limits: Limits,
@@ -95,13 +95,13 @@ pub struct Controller {
     pub r: f64,
     /// Designed state-feedback gains K = [k1, k2, k3, k4] (`budde design --write`). Example: `k = [-1.2, -0.9, -1.5, -0.4]`
     pub k: [f64; 4],
-    /// Integral gain of Controller 2; must be negative (SPEC §4.3). Example: `k5 = -0.1`
+    /// Integral gain of Controller 2; must be negative (docs/design.md §4.3). Example: `k5 = -0.1`
     pub k5: f64,
     /// SHA-256 of the model and weights the gains were designed from. Example: `model_sha256 = "3f5a…"`
     pub model_sha256: String,
 }
 
-/// Smart-tether constants (SPEC §4.4, §4.14).
+/// Smart-tether constants (docs/design.md §4.4, §4.14).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Tether {
@@ -144,7 +144,7 @@ impl From<TransferFunction> for crate::model::TransferFunction {
 }
 
 impl Robot {
-    /// The switching longitudinal model of this robot (SPEC §4.1).
+    /// The switching longitudinal model of this robot (docs/design.md §4.1).
     pub fn longitudinal_model(&self) -> crate::model::LongitudinalModel {
         crate::model::LongitudinalModel {
             acc: self.model.acc.into(),

@@ -75,7 +75,7 @@ pub const HANDLE_FORCE_MAX_N: f64 = 9.81;
 /// The lowest reference force that still reads as a pull.
 pub const HANDLE_FORCE_MIN_N: f64 = 1.0;
 
-// Physical ranges (issue 16). Each is far beyond any machine, building or
+// Physical ranges (docs/limits.md "Physical ranges"). Each is far beyond any machine, building or
 // person we guide, and near enough that the work a value sets (cells swept
 // by a footprint, rays cast by a LiDAR, people simulated) stays bounded.
 /// The largest footprint side, m: a guide fits through a hospital door.

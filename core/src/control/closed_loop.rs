@@ -1,4 +1,4 @@
-//! Closed-loop distance scenarios on the switching plant (SPEC §4.3, §5) and the
+//! Closed-loop distance scenarios on the switching plant (docs/design.md §4.3, §5) and the
 //! step-response metrics reported for them (settling time, overshoot, RMS error).
 //! Shared by the tests in `core/tests/control_closed_loop.rs` and the README table.
 

@@ -1,4 +1,4 @@
-//! Stores a designed gain set in the robot TOML file (SPEC §4.2: the gains live in
+//! Stores a designed gain set in the robot TOML file (docs/design.md §4.2: the gains live in
 //! the robot file with the Q, R and model they came from). Uses `toml_edit` so a
 //! technician's comments and layout survive; only `[controller]` keys are touched.
 

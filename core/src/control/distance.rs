@@ -1,4 +1,4 @@
-//! Robot–user distance controllers of SPEC §4.3 (the paper's Controllers 1 and 2):
+//! Robot–user distance controllers of docs/design.md §4.3 (the paper's Controllers 1 and 2):
 //! implicit-Euler forms of u = +K(x − x°), x° = [v_VI, p_VI + d0, v_VI, a_VI], that
 //! output the speed reference v_ref each period; Controller 2 adds an anti-windup
 //! integral of the distance error.
@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 pub enum ControlError {
     #[error("gain {name} = {value} is not finite")]
     NonFiniteGain { name: &'static str, value: f64 },
-    #[error("k5 = {0} must be negative (same sign as k2, SPEC §4.3)")]
+    #[error("k5 = {0} must be negative (same sign as k2, docs/design.md §4.3)")]
     NonNegativeK5(f64),
     #[error("1 − k1·Ts = {0} must be positive (implicit-Euler denominator)")]
     BadK1(f64),
@@ -172,7 +172,7 @@ impl DistanceController {
         self.integral_ms
     }
 
-    /// Anti-windup bound v_MAX/(3|k5|) (a tuning knob, see SPEC §4.3 notes).
+    /// Anti-windup bound v_MAX/(3|k5|) (a tuning knob, see docs/design.md §4.3 notes).
     pub fn integral_limit_ms(&self) -> f64 {
         self.v_max_mps / (3.0 * self.gains.k5.abs())
     }
@@ -256,7 +256,7 @@ mod tests {
 
     #[test]
     fn matches_hand_computed_difference_equation() {
-        // Two ticks evaluated by hand from the SPEC §4.3 formula.
+        // Two ticks evaluated by hand from the docs/design.md §4.3 formula.
         let mut c = ctl(ControllerKind::Two);
         let [k1, k2, k3, k4] = DistanceGains::DEFAULT.k;
         let k5 = DistanceGains::DEFAULT.k5;

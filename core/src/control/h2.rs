@@ -1,4 +1,4 @@
-//! Robust H2 state-feedback design (SPEC §4.2): one Lyapunov matrix P for both
+//! Robust H2 state-feedback design (docs/design.md §4.2): one Lyapunov matrix P for both
 //! modes of the longitudinal model, so the gain K = L P⁻¹ stabilizes the plant
 //! under arbitrary switching. The LMI solve (clarabel) lives in `lmi.rs` behind
 //! the `lmi` feature; this file holds the types, the numerical certificate check
@@ -19,7 +19,7 @@ pub struct Weights {
 }
 
 impl Default for Weights {
-    /// SPEC §4.2 default (the paper gives none): Q = diag(1, 10, 1, 0.1), R = 1.
+    /// docs/design.md §4.2 default (the paper gives none): Q = diag(1, 10, 1, 0.1), R = 1.
     fn default() -> Self {
         Self {
             q_diag: [1.0, 10.0, 1.0, 0.1],
@@ -113,7 +113,7 @@ impl Weights {
 
 /// Spectral radius of A + B K (u = +K x); infinite when the loop has a
 /// non-finite entry or the Schur iteration does not converge (nalgebra's
-/// unbounded `complex_eigenvalues` never returns on a NaN: issue 16).
+/// unbounded `complex_eigenvalues` never returns on a NaN: docs/limits.md "Physical ranges").
 pub fn closed_loop_spectral_radius(model: &DiscreteModel, k: &[f64; 4]) -> f64 {
     let acl = model.a + model.b * RowVector4::from(*k);
     if !acl.iter().all(|x| x.is_finite()) {
@@ -156,7 +156,7 @@ pub(crate) fn check_models(models: &DiscreteModels) -> Result<(), DesignError> {
     }
 }
 
-/// Robust H2 design of SPEC §4.2 with one P for both modes (clarabel).
+/// Robust H2 design of docs/design.md §4.2 with one P for both modes (clarabel).
 #[cfg(feature = "lmi")]
 pub fn design(models: &DiscreteModels, weights: &Weights) -> Result<H2Design, DesignError> {
     super::lmi::design_two_mode(models, weights)

@@ -1,4 +1,4 @@
-//! The LMI of SPEC §4.2 as a clarabel SDP (feature `lmi`). Decision vector
+//! The LMI of docs/design.md §4.2 as a clarabel SDP (feature `lmi`). Decision vector
 //! x = [P upper triangle (10), L (4), S upper triangle (15)]; minimize trace(S) s.t.
 //!   [[S, C_p P + D_p L], [(C_p P + D_p L)ᵀ, P]] ⪰ 0                         (9×9)
 //!   per mode, form `Schur`:   [[P − I, A P + B L], [(A P + B L)ᵀ, P]] ⪰ 0    (8×8)
@@ -17,7 +17,7 @@ use super::h2::{
 use super::psd::{svec, svec_len};
 use crate::model::{DiscreteModel, DiscreteModels};
 
-/// Which of the two equivalent per-mode LMIs of SPEC §4.2 to impose.
+/// Which of the two equivalent per-mode LMIs of docs/design.md §4.2 to impose.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LmiForm {
     Schur,
@@ -168,7 +168,7 @@ pub fn solve_lmi(
     })
 }
 
-/// The two-mode robust design with its sanity checks (SPEC §4.2).
+/// The two-mode robust design with its sanity checks (docs/design.md §4.2).
 pub fn design_two_mode(
     models: &DiscreteModels,
     weights: &Weights,
@@ -257,7 +257,7 @@ mod tests {
 
     #[test]
     fn committed_default_gains_match_a_fresh_design() {
-        // SPEC §4.2: the stored gains are re-designed and compared (1e-6 relative).
+        // docs/design.md §4.2: the stored gains are re-designed and compared (1e-6 relative).
         let d = design_two_mode(&models(), &Weights::default()).unwrap();
         let stored = crate::control::DistanceGains::DEFAULT.k;
         for (a, b) in d.k.iter().zip(stored) {

@@ -1,4 +1,4 @@
-//! Discrete-time LQR (SPEC §4.2 sanity check and the default-build gains): the
+//! Discrete-time LQR (docs/design.md §4.2 sanity check and the default-build gains): the
 //! discrete algebraic Riccati equation P = AᵀPA − AᵀPB(R + BᵀPB)⁻¹BᵀPA + Q solved
 //! by the structured doubling algorithm (quadratic convergence), pure Rust.
 
@@ -104,7 +104,7 @@ pub fn dare_residual(
     res.abs().max()
 }
 
-/// LQR gains in this project's sign convention u = +K(x − x°) (SPEC §4.3): K = −K_lqr.
+/// LQR gains in this project's sign convention u = +K(x − x°) (docs/design.md §4.3): K = −K_lqr.
 /// Also returns trace(P), the LQR cost for unit initial states summed (see `h2`).
 pub fn riccati_gains(
     model: &DiscreteModel,

@@ -1,4 +1,4 @@
-//! Controllers (SPEC §4.2–§4.4): discrete LQR (Riccati), the robust H2 design
+//! Controllers (docs/design.md §4.2–§4.4): discrete LQR (Riccati), the robust H2 design
 //! (LMI, feature `lmi`), the two distance controllers, the smart-tether force
 //! controller, and the writer that stores designed gains in the robot file.
 

@@ -1,4 +1,4 @@
-//! Scaled-triangle vectorization for clarabel's PSD cone (SPEC §8): the upper
+//! Scaled-triangle vectorization for clarabel's PSD cone (docs/design.md §8): the upper
 //! triangle taken column by column, off-diagonal entries multiplied by √2, so that
 //! ⟨svec X, svec Y⟩ = trace(X Y). Clarabel's own helper is private.
 

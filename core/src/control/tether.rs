@@ -1,4 +1,4 @@
-//! Smart-tether force controller (SPEC §4.4, defaults §4.14): a PI loop on the
+//! Smart-tether force controller (docs/design.md §4.4, defaults §4.14): a PI loop on the
 //! handle-force error commanding the reel speed, at an inner period (0.01 s) inside
 //! the stack's 0.1 s tick, with anti-windup, cable-travel limits, NORMAL/STOP modes
 //! and sensor-fault detection (stuck or NaN load cell, bad encoder, slack cable).
@@ -79,7 +79,7 @@ pub struct TetherStatus {
     pub force_n: f64,
     /// Last encoder cable length, metres.
     pub cable_length_m: f64,
-    /// Cable paid out to the end of its travel (SPEC §4.14 T5 trigger).
+    /// Cable paid out to the end of its travel (docs/design.md §4.14 T5 trigger).
     pub at_full_travel: bool,
     pub fault: Option<TetherFault>,
 }

@@ -1,4 +1,4 @@
-//! Exact Euclidean distance transform of an occupancy grid (SPEC §4.7, for the
+//! Exact Euclidean distance transform of an occupancy grid (docs/design.md §4.7, for the
 //! likelihood field): Felzenszwalb & Huttenlocher, "Distance Transforms of
 //! Sampled Functions" (2012): the 1-D transform is the lower envelope of
 //! parabolas rooted at the samples, applied to rows then columns.

@@ -1,4 +1,4 @@
-//! Extended Kalman filter over the planar pose (x, y, yaw) (SPEC §4.7, upper
+//! Extended Kalman filter over the planar pose (x, y, yaw) (docs/design.md §4.7, upper
 //! layer): prediction from wheel speed and yaw rate (IMU preferred, wheel
 //! odometry as fallback), updates by the map-matched pose and by GNSS position,
 //! each behind a χ² innovation gate so that outliers are rejected.

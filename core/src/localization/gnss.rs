@@ -1,4 +1,4 @@
-//! GNSS fixes in the map frame (SPEC §4.7, GNSS layer): WGS-84 geodetic →
+//! GNSS fixes in the map frame (docs/design.md §4.7, GNSS layer): WGS-84 geodetic →
 //! ECEF → local East-North-Up around a datum (exact, no flat-earth
 //! approximation), then a fixed planar transform `map_from_enu` for sites whose
 //! map is not north-aligned.

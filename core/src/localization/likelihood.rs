@@ -1,4 +1,4 @@
-//! Likelihood field of an occupancy grid (SPEC §4.7, map-based layer): the exact
+//! Likelihood field of an occupancy grid (docs/design.md §4.7, map-based layer): the exact
 //! Euclidean distance transform of `distance.rs`, capped at a maximum distance, turned into a
 //! per-cell likelihood `exp(-d² / 2σ²)`, plus max-pooled copies that give the
 //! correlative matcher its coarse pass (Olson 2009) and the relocalizer its

@@ -1,4 +1,4 @@
-//! The localization stage (SPEC §4.7): one `step` per control tick fuses wheel
+//! The localization stage (docs/design.md §4.7): one `step` per control tick fuses wheel
 //! odometry and IMU yaw rate (prediction), the map match around the prediction
 //! and GNSS (updates), reports a quality and LOST (§4.14 T1/T2), and runs the
 //! wide relocalization search while the quality has collapsed.
@@ -14,7 +14,7 @@ use crate::geom::{Pose2, Vec2, wrap_angle};
 use nalgebra::Matrix3;
 
 /// Odometry beyond these is a sensor fault, not motion (the robot is capped at
-/// 1.5 m/s and 1 rad/s, SPEC §4.14): treated as missing.
+/// 1.5 m/s and 1 rad/s, docs/design.md §4.14): treated as missing.
 const MAX_PLAUSIBLE_SPEED_MPS: f64 = 5.0;
 const MAX_PLAUSIBLE_YAW_RATE_RPS: f64 = 2.0 * std::f64::consts::PI;
 

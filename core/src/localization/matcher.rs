@@ -1,4 +1,4 @@
-//! Correlative scan matching (SPEC §4.7, map-based layer; Olson 2009, "Real-time
+//! Correlative scan matching (docs/design.md §4.7, map-based layer; Olson 2009, "Real-time
 //! correlative scan matching"): an exhaustive search of a window of
 //! (x, y, yaw) around the predicted pose, scored by the mean likelihood of the
 //! transformed points. Coarse-to-fine: for each yaw, blocks of `k × k`

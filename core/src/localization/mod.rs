@@ -1,4 +1,4 @@
-//! Localization (SPEC §4.7): the map-based layer (likelihood field + correlative
+//! Localization (docs/design.md §4.7): the map-based layer (likelihood field + correlative
 //! scan matching), the GNSS layer (NMEA parsing, datum → map frame), the fusion
 //! filter with innovation gating, the quality figure and LOST, and
 //! relocalization. Entry point: [`Localizer::step`], once per control tick.

@@ -1,4 +1,4 @@
-//! NMEA 0183 GGA and RMC parser (SPEC §4.7, GNSS layer). Written here rather than
+//! NMEA 0183 GGA and RMC parser (docs/design.md §4.7, GNSS layer). Written here rather than
 //! taking the `nmea` crate: we need two sentence types, strict rejection of
 //! malformed input and no extra dependency tree (`nmea` pulls `nom`, `chrono`,
 //! `heapless`, `arrayvec`). The checksum is mandatory: a GNSS receiver on a serial

@@ -1,4 +1,4 @@
-//! Localization quality in [0, 1] and the LOST decision (SPEC §4.7, §4.14 T1/T2).
+//! Localization quality in [0, 1] and the LOST decision (docs/design.md §4.7, §4.14 T1/T2).
 //!
 //! quality = covariance term × evidence, where the covariance term falls from 1
 //! to 0 as the filter's position σ grows from `sigma_good_m` to `sigma_bad_m`,
@@ -32,11 +32,11 @@ pub struct QualityParams {
     pub evidence_tau_s: f64,
     /// Quality below this is "poor" (T1). Example: 0.3
     pub lost_below: f64,
-    /// Poor for this long → LOST, s (SPEC §4.14: 0.3). Example: 0.3
+    /// Poor for this long → LOST, s (docs/design.md §4.14: 0.3). Example: 0.3
     pub lost_after_s: f64,
     /// Quality above this is "good" (T2). Example: 0.5
     pub good_above: f64,
-    /// Good for this long → no longer LOST, s (SPEC §4.14: 1.0). Example: 1.0
+    /// Good for this long → no longer LOST, s (docs/design.md §4.14: 1.0). Example: 1.0
     pub good_after_s: f64,
 }
 

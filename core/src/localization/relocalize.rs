@@ -1,4 +1,4 @@
-//! Relocalization after the quality collapses (SPEC §4.7: wheel slip, kidnap).
+//! Relocalization after the quality collapses (docs/design.md §4.7: wheel slip, kidnap).
 //!
 //! A wide sweep (default ±4 m, ±π around the last estimate) is spread over
 //! several ticks: each hypothesis of a coarse (x, y, yaw) lattice is scored with

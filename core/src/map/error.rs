@@ -1,4 +1,4 @@
-//! Typed errors of the map loader and saver (SPEC §3 "Maps"), each with a stable
+//! Typed errors of the map loader and saver (docs/design.md §3 "Maps"), each with a stable
 //! code and, where known, the file position a person should look at.
 
 use std::path::PathBuf;

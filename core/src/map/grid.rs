@@ -1,5 +1,5 @@
 //! The occupancy grid (nav_msgs/OccupancyGrid layout) and its geometry
-//! (SPEC §3 "Maps").
+//! (docs/design.md §3 "Maps").
 //!
 //! Cells are row-major, `cells[y * width + x]`, with y = 0 the **bottom** row (the
 //! row at the origin), as map_server publishes them. The origin is the pose of the

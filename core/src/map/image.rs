@@ -1,4 +1,4 @@
-//! Image decoding for map_server maps (SPEC §3 "Maps"): PNG (any colour type and
+//! Image decoding for map_server maps (docs/design.md §3 "Maps"): PNG (any colour type and
 //! bit depth, via the `png` crate) and Netpbm PGM/PPM (P5/P2, P6/P3, maxval up to
 //! 65535). Pixels are returned as RGBA on GraphicsMagick's 16-bit quantum scale
 //! (0..=65535), the scale Nav2's map_server computes on, so the value mapping in

@@ -1,4 +1,4 @@
-//! The fast path of `load_map` (SPEC §3 "Maps"): a map image whose samples are
+//! The fast path of `load_map` (docs/design.md §3 "Maps"): a map image whose samples are
 //! single bytes (8-bit gray PNG, with or without alpha, after the png crate's
 //! EXPAND; binary PGM with maxval ≤ 255) goes straight from the decoded bytes
 //! to cells through a table of every possible sample value.

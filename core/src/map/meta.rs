@@ -1,4 +1,4 @@
-//! The map_server YAML (SPEC §3 "Maps"): `image`, `mode`, `resolution`, `origin`,
+//! The map_server YAML (docs/design.md §3 "Maps"): `image`, `mode`, `resolution`, `origin`,
 //! `negate`, `occupied_thresh`, `free_thresh`, read as Nav2's `loadMapYaml`
 //! (nav2_map_server/src/map_io.cpp) reads them: every key but `mode` is required,
 //! `mode` defaults to trinary, `negate` is an integer or a boolean.

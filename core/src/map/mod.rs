@@ -1,4 +1,4 @@
-//! ROS map_server maps (SPEC §3 "Maps"): load a YAML + PGM/PNG into an
+//! ROS map_server maps (docs/design.md §3 "Maps"): load a YAML + PGM/PNG into an
 //! [`OccupancyGrid`] with the values Nav2's map_server gives, and save a grid as
 //! Nav2's map_saver does. Behaviour follows nav2_map_server/src/map_io.cpp
 //! (ros-navigation/navigation2); where we differ it is said where it happens.

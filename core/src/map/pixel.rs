@@ -1,4 +1,4 @@
-//! Pixel → occupancy value, as Nav2's map_server does it (SPEC §3 "Maps").
+//! Pixel → occupancy value, as Nav2's map_server does it (docs/design.md §3 "Maps").
 //!
 //! Follows `loadMapFromFile` in nav2_map_server/src/map_io.cpp (ros-navigation/
 //! navigation2, identical in map_2d/map_io_2d.cpp) step by step, on
@@ -14,8 +14,8 @@
 //!   negate and alpha are ignored.
 //!
 //! Nav2's comparisons are **strict** (`<`), not inclusive: a p exactly at a
-//! threshold is unknown (trinary). SPEC §3 says "inclusive as in Nav2"; the code
-//! follows Nav2, which is what the SPEC's reason (interop) asks for.
+//! threshold is unknown (trinary). docs/design.md §3 once said "inclusive as in Nav2"; the
+//! code follows Nav2, which is what the reason it gives (interop) asks for.
 
 use super::image::QUANTUM_MAX;
 use super::meta::{MapMeta, MapMode};
@@ -135,7 +135,7 @@ mod tests {
 
     #[test]
     fn trinary_205_is_free_under_nav2_default_free_thresh_025() {
-        // Why map_saver's 0.25 default loses unknown space (slam_toolbox issue #587).
+        // Why map_saver's 0.25 default loses unknown space (reported against slam_toolbox).
         let r = rule(MapMode::Trinary, false, 0.65, 0.25);
         assert_eq!(r.cell_value(gray(205), false), 0);
     }

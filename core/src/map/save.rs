@@ -1,4 +1,4 @@
-//! Saving a grid like Nav2's map_saver (SPEC §3 "Maps"): a trinary image plus its
+//! Saving a grid like Nav2's map_saver (docs/design.md §3 "Maps"): a trinary image plus its
 //! YAML, each written to a temporary file in the target folder and renamed into
 //! place, so a reader never sees half a map.
 //!
@@ -6,11 +6,9 @@
 //! value < 0 or > 100 → 205 (unknown); ≤ rint(free_thresh·100) → 254 (free);
 //! ≥ rint(occupied_thresh·100) → 0 (occupied); otherwise 205. We write
 //! free_thresh 0.196 (ROS 1 map_saver's value), not Nav2's 0.25 default: with
-//! 0.25, the unknown gray 205 (p = 0.196) reloads as free (slam_toolbox issue
-//! #587); with 0.196 it reloads as unknown, so trinary grids round-trip exactly.
+//! 0.25, the unknown gray 205 (p = 0.196) reloads as free (as reported
+//! against slam_toolbox); with 0.196 it reloads as unknown, so trinary grids round-trip exactly.
 
-use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::error::MapError;
@@ -162,44 +160,12 @@ fn encode_png(width: u32, height: u32, pixels: &[u8]) -> Result<Vec<u8>, png::En
     Ok(out)
 }
 
-/// Writes `bytes` to a fresh temporary file beside `path`, syncs it and renames
-/// it over `path` (rename is atomic within one folder).
+/// The shared atomic write (crate::atomic_write), with the map's error.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MapError> {
-    let io = |p: &Path| {
-        let p = p.to_path_buf();
-        move |source| MapError::Io { path: p, source }
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let mut attempt = 0u32;
-    let (tmp_path, mut file) = loop {
-        let candidate = dir.join(format!(".{name}.tmp{}-{attempt}", std::process::id()));
-        match fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&candidate)
-        {
-            Ok(f) => break (candidate, f),
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 100 => {
-                attempt += 1
-            }
-            Err(e) => return Err(io(&candidate)(e)),
-        }
-    };
-    let written = file.write_all(bytes).and_then(|()| file.sync_all());
-    drop(file);
-    if let Err(e) = written.and_then(|()| fs::rename(&tmp_path, path)) {
-        // Best effort: the temporary file is ours and useless now.
-        let _ = fs::remove_file(&tmp_path);
-        return Err(io(path)(e));
-    }
-    Ok(())
+    crate::atomic_write::write_atomic(path, bytes).map_err(|e| MapError::Io {
+        path: e.path().unwrap_or(path).to_path_buf(),
+        source: e.into(),
+    })
 }
 
 #[cfg(test)]
@@ -246,7 +212,7 @@ mod tests {
             let back = load_map(&yaml).unwrap();
             assert_eq!(back, g, "{format:?}");
             // Nothing left behind but the two files.
-            let names: Vec<_> = fs::read_dir(dir.path())
+            let names: Vec<_> = std::fs::read_dir(dir.path())
                 .unwrap()
                 .map(|e| e.unwrap().file_name())
                 .collect();
@@ -262,7 +228,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let yaml = dir.path().join("m.yaml");
         save_map(&sample_grid(), &yaml, ImageFormat::Pgm).unwrap();
-        let bytes = fs::read(dir.path().join("m.pgm")).unwrap();
+        let bytes = std::fs::read(dir.path().join("m.pgm")).unwrap();
         let header = b"P5\n5 3\n255\n";
         assert_eq!(&bytes[..header.len()], header);
         let px = &bytes[header.len()..];
@@ -271,7 +237,7 @@ mod tests {
         assert_eq!(px[2 * 5], 0);
         assert_eq!(px[5 + 2], 0);
         assert_eq!(px[5 + 1], 254);
-        let text = fs::read_to_string(&yaml).unwrap();
+        let text = std::fs::read_to_string(&yaml).unwrap();
         assert!(text.contains("image: \"m.pgm\""), "{text}");
         assert!(
             text.contains("free_thresh: 0.196") && text.contains("occupied_thresh: 0.65"),

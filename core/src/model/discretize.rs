@@ -1,4 +1,4 @@
-//! Zero-order-hold discretization (SPEC §4.1): the exponential of the augmented
+//! Zero-order-hold discretization (docs/design.md §4.1): the exponential of the augmented
 //! matrix [[A, B], [0, 0]]·Ts gives [[A_d, B_d], [0, 1]]. The matrix exponential is
 //! Higham's (2005) scaling-and-squaring with a degree-13 Padé approximant.
 
@@ -180,7 +180,7 @@ mod tests {
             }
             let x = rk4_step(&a, &b, Vector4::zeros(), 1.0, 0.1);
             assert!((x - dm.b).abs().max() < 1e-9);
-            // SPEC §4.1 structure: row 1 of A_d = [1 0 0 0], B_d[0] = Ts.
+            // docs/design.md §4.1 structure: row 1 of A_d = [1 0 0 0], B_d[0] = Ts.
             assert_eq!(
                 dm.a.row(0).clone_owned(),
                 Matrix4::identity().row(0).clone_owned()

@@ -1,4 +1,4 @@
-//! Longitudinal model of the robot (SPEC §4.1): the speed v answers the reference
+//! Longitudinal model of the robot (docs/design.md §4.1): the speed v answers the reference
 //! v_ref through F_i(s) = (1 + T_i s)/(1 + α_i s + β_i s²), one transfer function
 //! while accelerating and one while decelerating. State x = [v_ref, p, v, a],
 //! input u = a_ref = dv_ref/dt.
@@ -57,7 +57,7 @@ pub struct LongitudinalModel {
 }
 
 impl LongitudinalModel {
-    /// The paper's identified models (SPEC §4.1).
+    /// The paper's identified models (docs/design.md §4.1).
     pub const fn paper() -> Self {
         Self {
             acc: TransferFunction {

@@ -1,4 +1,4 @@
-//! Plant models (SPEC §4.1, §4.4): the switching longitudinal model of the robot,
+//! Plant models (docs/design.md §4.1, §4.4): the switching longitudinal model of the robot,
 //! its zero-order-hold discretization, a fine-step switching simulator, and the
 //! smart-tether winch/cable/load-cell model.
 

@@ -1,4 +1,4 @@
-//! Switching longitudinal plant for the simulator and closed-loop tests (SPEC §4.1,
+//! Switching longitudinal plant for the simulator and closed-loop tests (docs/design.md §4.1,
 //! §5): the continuous dynamics of the active mode (acc while v_ref > v, else dec)
 //! integrated with RK4 on a fine internal step, input a_ref held over each sub-step.
 
@@ -58,7 +58,7 @@ impl SwitchingPlant {
         self.state[3]
     }
 
-    /// Mode rule of SPEC §4.1: accelerating while v_ref > v.
+    /// Mode rule of docs/design.md §4.1: accelerating while v_ref > v.
     pub fn mode(&self) -> PlantMode {
         if self.state[0] > self.state[2] {
             PlantMode::Accelerating

@@ -1,4 +1,4 @@
-//! Smart-tether plant (SPEC §4.4, defaults §4.14; the model is ours): a winch whose
+//! Smart-tether plant (docs/design.md §4.4, defaults §4.14; the model is ours): a winch whose
 //! reel speed follows its reference through a rate-limited first-order lag, a cable
 //! paid out at dL/dt = −r·ω, an elastic cable whose handle force is
 //! F = k_e·max(0, L_path − L_cable − L_rest) plus damping on the stretch rate, and a
@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-/// Physical constants of the tether. Defaults from SPEC §4.14 where given; the
+/// Physical constants of the tether. Defaults from docs/design.md §4.14 where given; the
 /// reel radius, speed and acceleration limits and damping are our assumptions.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TetherParams {

@@ -1,4 +1,4 @@
-//! Oriented boxes of clusters on the ground-plane footprint (SPEC §4.5): the
+//! Oriented boxes of clusters on the ground-plane footprint (docs/design.md §4.5): the
 //! minimum-area rectangle over the footprint's convex hull (one of the hull's
 //! edges is always flush with the optimal rectangle, so trying every edge
 //! direction is exact), plus the cluster's height (max z − min z).

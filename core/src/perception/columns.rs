@@ -1,4 +1,4 @@
-//! The per-pixel stages of ground removal (SPEC §4.5) in one pass over blocks
+//! The per-pixel stages of ground removal (docs/design.md §4.5) in one pass over blocks
 //! of columns, on rayon's threads: level-frame points, the angle image α and
 //! its Savitzky–Golay smoothing. Every output pixel of these stages depends
 //! only on pixels of its own column (the rotation of its column, the pixel

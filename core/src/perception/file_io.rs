@@ -1,5 +1,5 @@
 //! The `perceive` file format (for `budde perceive --range-image FILE --meta
-//! FILE.json [--json]`, SPEC §4.5): a little-endian float32 range image plus a
+//! FILE.json [--json]`, docs/design.md §4.5): a little-endian float32 range image plus a
 //! JSON metadata file; a timed run of the pipeline and a serialisable report.
 //! Timing lives here, outside the deterministic tick.
 

@@ -1,4 +1,4 @@
-//! Ground removal after Bogoslavskyi & Stachniss (SPEC §4.5), in a
+//! Ground removal after Bogoslavskyi & Stachniss (docs/design.md §4.5), in a
 //! gravity-aligned frame: every pixel is turned into a point in the sensor frame,
 //! rotated by its column's pitch and roll into a level frame with z up from the
 //! floor under the sensor; the angle image α (slope between vertically adjacent

@@ -1,4 +1,4 @@
-//! Perception (SPEC §4.5): the RS16 packet driver, the range image and the
+//! Perception (docs/design.md §4.5): the RS16 packet driver, the range image and the
 //! pipeline after Bogoslavskyi & Stachniss — hole repair, ground removal in a
 //! gravity-aligned frame, β-criterion segmentation, oriented boxes and the
 //! human-size filter — plus the `perceive` file format and a test-scene ray caster.

@@ -1,4 +1,4 @@
-//! Tunable parameters of the perception pipeline (SPEC §4.5, defaults §4.14 style:
+//! Tunable parameters of the perception pipeline (docs/design.md §4.5, defaults §4.14 style:
 //! ours unless the paper gives them; all configurable).
 
 use schemars::JsonSchema;
@@ -58,7 +58,7 @@ impl Default for PerceptionParams {
             ground_max_delta_alpha_rad: 5f32.to_radians(),
             segment_theta_rad: 10f32.to_radians(),
             min_cluster_points: 10,
-            // 0.3, not SPEC's 0.2: with the thin short side allowed, a 0.2 m
+            // 0.3, not the 0.2 of docs/design.md §4.5: with the thin short side allowed, a 0.2 m
             // bollard (0.2 × 0.1 m seen) must still fail on its long side.
             human_min_side_m: 0.3,
             human_min_short_side_m: 0.1,

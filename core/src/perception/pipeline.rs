@@ -1,4 +1,4 @@
-//! The perception stage (SPEC §4.5): range image → hole repair → ground removal
+//! The perception stage (docs/design.md §4.5): range image → hole repair → ground removal
 //! in the level frame → β segmentation → oriented boxes → human-size filter.
 //! Pure and clock-free; all buffers are kept between calls.
 

@@ -1,4 +1,4 @@
-//! The LiDAR range image (SPEC §4.5): one row per laser (row 0 = top laser), one
+//! The LiDAR range image (docs/design.md §4.5): one row per laser (row 0 = top laser), one
 //! column per firing sequence, with the sensor attitude of every column, and the
 //! small-hole repair that runs before ground removal.
 

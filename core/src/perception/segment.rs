@@ -1,4 +1,4 @@
-//! Range-image segmentation after Bogoslavskyi & Stachniss (SPEC §4.5): BFS over
+//! Range-image segmentation after Bogoslavskyi & Stachniss (docs/design.md §4.5): BFS over
 //! the non-ground returns, joining 4-neighbours (azimuth wraps) when the angle
 //! β = atan2(d2 sin ψ, d1 − d2 cos ψ) exceeds θ, with d1 ≥ d2 the two ranges
 //! and ψ the angular step between the beams. A small β means the two points

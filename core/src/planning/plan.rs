@@ -1,4 +1,4 @@
-//! Mission plans (SPEC §4.8): a mission's start POI and ordered stops joined
+//! Mission plans (docs/design.md §4.8): a mission's start POI and ordered stops joined
 //! by shortest paths on the route graph into one polyline with stations
 //! (arc length), POI stations and cue points; plus the path-geometry queries
 //! the controller and local planner need (point, heading, projection).

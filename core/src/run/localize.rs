@@ -1,4 +1,4 @@
-//! The localization dry run (issue 5; SPEC §4.7, §5): the robot is driven
+//! The localization dry run (docs/design.md §4.7, §5): the robot is driven
 //! along a mission's planned path as a technician would drive it, with no
 //! guidance stack and no user on the handle (the user lets go at the start and
 //! stays behind), while the stack's own localization front
@@ -24,7 +24,7 @@ use crate::stack::{LocalizationFront, SiteMaps, StackParams, TetherSetpoint, mis
 
 use super::RunError;
 
-/// Doors count as "near" within this distance of their centre, m (issue 5: ±2 m).
+/// Doors count as "near" within this distance of their centre, m (±2 m of a door is a door transition).
 pub const DOOR_RADIUS_M: f64 = 2.0;
 
 /// The technician stops while a pedestrian is this far ahead of the robot's

@@ -1,4 +1,4 @@
-//! The localization dry run's per-tick record and report (SPEC §4.7, §6):
+//! The localization dry run's per-tick record and report (docs/design.md §4.7, §6):
 //! error against the ground truth indoors and outdoors, heading error, LOST,
 //! quality, and the estimate's jumps near doors. Ground truth is used here,
 //! for scoring only.
@@ -101,7 +101,7 @@ impl PositionErrorStats {
     }
 }
 
-/// The bar a localization dry run must meet (issue 5; SPEC §4.7).
+/// The bar a localization dry run must meet (docs/design.md §4.7; our numbers).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LocalizationBar {
     pub indoor_rms_max_m: f64,

@@ -1,6 +1,6 @@
-//! Dry runs (issue 6): the runner that steps the simulator and the stack and
-//! hands every tick to its sinks, and the run summary (SPEC §6); the
-//! localization dry run (issue 5), driving the robot along a plan while the
+//! Dry runs: the runner that steps the simulator and the stack and
+//! hands every tick to its sinks, and the run summary (docs/design.md §6); the
+//! localization dry run, driving the robot along a plan while the
 //! stack's localization front estimates its pose.
 
 pub mod campaign;

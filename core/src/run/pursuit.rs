@@ -1,4 +1,4 @@
-//! The technician's hands for the localization dry run (SPEC §5): a pure-pursuit
+//! The technician's hands for the localization dry run (docs/design.md §5): a pure-pursuit
 //! driver that steers the robot along a mission plan from the *ground-truth*
 //! pose. It stands in for a person driving by teleop, not for the stack: the
 //! localizer under test never sees what it uses.
@@ -13,7 +13,7 @@ pub struct PursuitParams {
     pub speed_mps: f64,
     /// Look-ahead along the plan, m.
     pub lookahead_m: f64,
-    /// Yaw-rate limit, rad/s (SPEC §4.14: 1.0).
+    /// Yaw-rate limit, rad/s (docs/design.md §4.14: 1.0).
     pub yaw_rate_max_rps: f64,
     /// Braking used to slow for the end of the path, m/s².
     pub decel_mps2: f64,

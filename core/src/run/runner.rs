@@ -1,4 +1,4 @@
-//! The dry-run loop (SPEC §2): `world.sense() → stack.tick() → world.actuate()
+//! The dry-run loop (docs/design.md §2): `world.sense() → stack.tick() → world.actuate()
 //! → world.step()`, every tick handed to the sinks. The simulated person
 //! presses the handle button as a person would (when stopped and holding the
 //! handle); that decision reads the simulated person's own state, never the

@@ -1,7 +1,7 @@
-//! The run summary (SPEC §6): outcome and reason, times, distance, collisions,
+//! The run summary (docs/design.md §6): outcome and reason, times, distance, collisions,
 //! clearance, handle force and robot–user distance statistics, time in each
 //! FSM state, the transitions, user-selection accuracy, the tracking scores
-//! (CLEAR MOT, user-ID switches; SPEC §4.6) and the cues. Ground truth is used
+//! (CLEAR MOT, user-ID switches; docs/design.md §4.6) and the cues. Ground truth is used
 //! here, for scoring only.
 
 use super::track_score::{RunTrackingScorer, TrackingFigures};

@@ -1,4 +1,4 @@
-//! Tracking scores of a simulated run (SPEC §4.6 "Metrics", §6): the stack's
+//! Tracking scores of a simulated run (docs/design.md §4.6 "Metrics", §6): the stack's
 //! reported tracks (`Telemetry::tracks`) against the simulator's ground truth,
 //! through [`TrackingScorer`] (CLEAR MOT within 10 m, 0.5 m gate; user
 //! selection and user-ID switches). Ground truth is read here only to score.

@@ -1,4 +1,4 @@
-//! What one RS16 column can hit (SPEC §5), gathered once for its 16 lasers:
+//! What one RS16 column can hit (docs/design.md §5), gathered once for its 16 lasers:
 //! the static solids in the grid cells under the column's plan wedge (up to
 //! the maximum range), and the ground regions and boundary edges the wedge
 //! touches. Each laser then runs the same primitive tests as

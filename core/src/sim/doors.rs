@@ -1,4 +1,4 @@
-//! Automatic sliding doors (SPEC §5, §7: the final demo's automatic double
+//! Automatic sliding doors (docs/design.md §5, §7: the final demo's automatic double
 //! doors). A door is two panels meeting at the centre of its line `a`–`b`;
 //! opening slides each panel towards its own end (into a wall pocket), so at
 //! open fraction `f` each panel covers `(1 − f)` of its half, and a fully open

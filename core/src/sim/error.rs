@@ -1,4 +1,4 @@
-//! Errors of the world file, its validation and world construction (SPEC §3:
+//! Errors of the world file, its validation and world construction (docs/design.md §3:
 //! every error names the file, line and column or the rejected field).
 
 use std::path::PathBuf;

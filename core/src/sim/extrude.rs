@@ -1,4 +1,4 @@
-//! A world for sites without a `world.toml` (SPEC §3 "World"): the occupancy
+//! A world for sites without a `world.toml` (docs/design.md §3 "World"): the occupancy
 //! map's occupied cells extruded into walls. Cells are merged into rectangles
 //! first (runs along each row, then runs of identical extent stacked across
 //! rows), so a 2000 × 2000 map becomes thousands of boxes, not millions.
@@ -72,12 +72,12 @@ pub(crate) fn merge_cells(width: usize, height: usize, occupied: &[bool]) -> Vec
 /// Occupancy at or above this (Nav2's lethal threshold on 0–100 cells) is a
 /// wall when a site has no world file.
 const EXTRUDE_OCCUPIED_AT: i8 = 65;
-/// Height of the walls extruded from a map, metres (SPEC §3).
+/// Height of the walls extruded from a map, metres (docs/design.md §3).
 const EXTRUDE_WALL_HEIGHT_M: f64 = 2.0;
 
 impl World {
     /// The world of a site without a world file: its navigability map's
-    /// occupied cells extruded into 2 m walls (SPEC §3).
+    /// occupied cells extruded into 2 m walls (docs/design.md §3).
     pub fn extruded_from_map(map: &crate::map::OccupancyGrid) -> Result<World, WorldError> {
         let occupied: Vec<bool> = map
             .cells
@@ -98,7 +98,7 @@ impl World {
     /// Extrudes the occupied cells of a grid (row-major, row `y = 0` at the
     /// bottom, the cell `(0, 0)` with its lower-left corner at the origin) into
     /// walls `wall_height_m` tall over a flat floor at z = 0; the site's
-    /// default is 2 m (SPEC §3).
+    /// default is 2 m (docs/design.md §3).
     pub fn extruded_from_grid(
         width: usize,
         height: usize,

@@ -1,4 +1,4 @@
-//! Map → geodetic, the inverse of `Datum::map_from_geodetic` (SPEC §5 GNSS
+//! Map → geodetic, the inverse of `Datum::map_from_geodetic` (docs/design.md §5 GNSS
 //! simulation): map → ENU by the datum's planar transform, ENU → ECEF, then
 //! ECEF → WGS-84 latitude/longitude by Bowring's iteration (converges to
 //! < 1e-12 rad in 3 iterations at any height a robot reaches).

@@ -1,4 +1,4 @@
-//! The piecewise-flat ground of the 2.5-D world (SPEC §3 "World", §5): a
+//! The piecewise-flat ground of the 2.5-D world (docs/design.md §3 "World", §5): a
 //! default floor level and polygonal regions (grass, step-down stairs, floor at
 //! another level). Where two regions of different level meet, the boundary is
 //! a vertical riser; rays hit either the ground plane of the region they are

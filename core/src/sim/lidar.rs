@@ -1,4 +1,4 @@
-//! RS16 LiDAR simulation (SPEC §4.5, §5): 16 lasers at −15°…+15° in 2° steps,
+//! RS16 LiDAR simulation (docs/design.md §4.5, §5): 16 lasers at −15°…+15° in 2° steps,
 //! 1800 columns (0.2° azimuth steps) a revolution at 10 Hz, range noise ~2 cm,
 //! 5 mm quantization, a maximum range. Each column is cast from the sensor pose
 //! at that column's instant (a closure), so the self-balancing robot's pitch,
@@ -36,7 +36,7 @@ pub struct LidarMount {
     pub x_m: f64,
     /// Leftward offset, metres.
     pub y_m: f64,
-    /// Height above the ground, metres (SPEC §4.14: 1.0 m).
+    /// Height above the ground, metres (docs/design.md §4.14: 1.0 m).
     pub z_m: f64,
     /// Mount pitch, radians, positive nose down.
     pub pitch_rad: f64,

@@ -1,4 +1,4 @@
-//! The RS16's range noise (SPEC §5), drawn ahead on a second thread while the
+//! The RS16's range noise (docs/design.md §5), drawn ahead on a second thread while the
 //! columns are cast, with the very values a draw per returning pixel in column
 //! order would give.
 //!

@@ -1,4 +1,4 @@
-//! The RS16 simulation against a second method (SPEC §5): every ray of a scan
+//! The RS16 simulation against a second method (docs/design.md §5): every ray of a scan
 //! cast by brute force over the ground, every solid, every door panel and
 //! every person, with no grid, culling or height cut. The fast caster shares
 //! the primitive tests, so ranges and what was hit must agree exactly.

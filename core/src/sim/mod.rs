@@ -1,4 +1,4 @@
-//! The simulator's world and sensors (SPEC §3 "World", §5): a 2.5-D world of
+//! The simulator's world and sensors (docs/design.md §3 "World", §5): a 2.5-D world of
 //! extruded walls, objects and automatic doors over a piecewise-flat ground
 //! (floor, grass, step-down stairs), ray casting against it, and the RS16 LiDAR
 //! simulation that turns the world into the range image the perception reads.
@@ -7,7 +7,7 @@
 //! [`World`] (static solids in a uniform grid, doors stepped in time) →
 //! [`Rs16Sim::scan`] → [`SimScan`].
 //!
-//! [`SimWorld`] (SPEC §5, §4.4) runs the robot (`robot.rs`), its sensors
+//! [`SimWorld`] (docs/design.md §5, §4.4) runs the robot (`robot.rs`), its sensors
 //! (`sensors.rs`, `geodetic.rs`), the tether MCU (`tether_sim.rs`), the guided
 //! user and the crowd (`people/`) and the faults of a [`SimScenario`]
 //! (`scenario.rs`) against the stack's `Inputs`/`Outputs` boundary.

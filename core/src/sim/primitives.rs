@@ -1,4 +1,4 @@
-//! Closed-form intersections of a ray with the world's primitives (SPEC §5,
+//! Closed-form intersections of a ray with the world's primitives (docs/design.md §5,
 //! 2.5-D world): vertical prisms over polygons, vertical cylinders over
 //! circles, and 2-D point/segment helpers shared by the queries.
 //!

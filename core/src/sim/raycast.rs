@@ -1,4 +1,4 @@
-//! Ray casting in the 2.5-D world (SPEC §5): the static solids (walls, objects,
+//! Ray casting in the 2.5-D world (docs/design.md §5): the static solids (walls, objects,
 //! extruded grid cells) live in a uniform 2-D grid built once and walked with
 //! Amanatides–Woo along the ray's plan, stopping at the first cell whose exit
 //! lies beyond the nearest hit so far; doors and people are few and dynamic,

@@ -1,4 +1,4 @@
-//! The simulated robot's dynamics (SPEC §5, §4.1, §4.14): longitudinal speed by
+//! The simulated robot's dynamics (docs/design.md §5, §4.1, §4.14): longitudinal speed by
 //! the switching plant of the robot file driven by v_ref, yaw rate as a
 //! first-order lag on ω_ref with the yaw-rate and yaw-acceleration limits,
 //! planar pose integration, the pitch of a self-balancing body that leans into
@@ -6,7 +6,7 @@
 //!
 //! Pitch sign: positive nose DOWN (as `Imu::pitch_rad`). A self-balancing robot
 //! must lean forward (nose down) to accelerate forward, so the pitch follows
-//! `atan(a/g)·gain` through a damped second-order response (ours, SPEC gives no model).
+//! `atan(a/g)·gain` through a damped second-order response (ours, docs/design.md §5 gives no model).
 
 use crate::config::Robot;
 use crate::geom::{Pose2, Vec2, wrap_angle};

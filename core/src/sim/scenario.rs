@@ -1,4 +1,4 @@
-//! A simulation scenario (SPEC §5; issue 6's scenarios): the seed, the crowd
+//! A simulation scenario (docs/design.md §5; the dry runs' scenarios): the seed, the crowd
 //! level, scripted actors (side-by-side walkers, crossers, blockers, touchers),
 //! the guided user's scripted stops and letting go, and scheduled faults.
 //! Serde with `deny_unknown_fields` and a JSON Schema, like every config file.

@@ -1,4 +1,4 @@
-//! The simulated robot's sensors (SPEC §5): wheel odometry with a scale error,
+//! The simulated robot's sensors (docs/design.md §5): wheel odometry with a scale error,
 //! yaw-rate bias and noise; the IMU (yaw rate, pitch, roll, forward specific
 //! force); GNSS as NMEA GGA sentences with checksums, only outdoors; the RS16
 //! wrapped so the column poses follow the robot's motion over the sweep and the

@@ -1,4 +1,4 @@
-//! The simulated world the stack runs against (SPEC §5, §2): the robot, the
+//! The simulated world the stack runs against (docs/design.md §5, §2): the robot, the
 //! tether, the guided user, the crowd, the doors and the faults, stepped
 //! together; [`SimWorld::sense`] produces the stack's [`Inputs`] and
 //! [`SimWorld::actuate`] takes its [`Outputs`]. Ground truth is only for

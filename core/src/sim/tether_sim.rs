@@ -1,4 +1,4 @@
-//! The smart tether in the simulator (SPEC §4.4, §4.14): the winch MCU runs the
+//! The smart tether in the simulator (docs/design.md §4.4, §4.14): the winch MCU runs the
 //! real [`TetherController`] at its inner period against a [`TetherPlant`]
 //! whose handle path is the planar distance from the robot's rear attachment
 //! point to the user's hand, interpolated across the 0.1 s tick. Load-cell
@@ -152,7 +152,7 @@ impl TetherSim {
         fault: LoadCellFault,
     ) {
         // Simplified: the MCU clears its latched fault when the stack restarts
-        // guidance (STOP → NORMAL), the technician's reset of SPEC §4.4.
+        // guidance (STOP → NORMAL), the technician's reset of docs/design.md §4.4.
         if self.last_mode == TetherMode::Stop && setpoint.mode == TetherMode::Normal {
             self.controller.reset();
         }

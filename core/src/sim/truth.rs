@@ -1,5 +1,5 @@
 //! Ground truth of a simulated tick: used only to score runs and draw them,
-//! never fed to the stack (SPEC §5 "honest").
+//! never fed to the stack (docs/design.md §5 "honest").
 
 use crate::geom::{Pose2, Vec2};
 use crate::sim::Surface;

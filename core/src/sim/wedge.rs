@@ -1,4 +1,4 @@
-//! The plan wedge of one RS16 column (SPEC §5): the 16 lasers of a column fire
+//! The plan wedge of one RS16 column (docs/design.md §5): the 16 lasers of a column fire
 //! at one instant in one vertical plane of the sensor, so the plans of their
 //! rays lie in the thin wedge spanned by the top and the bottom laser's plans.
 //! What no ray of the wedge can meet (people, door panels, solids, ground

@@ -1,4 +1,4 @@
-//! The simulator's 2.5-D world (SPEC §3 "World", §5): static solids (walls with
+//! The simulator's 2.5-D world (docs/design.md §3 "World", §5): static solids (walls with
 //! thickness, objects as cylinders or prisms, each with a height), automatic
 //! doors, and the piecewise-flat ground; plan-view queries for the robot, the
 //! user and the crowd (blocking, clearance, line of sight). Ray casting is in

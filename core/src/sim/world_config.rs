@@ -1,4 +1,4 @@
-//! Schema of `maps/<site>/world.toml`, the simulator's world (SPEC §3 "World",
+//! Schema of `maps/<site>/world.toml`, the simulator's world (docs/design.md §3 "World",
 //! §5): ground regions, walls, objects, automatic doors and crowd sources.
 //! Parsed with serde (unknown keys rejected), checked by [`WorldConfig::validate`],
 //! and exported as JSON Schema (`schemars`) for editors.

@@ -1,4 +1,4 @@
-//! The front of [`super::Stack::tick`] on its own (SPEC §2, §4.5, §4.7):
+//! The front of [`super::Stack::tick`] on its own (docs/design.md §2, §4.5, §4.7):
 //! perception of this tick's scan, the split of its non-ground points into the
 //! costmap's obstacle points and the scan matcher's slice, the GNSS fix from
 //! the NMEA sentences, and the localizer's step. The stack and the

@@ -1,4 +1,4 @@
-//! The sensor/actuator boundary of the onboard stack (SPEC §2): what the world
+//! The sensor/actuator boundary of the onboard stack (docs/design.md §2): what the world
 //! (the simulator or the hardware drivers) hands to [`super::Stack::tick`] each
 //! 0.1 s, and what the tick hands back. Nothing else crosses it: the simulator
 //! never gives the stack ground truth.
@@ -29,7 +29,7 @@ pub struct Imu {
 }
 
 /// What the smart tether's own controller reports (it runs its 100 Hz force
-/// loop on the winch, SPEC §4.4; the stack only sets its mode and reference).
+/// loop on the winch, docs/design.md §4.4; the stack only sets its mode and reference).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TetherReport {
     /// Load-cell force, N (may be NaN when the sensor fails).

@@ -1,4 +1,4 @@
-//! The onboard stack as one deterministic tick (SPEC §2): localization →
+//! The onboard stack as one deterministic tick (docs/design.md §2): localization →
 //! perception → tracking → user selection → costmap → DWA → distance
 //! controller → supervisor → velocity selector → tether setpoint → cues.
 //! No I/O, no clock, no threads: given the same configuration and inputs it

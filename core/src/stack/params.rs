@@ -1,5 +1,5 @@
 //! The stack's parameters, derived from the robot file and the user's profile
-//! (SPEC §4.14 defaults where the files say nothing).
+//! (docs/design.md §4.14 defaults where the files say nothing).
 
 use crate::config::{Profile, Robot};
 use crate::control::{ControllerKind, DistanceGains};

@@ -1,4 +1,4 @@
-//! The scan-matching slice's per-point geometry (SPEC §4.7), used by
+//! The scan-matching slice's per-point geometry (docs/design.md §4.7), used by
 //! [`super::front::LocalizationFront`]'s split: the deskew of a point over the
 //! LiDAR's sweep, its azimuth bin, and the grown human boxes whose points are
 //! left out of the slice. Each fast form is proven equal, bit for bit, to the
@@ -15,7 +15,7 @@ use crate::perception::OrientedBox;
 /// `frac(−a / 2π)` into the sweep; the motion is taken as constant over the
 /// tick, at the odometry's speed and the IMU's yaw rate. Without it a turn at
 /// 1 rad/s smears a wall 10 m away by up to 1 m (0.1 rad × 10 m) and the match
-/// disagrees with the prediction enough to be gated (issue 5: the turns in the
+/// disagrees with the prediction enough to be gated (without it the turns in the
 /// wide halls of Blocco Sud went LOST).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SweepMotion {

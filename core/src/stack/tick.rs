@@ -1,10 +1,10 @@
-//! `Stack::tick`: one 0.1 s step of the whole onboard pipeline (SPEC §2).
+//! `Stack::tick`: one 0.1 s step of the whole onboard pipeline (docs/design.md §2).
 //!
 //! Order inside a tick: localization → perception → tracking → user
 //! selection → costmap → DWA (or a departure turn, `departure.rs`) →
 //! distance controller → supervisor → velocity selector → tether setpoint →
 //! cues. The supervisor runs before the selector
-//! (SPEC lists it after) so that a stop decided this tick also stops the
+//! (docs/design.md §2 lists it after) so that a stop decided this tick also stops the
 //! command of this tick, not the next one.
 
 use super::Stack;

@@ -1,4 +1,4 @@
-//! Spoken-cue engine (SPEC §4.13): turns the robot's progress along the mission
+//! Spoken-cue engine (docs/design.md §4.13): turns the robot's progress along the mission
 //! plan and the supervisor's transitions into cue events, at the profile's
 //! verbosity.
 //!

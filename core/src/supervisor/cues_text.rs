@@ -1,4 +1,4 @@
-//! Phrase tables for the spoken cues (SPEC §4.13), one per language.
+//! Phrase tables for the spoken cues (docs/design.md §4.13), one per language.
 //!
 //! Only English ("en", and any "en-*" tag) is provided. Another language is a
 //! new [`Phrasebook`] impl plus a line in [`phrasebook_for`]; until then other

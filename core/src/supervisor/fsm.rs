@@ -1,4 +1,4 @@
-//! Supervisor FSM (SPEC §4.12 with the thresholds of §4.14; paper §"Supervisor").
+//! Supervisor FSM (docs/design.md §4.12 with the thresholds of §4.14; paper §"Supervisor").
 //!
 //! One [`Supervisor::step`] per tick evaluates the transitions of the paper's
 //! figure from the current state, takes at most one, logs it with a
@@ -115,7 +115,7 @@ pub struct SupervisorInput {
     pub tether_fault: bool,
 }
 
-/// Thresholds of SPEC §4.14 (all configurable).
+/// Thresholds of docs/design.md §4.14 (all configurable).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SupervisorParams {
     /// Reference distance d0 (m), from the profile. Example: 1.5
@@ -141,7 +141,7 @@ pub struct SupervisorParams {
 }
 
 impl Default for SupervisorParams {
-    /// SPEC §4.14 with a blind user's d0 and the example profile's 3 s start.
+    /// docs/design.md §4.14 with a blind user's d0 and the example profile's 3 s start.
     fn default() -> Self {
         Self {
             d0_m: 1.5,
@@ -202,7 +202,7 @@ impl SupervisorParams {
     }
 }
 
-/// Tether mode commanded with the state (SPEC §4.4): constant force while
+/// Tether mode commanded with the state (docs/design.md §4.4): constant force while
 /// moving, reel held while stopped. One type with the tether controller's.
 pub use crate::control::TetherMode;
 

@@ -1,4 +1,4 @@
-//! Human-readable reasons for the supervisor's transitions (SPEC §4.12: "every
+//! Human-readable reasons for the supervisor's transitions (docs/design.md §4.12: "every
 //! transition is logged with its reason"). Kept apart so `fsm.rs` reads as logic.
 
 use super::fsm::{SupervisorInput, SupervisorParams, Transition};

@@ -1,4 +1,4 @@
-//! Supervisor stage of the tick (SPEC §4.11–§4.14): the velocity selector that
+//! Supervisor stage of the tick (docs/design.md §4.11–§4.14): the velocity selector that
 //! fuses the local planner's and the distance controller's references, the
 //! supervisory FSM of the paper (LOST, STOPPED HUMAN, STOPPED ROBOT, LOW SPEED,
 //! CRUISE, transitions T1–T7), the spoken-cue engine and the cue sinks.
@@ -30,7 +30,7 @@ pub use sink::{CueSink, EspeakSink, TextSink};
 
 use serde::{Deserialize, Serialize};
 
-/// The five states of the paper's supervisory FSM (SPEC §4.12).
+/// The five states of the paper's supervisory FSM (docs/design.md §4.12).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub enum SupervisorState {
     /// Localization is poor: stand still until it recovers (T1 in, T2 out).

@@ -1,4 +1,4 @@
-//! Velocity selector (SPEC §4.11, paper §"Velocity Selector"): chooses the
+//! Velocity selector (docs/design.md §4.11, paper §"Velocity Selector"): chooses the
 //! (v_ref, ω_ref) sent to the vehicle from the local planner's (v_dwa, ω_dwa),
 //! the distance controller's v_dist and the supervisor state.
 //!
@@ -12,7 +12,7 @@ use super::SupervisorState;
 /// where the ratio v_ref / v_dwa is numerically meaningless.
 pub const PURE_ROTATION_SPEED_MPS: f64 = 1e-6;
 
-/// The local planner's choice (SPEC §4.10).
+/// The local planner's choice (docs/design.md §4.10).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DwaCommand {
     pub speed_mps: f64,
@@ -38,7 +38,7 @@ impl VelocityCommand {
 ///
 /// - `dwa`: the local planner's command, `None` when it found no viable
 ///   trajectory (then the robot stands still whatever the state).
-/// - `v_dist_mps`: the distance controller's output (unbounded, SPEC §4.3).
+/// - `v_dist_mps`: the distance controller's output (unbounded, docs/design.md §4.3).
 /// - `v_max_mps`: the largest speed the local planner may select.
 ///
 /// **Our reading of the yaw-rate formula.** The paper prints

@@ -1,4 +1,4 @@
-//! Cue sinks (SPEC §4.13): where cue events go. [`TextSink`] collects (and may
+//! Cue sinks (docs/design.md §4.13): where cue events go. [`TextSink`] collects (and may
 //! print) them for the simulator and the TUI; [`EspeakSink`] speaks them on a
 //! robot through `espeak-ng`, without ever blocking the tick.
 

@@ -1,6 +1,6 @@
 //! Optimal rectangular assignment (Hungarian / Kuhn–Munkres with potentials,
 //! O(n²m)), used for track–detection association and for CLEAR MOT matching
-//! (SPEC §4.6).
+//! (docs/design.md §4.6).
 //!
 //! Hand-written rather than a crate: it is ~50 lines, our matrices are at most
 //! a few dozen wide, and we need "forbidden" (gated-out) pairs with the rule

@@ -1,4 +1,4 @@
-//! Constant-velocity Kalman filter for one tracked person (SPEC §4.6).
+//! Constant-velocity Kalman filter for one tracked person (docs/design.md §4.6).
 //!
 //! State `[x, y, vx, vy]` in the map frame (m, m/s). Process noise is the
 //! discrete white-noise acceleration model (Bar-Shalom, "piecewise constant

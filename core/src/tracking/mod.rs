@@ -1,4 +1,4 @@
-//! Tracking and user selection (SPEC §4.6): a multi-target constant-velocity
+//! Tracking and user selection (docs/design.md §4.6): a multi-target constant-velocity
 //! Kalman tracker over perception's human-sized detections, the selection of
 //! the user's track in the ROI behind the robot, and the simulation scores
 //! (user-selection share, user-ID switches, CLEAR MOT).

@@ -1,4 +1,4 @@
-//! Tracking scores in simulation (SPEC §4.6 "Metrics"); the only place that
+//! Tracking scores in simulation (docs/design.md §4.6 "Metrics"); the only place that
 //! sees ground truth.
 //!
 //! - **User selection**: share of ticks (with the user present) where the

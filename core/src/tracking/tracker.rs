@@ -1,4 +1,4 @@
-//! Multi-target tracker over human-sized detections (SPEC §4.6): one
+//! Multi-target tracker over human-sized detections (docs/design.md §4.6): one
 //! constant-velocity Kalman filter per track, χ² gating on the Mahalanobis
 //! distance, optimal (Hungarian) association, tentative births confirmed after
 //! `min_hits` hits, deaths after `max_misses` consecutive misses.

@@ -1,4 +1,4 @@
-//! User-track selection (SPEC §4.6, ROI and d0 from §4.14; paper §"Target
+//! User-track selection (docs/design.md §4.6, ROI and d0 from §4.14; paper §"Target
 //! tracking"): tracks inside a region of interest behind the robot are
 //! candidates; the selected one is the candidate closest to the point d0
 //! behind the robot along its heading.

@@ -1,4 +1,4 @@
-//! Harness of the tracking scenarios through the simulated LiDAR (SPEC §4.5,
+//! Harness of the tracking scenarios through the simulated LiDAR (docs/design.md §4.5,
 //! §4.6, §5): a `SimWorld` in the demo world steps the robot along a straight
 //! stretch (or keeps it standing) with the user on the tether; every scan goes
 //! through the real `Stack::tick` (perception → localization → tracking → user

@@ -1,5 +1,5 @@
 //! The run's channels on one Foxglove `Context`, and the publishing of a tick
-//! onto them (shared by the MCAP file and the live view; SPEC §6). Log times are
+//! onto them (shared by the MCAP file and the live view; docs/design.md §6). Log times are
 //! the tick's `t_s` (simulation or robot time), never the wall clock.
 
 use std::collections::BTreeMap;

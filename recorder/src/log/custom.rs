@@ -1,4 +1,4 @@
-//! Our own channels next to the well-known ones (SPEC §6): `/telemetry`
+//! Our own channels next to the well-known ones (docs/design.md §6): `/telemetry`
 //! (JSON with a JSON Schema, so Foxglove's Plot and Raw Messages panels read
 //! every field by name) and `/fsm/state` (the supervisor state each tick, a
 //! protobuf message from foxglove's `Encode` derive).

@@ -1,4 +1,4 @@
-//! The live view (`--live`, cargo feature `live`; SPEC §6, §8): the run's
+//! The live view (`--live`, cargo feature `live`; docs/design.md §6, §8): the run's
 //! channels served over Foxglove's WebSocket protocol by the foxglove crate's
 //! server, bound to 127.0.0.1:8765 unless told otherwise. Open Foxglove and
 //! connect to `ws://127.0.0.1:8765`.

@@ -1,4 +1,4 @@
-//! The run log as an MCAP file (SPEC §6): a [`TickSink`] that writes every
+//! The run log as an MCAP file (docs/design.md §6): a [`TickSink`] that writes every
 //! tick onto the channels of [`super::channels`], zstd-compressed chunks, with
 //! the mission and profile as an MCAP metadata record named `run`.
 //!

@@ -1,4 +1,4 @@
-//! Run logs (issue 6 item 8; SPEC §6, §8): every tick as MCAP with Foxglove's
+//! Run logs (docs/design.md §6, §8): every tick as MCAP with Foxglove's
 //! well-known schemas, so a run opens in Foxglove (the paper's viewer), and,
 //! behind the `live` feature, the same channels over Foxglove's WebSocket
 //! protocol on 127.0.0.1.

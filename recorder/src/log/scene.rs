@@ -1,4 +1,4 @@
-//! Scene entities for Foxglove's 3D panel (SPEC §6): tracks, the mission and
+//! Scene entities for Foxglove's 3D panel (docs/design.md §6): tracks, the mission and
 //! local plans, and the simulated people, as `SceneUpdate`s in the map frame.
 //!
 //! Tracks and people are replaced wholesale every tick (a delete-all before the

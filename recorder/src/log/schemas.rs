@@ -1,4 +1,4 @@
-//! Our types as Foxglove's well-known messages (SPEC §6): poses, transforms,
+//! Our types as Foxglove's well-known messages (docs/design.md §6): poses, transforms,
 //! point clouds, the navigability grid and log lines. Pure conversions, no I/O;
 //! the scene entities (tracks, plans, people) are in [`super::scene`].
 //!

@@ -1,5 +1,5 @@
 //! From accepted poses to the recorded edge(s): decimation, Douglas–Peucker,
-//! snapping the ends, cue stations and metadata (SPEC §3 "Route graph", §4.8).
+//! snapping the ends, cue stations and metadata (docs/design.md §3 "Route graph", §4.8).
 
 use budde_core::geom::Vec2;
 use budde_core::planning::routes::{CueAnnotation, LocalizationQuality, cues_value};

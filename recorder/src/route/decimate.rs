@@ -1,5 +1,5 @@
 //! Decimation of the accepted pose stream by travelled distance and heading
-//! change (SPEC §4.8: routes are recorded by driving), before simplification.
+//! change (docs/design.md §4.8: routes are recorded by driving), before simplification.
 
 use budde_core::geom::{Pose2, wrap_angle};
 

@@ -1,4 +1,4 @@
-//! What re-recording an edge changes (issue 7 item 1): lengths and the
+//! What re-recording an edge changes: lengths and the
 //! Hausdorff distance between the old and new polylines, shown to the
 //! technician before the old edge is replaced.
 

@@ -1,4 +1,4 @@
-//! Errors of the route recorder (SPEC §3 "Route graph", §4.8).
+//! Errors of the route recorder (docs/design.md §3 "Route graph", §4.8).
 
 use budde_core::planning::routes::RouteError;
 

@@ -1,4 +1,4 @@
-//! The crash journal of a recording (issue 7 item 1): every accepted pose, cue
+//! The crash journal of a recording: every accepted pose, cue
 //! and environment change is appended to `<routes>.journal` as one JSON line
 //! and flushed, so a recording cut off mid-way (process killed, robot
 //! rebooted) can be replayed into the same edge.

@@ -1,4 +1,4 @@
-//! Route recording by driving (issue 7 item 1; SPEC §3 "Route graph", §4.8).
+//! Route recording by driving (docs/design.md §3 "Route graph", §4.8).
 //!
 //! The flow: [`RecordingSession::start`] → [`RecordingSession::push_pose`]
 //! per localized pose (journaled to `<routes>.journal`), [`annotate`] for

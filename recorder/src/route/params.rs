@@ -1,4 +1,4 @@
-//! Recorder parameters and the choice of the edge's end nodes (SPEC §4.8).
+//! Recorder parameters and the choice of the edge's end nodes (docs/design.md §4.8).
 
 use serde::{Deserialize, Serialize};
 

@@ -1,4 +1,4 @@
-//! Teleop scripts from drawn edges (issue 7: re-recording the demo routes):
+//! Teleop scripts from drawn edges (for re-recording the demo routes):
 //! a technician's hands as a pure pursuit. The simulated robot is driven
 //! along a drawn polyline by a pure-pursuit controller steering on what the
 //! technician sees (the true pose; the localizer is not involved), and the

@@ -1,4 +1,4 @@
-//! A recording session (issue 7 item 1; SPEC §4.8): the technician drives the
+//! A recording session (docs/design.md §4.8): the technician drives the
 //! robot along a corridor while localized poses stream in; the session gates
 //! them (NaN, time going backwards, localization jumps), journals the accepted
 //! ones, takes cue annotations and builds the edge(s) on [`finish`].

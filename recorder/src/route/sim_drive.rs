@@ -1,4 +1,4 @@
-//! Recording through the simulated robot (issue 7; SPEC §3 "Route graph",
+//! Recording through the simulated robot (docs/design.md §3 "Route graph",
 //! §4.8, §5): the technician's velocity commands (a teleop script or the
 //! TUI's keys) drive `SimWorld` — the robot file's dynamics, its sensors with
 //! noise, the guided user on the tether, no crowd — and the recorder gets the

@@ -1,5 +1,5 @@
 //! Choosing the recorded edge's end nodes: snapping to existing POIs and
-//! junctions within the snap radius, or new named nodes (SPEC §3 "Route graph").
+//! junctions within the snap radius, or new named nodes (docs/design.md §3 "Route graph").
 
 use budde_core::geom::Vec2;
 use budde_core::planning::routes::RouteGraph;

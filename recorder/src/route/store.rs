@@ -1,4 +1,4 @@
-//! The routes file as a store of recordings (issue 7 item 1): atomic commits,
+//! The routes file as a store of recordings: atomic commits,
 //! re-recording diffs with confirmation, journal clean-up and undo.
 
 use std::path::{Path, PathBuf};

@@ -1,4 +1,4 @@
-//! Teleop scripts for `budde record --script FILE` (issue 7 item 1): where a
+//! Teleop scripts for `budde record --script FILE`: where a
 //! recording starts and ends and the velocity commands that drive it, in TOML
 //! with a committed JSON Schema (`schemas/teleop.schema.json`). Also a
 //! kinematic unicycle integrator that turns a script into poses, kept as the
@@ -13,9 +13,9 @@ use serde::{Deserialize, Serialize};
 
 use super::{EndPoint, RecorderError, StartPoint};
 
-/// Largest |v| a script may command, m/s (the guiding speed cap, SPEC §4.14).
+/// Largest |v| a script may command, m/s (the guiding speed cap, docs/design.md §4.14).
 pub const MAX_SCRIPT_SPEED_MPS: f64 = 1.5;
-/// Largest |omega| a script may command, rad/s (the yaw rate cap, SPEC §4.14).
+/// Largest |omega| a script may command, rad/s (the yaw rate cap, docs/design.md §4.14).
 pub const MAX_SCRIPT_YAW_RATE_RPS: f64 = 1.0;
 
 /// The longest drive a script may describe, s: an hour, far beyond any route

@@ -1,4 +1,4 @@
-//! The home screen (SPEC §3 "Every file is validated…"): the site, missions,
+//! The home screen (docs/design.md §3 "Every file is validated…"): the site, missions,
 //! profiles and robots of the `maps/` and `missions/` trees with their
 //! validation status, and the selected file's diagnostics as
 //! `file:line:col code message`, the offending line and the help.

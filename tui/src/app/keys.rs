@@ -1,4 +1,4 @@
-//! The key-binding table (STYLE.md "TUI", gitui/yazi style): every binding is
+//! The key-binding table (docs/style.md "TUI", gitui/yazi style): every binding is
 //! data — keys, the scope it works in, the command, a short label for the key
 //! bar and a description for the `?` overlay — so the bar, the help and the
 //! dispatch in `App::handle_key` all read the same list and cannot drift.

@@ -1,4 +1,4 @@
-//! The map view (SPEC §3 "Maps", "Route graph"): the navigability map as
+//! The map view (docs/design.md §3 "Maps", "Route graph"): the navigability map as
 //! Braille dots, the route graph with POI labels, the selected mission's
 //! planned path, and while running the robot (with heading), the user,
 //! pedestrians, tracks and the local plan; the POI editor's outlines. Pan,

@@ -1,10 +1,10 @@
-//! The technician's terminal UI (issue 7 items 2–3; SPEC §1–§3), shaped as
+//! The technician's terminal UI (docs/design.md §1–§3), shaped as
 //! ratatui's examples: [`App`] state with a [`Mode`], [`App::handle_key`]
 //! dispatching through the key table ([`keys`]), [`App::tick`] advancing a
 //! run or a recording by a number of steps (the event loop in [`terminal`]
 //! owns wall time, so the state logic stays deterministic), and
 //! `impl Widget for &App` drawing the current screen. Setting up a site
-//! (issue 13 item 11) adds the new-site form ([`site_form`]), the POI editor
+//! (docs/site-setup.md) adds the new-site form ([`site_form`]), the POI editor
 //! ([`poi_edit`]) and guided recording ([`guided`]), on `crate::setup` and
 //! the recorder's pilot as the command line is.
 

@@ -1,4 +1,4 @@
-//! The profile form (SPEC §3 "Profiles", §4.14): create or edit a guidance
+//! The profile form (docs/design.md §3 "Profiles", §4.14): create or edit a guidance
 //! profile field by field, validated as you type with the same checks as
 //! `budde validate` (parse with [`Source`], [`check_profile`], and against
 //! the robot when there is one), written with `toml_edit` into the existing
@@ -50,9 +50,9 @@ pub const FIELDS: [FieldSpec; 9] = [
     f("language", "", true, "cue language, e.g. en"),
 ];
 
-/// A new profile starts from the blind defaults (SPEC §4.14).
+/// A new profile starts from the blind defaults (docs/design.md §4.14).
 const TEMPLATE: &str = r#"#:schema ../../schemas/profile.schema.json
-# A guidance profile (SPEC §3 "Profiles"), started from the blind defaults.
+# A guidance profile (docs/design.md §3 "Profiles"), started from the blind defaults.
 name = "new-profile"
 vision = "blind"            # blind or low-vision
 d0_m = 1.5                  # robot–user distance along the path
@@ -245,7 +245,7 @@ impl ProfileForm {
             std::fs::create_dir_all(dir)
                 .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         }
-        std::fs::write(&self.path, self.text())
+        budde_core::atomic_write::write_atomic(&self.path, self.text().as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", self.path.display()))?;
         self.is_new = false;
         Ok(self.path.clone())

@@ -1,4 +1,4 @@
-//! Record mode (issue 7 item 3; SPEC §3 "Route graph", §4.8): teach a route
+//! Record mode (docs/design.md §3 "Route graph", §4.8): teach a route
 //! by driving. The robot is teleoperated with the keys through a
 //! [`TeleopSource`] (in `budde tui`: the simulated robot, localized from its
 //! sensors); every localized pose it reports goes into a journaled

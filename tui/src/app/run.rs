@@ -1,4 +1,4 @@
-//! Run mode (issue 7 item 2; SPEC §1 "dry run", §6): choose a mission and a
+//! Run mode (docs/design.md §1 "dry run", §6): choose a mission and a
 //! profile, start a dry run through the [`Launcher`](super::source::Launcher),
 //! and watch it: FSM state and the last transition's reason, remaining
 //! distance, speed, sparklines of robot–user distance, robot speed and handle
@@ -24,7 +24,7 @@ use std::collections::VecDeque;
 pub const HISTORY_S: f64 = 30.0;
 /// The run map starts 40 m across, following the robot.
 const RUN_VIEW_HALF_WIDTH_M: f64 = 20.0;
-/// The stack ticks at 10 Hz (SPEC §2).
+/// The stack ticks at 10 Hz (docs/design.md §2).
 pub const TICK_RATE_HZ: f64 = 10.0;
 
 /// Simulation speed.

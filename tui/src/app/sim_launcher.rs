@@ -1,4 +1,4 @@
-//! The simulator behind the TUI (issue 7 items 2–3; SPEC §2, §5): dry runs
+//! The simulator behind the TUI (docs/design.md §2, §5): dry runs
 //! of the real stack in `SimWorld` ([`SimRun`]) and record mode's teleop
 //! driving the simulated robot, localized from its sensors
 //! (`budde_recorder::route::SimTeleop`), and guided recordings by the pilot

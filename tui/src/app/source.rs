@@ -1,4 +1,4 @@
-//! The boundary between the TUI and what it drives (issue 7 items 2–3): a dry
+//! The boundary between the TUI and what it drives: a dry
 //! run in progress ([`RunSource`]) and the robot driven by keys while
 //! recording ([`TeleopSource`]). The simulator implements them
 //! (`super::sim_launcher`); [`ScriptedRun`] and [`UnicycleTeleop`] are the

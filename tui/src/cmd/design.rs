@@ -1,5 +1,5 @@
-//! `budde design --robot FILE [--q a,b,c,d] [--r r] [--json] [--write]` (issue 3
-//! item 3): the robust H2 design of SPEC §4.2 for the robot's model.
+//! `budde design --robot FILE [--q a,b,c,d] [--r r] [--json] [--write]`:
+//! the robust H2 design of docs/design.md §4.2 for the robot's model.
 
 use budde_core::config::{Robot, Source};
 use budde_core::control::{DesignError, Weights, design, model_sha256, write_gains};
@@ -79,8 +79,7 @@ pub fn run(robot: &Path, q: Option<Vec<f64>>, r: Option<f64>, json: bool, write:
                 return ExitCode::from(1);
             }
         };
-        let tmp = robot.with_extension("toml.tmp");
-        if let Err(e) = std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, robot)) {
+        if let Err(e) = budde_core::atomic_write::write_atomic(robot, text.as_bytes()) {
             eprintln!("error: cannot write {}: {e}", robot.display());
             return ExitCode::FAILURE;
         }

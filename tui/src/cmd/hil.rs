@@ -202,11 +202,9 @@ pub fn hil(args: &HilArgs) -> ExitCode {
     let text = hardware_toml(twin.ports(), &robot_name, &relative_path(&folder, &dbc));
     // Written whole, then renamed, so a drive that waits for the file never
     // reads half of it.
-    let tmp = out_abs.with_extension("toml.part");
-    if let Err(e) = std::fs::create_dir_all(&folder)
-        .and_then(|()| std::fs::write(&tmp, &text))
-        .and_then(|()| std::fs::rename(&tmp, &out_abs))
-    {
+    if let Err(e) = std::fs::create_dir_all(&folder).and_then(|()| {
+        budde_core::atomic_write::write_atomic(&out_abs, text.as_bytes()).map_err(Into::into)
+    }) {
         eprintln!("error: cannot write {}: {e}", out.display());
         return ExitCode::from(1);
     }

@@ -1,4 +1,4 @@
-//! `budde run --live [ADDR]` (SPEC §6, §8): the run's channels — the same as
+//! `budde run --live [ADDR]` (docs/design.md §6, §8): the run's channels — the same as
 //! `--mcap` writes — served over Foxglove's WebSocket protocol while the run
 //! goes, on 127.0.0.1:8765 unless the user names another address. The server
 //! is the recorder's [`LiveView`](budde_recorder::log::LiveView), compiled in

@@ -1,5 +1,5 @@
 //! `budde sim localize --mission FILE [--seed N] [--crowd none|nominal|dense]
-//! [--max-distance M] [--json]` (issue 5; SPEC §4.7, §5): drives the robot
+//! [--max-distance M] [--json]` (docs/design.md §4.7, §5): drives the robot
 //! along the mission's path in the simulator, as a technician would, while the
 //! stack's localization estimates its pose from the sensors; prints the
 //! report. Exit 0 when the bar is met, 3 when not, 1 on bad input.

@@ -1,6 +1,6 @@
 //! `budde perceive --range-image FILE --meta FILE.json [--json] [--labels-out FILE]
 //! [--repeat N]` and
-//! `budde sim scan --site DIR --at X,Y,YAW [--people X,Y;…] [--json]` (issue 4):
+//! `budde sim scan --site DIR --at X,Y,YAW [--people X,Y;…] [--json]`:
 //! the perception pipeline on a range image from elsewhere, or on one scan of
 //! the simulated RS16 in a site's world, with per-stage times and clusters.
 
@@ -188,7 +188,7 @@ pub fn perceive(args: &PerceiveArgs) -> ExitCode {
         let mut labels = p.pixel_labels(&out);
         labels.resize(image.rows * image.cols, 0);
         let bytes: Vec<u8> = labels.iter().flat_map(|l| l.to_le_bytes()).collect();
-        if let Err(e) = std::fs::write(path, &bytes) {
+        if let Err(e) = budde_core::atomic_write::write_atomic(path, &bytes) {
             eprintln!("error: cannot write {}: {e}", path.display());
             return ExitCode::from(1);
         }

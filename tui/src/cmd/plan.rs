@@ -1,4 +1,4 @@
-//! `budde plan <mission.toml> [--profile P] [--json]` (issue 2 item 7): the
+//! `budde plan <mission.toml> [--profile P] [--json]`: the
 //! legs with their node sequences and lengths, the total length and the
 //! expected duration at the profile's speed cap.
 

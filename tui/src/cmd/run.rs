@@ -1,6 +1,6 @@
 //! `budde run <mission.toml> [--profile P] [--sim] [--seed N] [--scenario FILE]
-//! [--json] [--mcap FILE] [--realtime] [--live [ADDR]] [--fast]` (issue 6
-//! item 6, SPEC §6): a dry run in the simulator (the default until hardware
+//! [--json] [--mcap FILE] [--realtime] [--live [ADDR]] [--fast]`
+//! (docs/design.md §6): a dry run in the simulator (the default until hardware
 //! drivers exist), optionally served live to Foxglove (see [`super::live`]). Exit 0 when the
 //! mission was completed, 3 when it ended stopped or aborted, 1 on bad input.
 

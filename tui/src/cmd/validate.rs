@@ -1,4 +1,4 @@
-//! `budde validate [PATH...] [--json]` (issue 2 item 6). Exit 0 valid (warnings
+//! `budde validate [PATH...] [--json]`. Exit 0 valid (warnings
 //! allowed), 1 invalid, 2 usage or I/O.
 
 use crate::render::{render, shown, shown_message};

@@ -1,4 +1,4 @@
-//! Route clearance (issue 2 item 6): every edge, swept with the robot's
+//! Route clearance (docs/clearance.md): every edge, swept with the robot's
 //! footprint plus a margin along its heading, must stay on navigable cells of
 //! the site's navigability map. Stairs and grass are not navigable there.
 

@@ -1,5 +1,5 @@
 //! Checks of numbers inside one file, and of a profile against the robot that
-//! will guide with it (SPEC §4.14 limits, issue 2 item 6).
+//! will guide with it (docs/design.md §4.14 limits).
 
 use crate::config::diagnostic::Diagnostic;
 use crate::config::rules::{self, Bound, Broken, Violation};
@@ -81,7 +81,7 @@ fn rule_diagnostic(src: &Source, v: &Violation) -> Diagnostic {
         ),
         ("controller.k5", Broken::NotBelow) => src
             .error_at(&key, "robot::k5-sign", format!("k5 must be negative, found {value}"))
-            .with_help("k5 has the sign of k2 (SPEC §4.3): a positive k5 makes the integrator destabilising"),
+            .with_help("k5 has the sign of k2 (docs/design.md §4.3): a positive k5 makes the integrator destabilising"),
         ("stops", Broken::TooFew { .. }) => src
             .error_at(&key, "mission::empty-stops", "a mission needs at least one stop")
             .with_help("add a `[[stops]]` table with `poi = \"…\"`"),

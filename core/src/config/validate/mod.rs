@@ -1,4 +1,4 @@
-//! `budde validate` (issue 2 item 6): schema, references, reachability, route
+//! `budde validate`: schema, references, reachability, route
 //! clearance, profile against robot limits, and warnings for suspicious values.
 //! Every finding is a [`Diagnostic`] with file, line and column.
 

@@ -1,4 +1,4 @@
-//! Checks of a robot file (SPEC §4.1–§4.4, §4.14).
+//! Checks of a robot file (docs/design.md §4.1–§4.4, §4.14).
 
 use super::limits::check_rules;
 use crate::config::diagnostic::Diagnostic;

@@ -1,4 +1,4 @@
-//! RoboSense RS16 packet driver (SPEC §4.5): the MSOP/DIFOP byte layout, the
+//! RoboSense RS16 packet driver (docs/design.md §4.5): the MSOP/DIFOP byte layout, the
 //! simulator's encoder and the decoder into a [`RangeImage`](super::RangeImage).
 //!
 //! Layout as in RoboSense's `rs_driver` (`decoder_RS16.hpp`): multi-byte fields

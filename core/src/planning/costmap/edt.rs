@@ -1,7 +1,7 @@
 //! Exact squared Euclidean distance transform on a grid (Felzenszwalb &
 //! Huttenlocher, "Distance Transforms of Sampled Functions", 2012): one pass
 //! down the columns, one along the rows, each the lower envelope of parabolas.
-//! Used by the inflation layer (SPEC §4.9) instead of stamping a kernel around
+//! Used by the inflation layer (docs/design.md §4.9) instead of stamping a kernel around
 //! every obstacle cell, which is too slow at 0.05 m.
 //!
 //! The row pass runs in integers: on a binary image every parabola has an

@@ -1,4 +1,4 @@
-//! The local costmap (SPEC §4.9): a robot-centred rolling grid in the map frame
+//! The local costmap (docs/design.md §4.9): a robot-centred rolling grid in the map frame
 //! with Nav2's cost values. Layers, combined on every [`Costmap::update`]:
 //!
 //! - **static**: the navigability map under the window (occupied → LETHAL;

@@ -1,4 +1,4 @@
-//! Costmap parameters (SPEC §4.9, defaults §4.14) and their validation.
+//! Costmap parameters (docs/design.md §4.9, defaults §4.14) and their validation.
 
 /// Parameters of the rolling costmap.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,7 +50,7 @@ impl Default for CostmapParams {
 }
 
 impl CostmapParams {
-    /// SPEC §4.14 defaults with the inscribed radius of a footprint `width_m` wide.
+    /// docs/design.md §4.14 defaults with the inscribed radius of a footprint `width_m` wide.
     pub fn for_footprint_width(width_m: f64) -> Self {
         CostmapParams {
             size_m: 10.0,

@@ -1,4 +1,4 @@
-//! Ray clearing of the obstacle layer (SPEC §4.9): every cell on the free ray
+//! Ray clearing of the obstacle layer (docs/design.md §4.9): every cell on the free ray
 //! from the sensor to a return (or to the max range) is cleared, each ray end
 //! cell traced once per update.
 //!

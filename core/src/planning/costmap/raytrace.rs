@@ -1,5 +1,5 @@
 //! Bresenham ray tracing over the rolling window, used by the obstacle layer
-//! to clear cells seen free between the LiDAR and each return (SPEC §4.9).
+//! to clear cells seen free between the LiDAR and each return (docs/design.md §4.9).
 
 /// Visits the cells of the integer line from `(x0, y0)` to `(x1, y1)`, the end
 /// cell excluded (it holds the return itself), calling `visit` for those inside

@@ -1,4 +1,4 @@
-//! The costmap's static layer (SPEC §4.9): the navigability map read under
+//! The costmap's static layer (docs/design.md §4.9): the navigability map read under
 //! the window, one cost per cell centre (occupied → LETHAL; unknown, the band
 //! between the thresholds and off the map → the unknown cost; free → FREE).
 

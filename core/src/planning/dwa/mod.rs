@@ -1,4 +1,4 @@
-//! The modified Dynamic Window Approach local planner (SPEC §4.10, defaults
+//! The modified Dynamic Window Approach local planner (docs/design.md §4.10, defaults
 //! §4.14). Samples (v, ω) in the dynamic window, forward-simulates each at
 //! constant (v, ω) over the horizon (exact arcs), rejects trajectories whose
 //! footprint touches a blocked cell (`docs/clearance.md`: a wall, or the

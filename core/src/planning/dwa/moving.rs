@@ -1,5 +1,5 @@
-//! People the tracker sees moving, as the DWA's time-indexed obstacles (SPEC
-//! §4.10 checks the footprint against the costmap, which only holds where
+//! People the tracker sees moving, as the DWA's time-indexed obstacles
+//! (docs/design.md §4.10 checks the footprint against the costmap, which only holds where
 //! people are now; a person walking head-on closes the gap at the sum of both
 //! speeds, so the check must also ask where they will be when the robot gets
 //! there).

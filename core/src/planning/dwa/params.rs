@@ -1,4 +1,4 @@
-//! DWA parameters (SPEC §4.10, defaults §4.14 and the robot's limits).
+//! DWA parameters (docs/design.md §4.10, defaults §4.14 and the robot's limits).
 
 /// Parameters of the modified DWA.
 #[derive(Debug, Clone, PartialEq)]

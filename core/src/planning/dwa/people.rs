@@ -1,5 +1,5 @@
-//! The cheap rejection of walking people in the DWA's scoring loop (SPEC
-//! §4.10, our [`MovingObstacle`] addition): most people in a hall are too far
+//! The cheap rejection of walking people in the DWA's scoring loop
+//! (docs/design.md §4.10, our [`MovingObstacle`] addition): most people in a hall are too far
 //! from anything the window can reach to touch the footprint or to cost, and
 //! the exact gap (a rotation and a square root per person and step) is then
 //! wasted work.

@@ -1,4 +1,4 @@
-//! The dynamic window (SPEC §4.10): the (v, ω) reachable within one control
+//! The dynamic window (docs/design.md §4.10): the (v, ω) reachable within one control
 //! period from the current (v, ω) under the acceleration limits, intersected
 //! with the admissible box [0, v_max] × [−ω_max, ω_max].
 

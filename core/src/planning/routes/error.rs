@@ -1,4 +1,4 @@
-//! Errors and warnings of the route graph (SPEC §3 "Route graph"): each has a
+//! Errors and warnings of the route graph (docs/design.md §3 "Route graph"): each has a
 //! stable code (`routes::…`) and, when it comes from a file, the file, 1-based
 //! line and column (and byte offset, for a miette span) of the offending text.
 

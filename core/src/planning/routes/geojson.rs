@@ -1,4 +1,4 @@
-//! Reading Nav2 Route Server GeoJSON (SPEC §3 "Route graph").
+//! Reading Nav2 Route Server GeoJSON (docs/design.md §3 "Route graph").
 //!
 //! Follows Nav2's `nav2_route` loader: Point features are nodes; LineString and
 //! MultiLineString features are edges. Unlike Nav2 (which draws an edge as the

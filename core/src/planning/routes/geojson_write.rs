@@ -1,4 +1,4 @@
-//! Writing Nav2 Route Server GeoJSON (SPEC §3 "Route graph"): pretty JSON
+//! Writing Nav2 Route Server GeoJSON (docs/design.md §3 "Route graph"): pretty JSON
 //! with Nav2's 4-space indent, `type` first and `features` last, each
 //! feature's ids first, then its kept properties; atomic save.
 
@@ -12,7 +12,8 @@ use super::{EdgeGeometryKind, RouteEdge, RouteGraph, RouteNode};
 use crate::geom::Vec2;
 
 impl RouteGraph {
-    /// Writes the graph atomically (temporary file in the same directory, then rename).
+    /// Writes the graph atomically (`crate::atomic_write`: a temporary file in the
+    /// same folder, fsynced, renamed, the folder fsynced).
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), RouteError> {
         let path = path.as_ref();
         let io = |action, e: std::io::Error| RouteError::Io {
@@ -20,22 +21,12 @@ impl RouteGraph {
             action,
             message: e.to_string(),
         };
-        let file_name = path
-            .file_name()
-            .map_or_else(|| "routes".into(), |n| n.to_string_lossy().into_owned());
-        let tmp = path.with_file_name(format!(".{file_name}.tmp"));
-        // Flushed to disk before the rename, so a power cut leaves the old or the new file.
-        let write = || -> std::io::Result<()> {
-            use std::io::Write;
-            let mut file = std::fs::File::create(&tmp)?;
-            file.write_all(self.to_string().as_bytes())?;
-            file.sync_all()
-        };
-        write().map_err(|e| io("write", e))?;
-        std::fs::rename(&tmp, path).map_err(|e| {
-            // Best effort: do not leave the temporary file behind.
-            let _ = std::fs::remove_file(&tmp);
-            io("rename into place", e)
+        crate::atomic_write::write_atomic(path, self.to_string().as_bytes()).map_err(|e| {
+            let action = match &e {
+                crate::atomic_write::AtomicWriteError::Io { action, .. } => *action,
+                crate::atomic_write::AtomicWriteError::Injected(_) => "write",
+            };
+            io(action, e.into())
         })
     }
 

@@ -2,7 +2,7 @@
 //! FeatureCollection, the byte offsets of the text a structural error should
 //! point at (the feature, its `geometry`, its `properties.id`, `startid`,
 //! `endid` and each `properties.metadata.<key>`). serde_json's `Value` keeps no
-//! positions, so errors found after parsing are located with this (SPEC §3:
+//! positions, so errors found after parsing are located with this (docs/design.md §3:
 //! every error names file, line and column).
 //!
 //! It assumes the text is valid JSON (it runs after serde_json accepted it) and

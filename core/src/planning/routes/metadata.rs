@@ -1,4 +1,4 @@
-//! Typed views of OUR metadata inside Nav2 Route Server properties (SPEC §3;
+//! Typed views of OUR metadata inside Nav2 Route Server properties (docs/design.md §3;
 //! the stored shapes and why: `docs/route-graph-format.md`).
 //!
 //! Nav2 keeps arbitrary `metadata` objects on nodes and edges; we store ours

@@ -1,4 +1,4 @@
-//! The route graph (SPEC §3 "Route graph", §4.8): POIs and junctions joined by
+//! The route graph (docs/design.md §3 "Route graph", §4.8): POIs and junctions joined by
 //! recorded, directional edges, stored as a Nav2 Route Server GeoJSON file.
 //!
 //! - Nodes are Point features with `properties.id`; edges are LineString (or

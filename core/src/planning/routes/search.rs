@@ -1,4 +1,4 @@
-//! Shortest paths and reachability on the route graph (SPEC §4.8). Edges are
+//! Shortest paths and reachability on the route graph (docs/design.md §4.8). Edges are
 //! directional and weighted by their polyline length (not Nav2's `cost`).
 
 use petgraph::algo::astar;

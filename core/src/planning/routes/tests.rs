@@ -520,7 +520,7 @@ proptest! {
 
 /// A graph of more features than the limit is refused from a count on the
 /// text, before any feature is parsed, at the first feature beyond it; one
-/// at the limit loads (issue 16: a million nodes took 30 s and 2.5 GB).
+/// at the limit loads (before the limit, a million nodes took 30 s and 2.5 GB).
 #[test]
 fn a_graph_beyond_the_feature_limit_is_refused_where_it_crosses_it() {
     let limit = crate::limits::MAX_ROUTE_FEATURES;

@@ -50,9 +50,9 @@ fn valid_name(name: &str) -> bool {
 }
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), FloorError> {
-    std::fs::write(path, bytes).map_err(|source| FloorError::Io {
-        path: path.to_path_buf(),
-        source,
+    crate::atomic_write::write_atomic(path, bytes).map_err(|e| FloorError::Io {
+        path: e.path().unwrap_or(path).to_path_buf(),
+        source: e.into(),
     })
 }
 

@@ -1,4 +1,4 @@
-//! The simulated people (SPEC §5): the guided user held by the tether
+//! The simulated people (docs/design.md §5): the guided user held by the tether
 //! (`user.rs`), the crowd and the scripted actors (`pedestrians.rs`), and the
 //! Helbing-style social force they all use to avoid walls and each other
 //! (`social.rs`).

@@ -1,4 +1,4 @@
-//! Pedestrians (SPEC §5): Poisson flows from the world's `crowd.flows` (spawn in
+//! Pedestrians (docs/design.md §5): Poisson flows from the world's `crowd.flows` (spawn in
 //! the `from` box, walk to a random point of the `to` box, vanish), wanderers
 //! between random visible goals inside their `area`, and the scenario's scripted
 //! actors: side-by-side walkers, crossers, blockers and touchers. All avoid each

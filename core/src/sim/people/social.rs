@@ -1,4 +1,4 @@
-//! Helbing–Molnár social force (SPEC §5): relaxation towards a desired velocity
+//! Helbing–Molnár social force (docs/design.md §5): relaxation towards a desired velocity
 //! plus exponential repulsion from other bodies and from walls, and a hard
 //! wall constraint so nobody is ever pushed through a solid.
 

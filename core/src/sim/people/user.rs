@@ -1,4 +1,4 @@
-//! The guided user (SPEC §5): held by the tether, with per-user variability
+//! The guided user (docs/design.md §5): held by the tether, with per-user variability
 //! drawn from the seed. Blind (model ours): walks towards the handle at their
 //! own preferred pace while it pulls (v_pref·clamp(F/F_ref, 0, 1.3), felt a
 //! reaction delay ago), but never closes in on the robot faster than it draws
@@ -66,7 +66,7 @@ const DISTANCE_GAIN_PER_S: f64 = 0.8;
 const LOW_VISION_STOPPED_MPS: f64 = 0.05;
 /// Centre distance a low-vision user keeps to a stopped robot, m (a 0.35 m gap).
 const LOW_VISION_STOP_DISTANCE_M: f64 = 0.9;
-/// The blind user's speed over the preferred speed at most (SPEC brief: 1.3).
+/// The blind user's speed over the preferred speed at most (ours; docs/design.md §5 describes the guided user: 1.3).
 const FORCE_SPEED_CAP: f64 = 1.3;
 /// A blind user does not close in on the robot nearer than this while it
 /// moves, m: nearer, the elastic cable (0.5 m rest length, attached 0.3 m

@@ -1,4 +1,4 @@
-//! What the simulated world shows (SPEC §5): the stack's [`Inputs`] from the
+//! What the simulated world shows (docs/design.md §5): the stack's [`Inputs`] from the
 //! sensors after each step, the people the LiDAR sees, the contacts and the
 //! ground truth used only for scoring.
 
