@@ -1,6 +1,12 @@
-//! Small planar geometry shared by every stage: poses and points in the map frame.
+//! The geometry kernel shared by every stage: poses and points in the map
+//! frame, segment distance and the even-odd polygon test (here), the convex
+//! hull (`hull`) and WGS-84 ↔ ECEF (`wgs84`). Perception, the simulator, the
+//! costmap, localization and the recorder use these copies, not their own.
 
 use serde::{Deserialize, Serialize};
+
+pub mod hull;
+pub mod wgs84;
 
 /// A point or vector in the plane, metres.
 pub type Vec2 = nalgebra::Vector2<f64>;
@@ -70,6 +76,12 @@ impl ToParent {
 
 /// Distance from a point to segment `a`–`b` (to `a` if the segment is a point).
 pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
+    (p - closest_on_segment(p, a, b).0).norm()
+}
+
+/// The point of segment `a`–`b` closest to `p` and its parameter in [0, 1]
+/// (`a` and 0 if the segment is a point).
+pub fn closest_on_segment(p: Vec2, a: Vec2, b: Vec2) -> (Vec2, f64) {
     let e = b - a;
     let len_sq = e.norm_squared();
     let s = if len_sq > 0.0 {
@@ -77,7 +89,26 @@ pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
     } else {
         0.0
     };
-    (p - (a + e * s)).norm()
+    (a + e * s, s)
+}
+
+/// Whether `p` lies inside the polygon `verts` (even-odd rule; points on the
+/// boundary may go either way).
+pub fn point_in_polygon(p: Vec2, verts: &[Vec2]) -> bool {
+    let mut inside = false;
+    let n = verts.len();
+    let mut j = n.wrapping_sub(1);
+    for i in 0..n {
+        let (a, b) = (verts[i], verts[j]);
+        if (a.y > p.y) != (b.y > p.y) {
+            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if p.x < x {
+                inside = !inside;
+            }
+        }
+        j = i;
+    }
+    inside
 }
 
 /// Wraps an angle to (-π, π].

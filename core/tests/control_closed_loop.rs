@@ -107,8 +107,9 @@ fn b_walking_user_noisy_estimate_bounded_error() {
     }
 }
 
-#[test]
-fn c_biased_estimate_controller_two_has_smaller_error() {
+/// Test (c)'s steady errors, measured and by closed form:
+/// (C1, C1 closed form, C2, C2 closed form), metres.
+fn biased_errors() -> (f64, f64, f64, f64) {
     let g = gains();
     let [k1, k2, k3, _] = g.k;
     let bias = 0.1;
@@ -131,16 +132,18 @@ fn c_biased_estimate_controller_two_has_smaller_error() {
     let i_limit = V_MAX_MPS / (3.0 * g.k5.abs());
     let i_sat = i_needed.clamp(-i_limit, i_limit);
     let e2_ref = (bias * (k1 + k3) - g.k5 * i_sat) / k2;
+    (e1, e1_ref, e2, e2_ref)
+}
+
+#[test]
+fn c_biased_estimate_controller_two_has_smaller_error() {
+    let (e1, e1_ref, e2, e2_ref) = biased_errors();
     println!(
         "(c) steady error: C1 {e1:.4} m (closed form {e1_ref:.4}), C2 {e2:.4} m (closed form {e2_ref:.4})"
     );
     assert!((e1 - e1_ref).abs() < 1e-3, "C1 {e1} vs {e1_ref}");
     assert!((e2 - e2_ref).abs() < 1e-3, "C2 {e2} vs {e2_ref}");
     assert!(e2.abs() < e1.abs());
-    for (kind, tr) in [("One", &tr1), ("Two", &tr2)] {
-        let m = step_metrics(&tr.t_s, &tr.d_m, 1.5, 1.5, 0.0, 120.0);
-        println!("(c) {kind}: RMS {:.3} m", m.rms_error);
-    }
 }
 
 #[test]
@@ -175,7 +178,7 @@ fn noise_through_mode_switching_biases_controller_one_only() {
 }
 
 #[test]
-fn report_helper_prints_the_readme_table() {
+fn report_helper_rows_agree_with_the_tests() {
     let rows =
         budde_core::control::closed_loop::controller_report(gains(), TS_S, V_MAX_MPS).unwrap();
     assert_eq!(rows.len(), 6);
@@ -201,4 +204,74 @@ fn report_helper_prints_the_readme_table() {
     assert!(rows[0].final_error_m.abs() < 0.02 && rows[1].final_error_m.abs() < 0.02);
     // (c) Controller 2 beats Controller 1 on the steady error.
     assert!(rows[5].final_error_m.abs() < rows[4].final_error_m.abs());
+}
+
+/// The page of controller figures the README links to, as the loop measures
+/// them: every figure is computed here, and the committed page must be this
+/// text, so a quoted number cannot drift from the code (its tolerance is the
+/// printed precision). `BUDDE_WRITE_DOCS=1` rewrites the page.
+fn controller_results_page() -> String {
+    let mut out = String::from(
+        "# Distance controller results\n\n\
+         Written by `core/tests/control_closed_loop.rs` \
+         (`BUDDE_WRITE_DOCS=1 cargo test -p budde-core --test control_closed_loop`); \
+         the test fails when this page and the loop disagree. Do not edit by hand.\n\n\
+         Closed loop of the distance controllers (docs/design.md §4.3) on the \
+         switching longitudinal plant of §4.1, with the H2 gains of \
+         `missions/robots/yape.toml`, 10 Hz.\n\n",
+    );
+    out.push_str("**(a) d0 steps 1.5 → 2.5 → 1.5 m, user standing**\n\n");
+    out.push_str("| controller | step | 2 % settling | overshoot | error 20 s after the step |\n|---|---|---|---|---|\n");
+    for kind in [ControllerKind::One, ControllerKind::Two] {
+        let tr = run(&DistanceScenario::d0_steps_standing_user(TS_S), kind);
+        for (t0, t1, from, to) in [(20.0, 40.0, 1.5, 2.5), (40.0, 80.0, 2.5, 1.5)] {
+            let m = step_metrics(&tr.t_s, &tr.d_m, from, to, t0, t1);
+            let i = tr.t_s.iter().position(|t| *t >= t0 + 19.9).unwrap();
+            out.push_str(&format!(
+                "| {kind:?} | {from} → {to} m | {} | {:.0} % | {:.3} m |\n",
+                m.settling_time_s
+                    .map_or("not within the segment".to_owned(), |s| format!("{s:.1} s")),
+                m.overshoot_pct,
+                tr.d_m[i] - to
+            ));
+        }
+    }
+    out.push_str("\n**(b) user walking 0.5 → 1.0 m/s, speed estimate with σ 0.05 m/s noise**\n\n");
+    out.push_str("| controller | max \\|d − d0\\| | RMS of d − d0 |\n|---|---|---|\n");
+    for kind in [ControllerKind::One, ControllerKind::Two] {
+        let tr = run(&DistanceScenario::walking_user_noisy_estimate(TS_S), kind);
+        let max_abs = tr
+            .d_m
+            .iter()
+            .zip(&tr.d0_m)
+            .fold(0.0_f64, |m, (d, d0)| m.max((d - d0).abs()));
+        let m = step_metrics(&tr.t_s, &tr.d_m, 1.5, 1.5, 0.0, 60.0);
+        out.push_str(&format!(
+            "| {kind:?} | {max_abs:.2} m | {:.3} m |\n",
+            m.rms_error
+        ));
+    }
+    out.push_str("\n**(c) user speed estimate biased by +0.1 m/s: steady-state error** (mean over 100–120 s; the closed form is test (c)'s)\n\n");
+    out.push_str("| controller | measured | closed form |\n|---|---|---|\n");
+    let (e1, e1_ref, e2, e2_ref) = biased_errors();
+    out.push_str(&format!(
+        "| One | {e1:.3} m | {e1_ref:.3} m |\n| Two | {e2:.3} m | {e2_ref:.3} m |\n"
+    ));
+    out
+}
+
+#[test]
+fn the_controller_results_page_is_what_the_loop_measures() {
+    let page = controller_results_page();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/controller-results.md");
+    if std::env::var_os("BUDDE_WRITE_DOCS").is_some() {
+        std::fs::write(&path, &page).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert_eq!(
+        committed, page,
+        "docs/controller-results.md differs from what the loop measures: \
+         rerun with BUDDE_WRITE_DOCS=1 and review the change"
+    );
 }

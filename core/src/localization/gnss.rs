@@ -4,11 +4,8 @@
 //! map is not north-aligned.
 
 use super::nmea::{FixQuality, Gga, NmeaSentence};
+use crate::geom::wgs84::ecef_from_geodetic;
 use crate::geom::{Pose2, Vec2};
-
-/// WGS-84 semi-major axis and flattening.
-const WGS84_A_M: f64 = 6_378_137.0;
-const WGS84_F: f64 = 1.0 / 298.257_223_563;
 
 /// The site's geodetic anchor and how the map sits relative to local ENU.
 #[derive(
@@ -40,18 +37,6 @@ pub struct Fix {
     pub quality: FixQuality,
 }
 
-fn ecef(lat_deg: f64, lon_deg: f64, h_m: f64) -> [f64; 3] {
-    let e2 = WGS84_F * (2.0 - WGS84_F);
-    let (sl, cl) = lat_deg.to_radians().sin_cos();
-    let (so, co) = lon_deg.to_radians().sin_cos();
-    let n = WGS84_A_M / (1.0 - e2 * sl * sl).sqrt();
-    [
-        (n + h_m) * cl * co,
-        (n + h_m) * cl * so,
-        (n * (1.0 - e2) + h_m) * sl,
-    ]
-}
-
 impl Datum {
     /// Pose of the ENU frame in the map frame.
     pub fn map_from_enu(&self) -> Pose2 {
@@ -64,8 +49,8 @@ impl Datum {
 
     /// East/north (metres) of a geodetic point relative to the datum.
     pub fn enu_from_geodetic(&self, lat_deg: f64, lon_deg: f64, h_m: f64) -> Vec2 {
-        let p = ecef(lat_deg, lon_deg, h_m);
-        let o = ecef(self.lat0_deg, self.lon0_deg, self.height0_m);
+        let p = ecef_from_geodetic(lat_deg, lon_deg, h_m);
+        let o = ecef_from_geodetic(self.lat0_deg, self.lon0_deg, self.height0_m);
         let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
         let (sl, cl) = self.lat0_deg.to_radians().sin_cos();
         let (so, co) = self.lon0_deg.to_radians().sin_cos();

@@ -6,26 +6,13 @@
 use crate::geom::Vec2;
 use crate::localization::Datum;
 
-const WGS84_A_M: f64 = 6_378_137.0;
-const WGS84_F: f64 = 1.0 / 298.257_223_563;
-
-fn ecef(lat_deg: f64, lon_deg: f64, h_m: f64) -> [f64; 3] {
-    let e2 = WGS84_F * (2.0 - WGS84_F);
-    let (sl, cl) = lat_deg.to_radians().sin_cos();
-    let (so, co) = lon_deg.to_radians().sin_cos();
-    let n = WGS84_A_M / (1.0 - e2 * sl * sl).sqrt();
-    [
-        (n + h_m) * cl * co,
-        (n + h_m) * cl * so,
-        (n * (1.0 - e2) + h_m) * sl,
-    ]
-}
+use crate::geom::wgs84::{ecef_from_geodetic, geodetic_from_ecef};
 
 /// Latitude, longitude (degrees) and ellipsoidal height (m) of a map point at
 /// height `up_m` above the datum's origin height.
 pub fn geodetic_from_map(datum: &Datum, p: Vec2, up_m: f64) -> (f64, f64, f64) {
     let enu = datum.map_from_enu().inverse_transform_point(p);
-    let o = ecef(datum.lat0_deg, datum.lon0_deg, datum.height0_m);
+    let o = ecef_from_geodetic(datum.lat0_deg, datum.lon0_deg, datum.height0_m);
     let (sl, cl) = datum.lat0_deg.to_radians().sin_cos();
     let (so, co) = datum.lon0_deg.to_radians().sin_cos();
     let (e, n, u) = (enu.x, enu.y, up_m);
@@ -33,18 +20,7 @@ pub fn geodetic_from_map(datum: &Datum, p: Vec2, up_m: f64) -> (f64, f64, f64) {
     let x = o[0] - so * e - sl * co * n + cl * co * u;
     let y = o[1] + co * e - sl * so * n + cl * so * u;
     let z = o[2] + cl * n + sl * u;
-    let e2 = WGS84_F * (2.0 - WGS84_F);
-    let lon = y.atan2(x);
-    let rho = x.hypot(y);
-    let mut lat = z.atan2(rho * (1.0 - e2));
-    let mut h = 0.0;
-    for _ in 0..5 {
-        let s = lat.sin();
-        let nn = WGS84_A_M / (1.0 - e2 * s * s).sqrt();
-        h = rho / lat.cos() - nn;
-        lat = z.atan2(rho * (1.0 - e2 * nn / (nn + h)));
-    }
-    (lat.to_degrees(), lon.to_degrees(), h)
+    geodetic_from_ecef(x, y, z)
 }
 
 #[cfg(test)]

@@ -107,23 +107,7 @@ fn cross(a: Vec2, b: Vec2) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
-/// Even-odd point-in-polygon test (boundary points may go either way).
-pub(crate) fn point_in_polygon(p: Vec2, verts: &[Vec2]) -> bool {
-    let mut inside = false;
-    let n = verts.len();
-    let mut j = n.wrapping_sub(1);
-    for i in 0..n {
-        let (a, b) = (verts[i], verts[j]);
-        if (a.y > p.y) != (b.y > p.y) {
-            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
-            if p.x < x {
-                inside = !inside;
-            }
-        }
-        j = i;
-    }
-    inside
-}
+pub(crate) use crate::geom::point_in_polygon;
 
 /// Parameter `t` where `o + d t` crosses segment `a`–`b`, if `t` is in `(0, t_max)`.
 /// Rejects without dividing (the hot path of every prism test).

@@ -98,50 +98,18 @@ pub fn imu(
     }
 }
 
-/// Whether `p` lies inside a simple polygon (even–odd rule).
-pub fn point_in_polygon(p: Vec2, poly: &[Vec2]) -> bool {
-    let n = poly.len();
-    let mut inside = false;
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[(i + n - 1) % n]);
-        if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
-            inside = !inside;
-        }
-    }
-    inside
-}
+pub use crate::geom::point_in_polygon;
 
-/// Convex hull (Andrew's monotone chain), counter-clockwise.
+/// Convex hull of `points`, counter-clockwise (the kernel's,
+/// `geom::hull::convex_hull`, on the finite points).
 pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
     let mut pts: Vec<Vec2> = points
         .iter()
         .copied()
         .filter(|p| p.iter().all(|c| c.is_finite()))
         .collect();
-    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-    pts.dedup();
-    if pts.len() < 3 {
-        return pts;
-    }
-    let cross = |o: Vec2, a: Vec2, b: Vec2| (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
-    let mut hull: Vec<Vec2> = Vec::with_capacity(2 * pts.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &Vec2>> = if pass == 0 {
-            Box::new(pts.iter())
-        } else {
-            Box::new(pts.iter().rev())
-        };
-        for &p in iter {
-            while hull.len() >= start + 2
-                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
-            {
-                hull.pop();
-            }
-            hull.push(p);
-        }
-        hull.pop(); // the last point starts the other chain
-    }
+    let mut hull = Vec::new();
+    crate::geom::hull::convex_hull(&mut pts, &mut hull);
     hull
 }
 

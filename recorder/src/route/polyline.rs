@@ -1,22 +1,10 @@
 //! Planar polyline helpers shared by simplification, cue stations and diffs.
 
 use budde_core::geom::Vec2;
-
-/// Distance from `p` to the segment `a`–`b` (a point segment if `a == b`).
-pub fn point_segment_distance_m(p: Vec2, a: Vec2, b: Vec2) -> f64 {
-    (p - closest_on_segment(p, a, b).0).norm()
-}
-
-/// Closest point of segment `a`–`b` to `p` and its parameter in [0, 1].
-pub fn closest_on_segment(p: Vec2, a: Vec2, b: Vec2) -> (Vec2, f64) {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    if len2 <= f64::EPSILON * f64::EPSILON {
-        return (a, 0.0);
-    }
-    let t = ((p - a).dot(&ab) / len2).clamp(0.0, 1.0);
-    (a + ab * t, t)
-}
+/// The segment helpers are the geometry kernel's (`budde_core::geom`).
+pub use budde_core::geom::{
+    closest_on_segment, point_segment_distance as point_segment_distance_m,
+};
 
 /// Distance from `p` to the nearest point of `line` (infinite for an empty line).
 pub fn distance_to_polyline_m(p: Vec2, line: &[Vec2]) -> f64 {
