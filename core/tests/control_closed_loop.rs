@@ -210,6 +210,7 @@ fn report_helper_rows_agree_with_the_tests() {
 /// them: every figure is computed here, and the committed page must be this
 /// text, so a quoted number cannot drift from the code (its tolerance is the
 /// printed precision). `BUDDE_WRITE_DOCS=1` rewrites the page.
+#[cfg(not(feature = "lmi"))]
 fn controller_results_page() -> String {
     let mut out = String::from(
         "# Distance controller results\n\n\
@@ -217,8 +218,11 @@ fn controller_results_page() -> String {
          (`BUDDE_WRITE_DOCS=1 cargo test -p budde-core --test control_closed_loop`); \
          the test fails when this page and the loop disagree. Do not edit by hand.\n\n\
          Closed loop of the distance controllers (docs/design.md §4.3) on the \
-         switching longitudinal plant of §4.1, with the H2 gains of \
-         `missions/robots/yape.toml`, 10 Hz.\n\n",
+         switching longitudinal plant of §4.1, 10 Hz, with the gains of the \
+         default build: the per-mode LQR gain that stabilizes both modes \
+         (`control::fallback_gains`, Q = diag(1, 10, 1, 0.1), R = 1, k5 = −0.3). \
+         The robust H2 gains (`--features lmi`, as `budde design` writes them into \
+         a robot file) give other figures; this page is not of them.\n\n",
     );
     out.push_str("**(a) d0 steps 1.5 → 2.5 → 1.5 m, user standing**\n\n");
     out.push_str("| controller | step | 2 % settling | overshoot | error 20 s after the step |\n|---|---|---|---|---|\n");
@@ -260,6 +264,9 @@ fn controller_results_page() -> String {
     out
 }
 
+/// The page is of the default build's gains: with `--features lmi` the
+/// test designs H2 gains, whose figures are not the page's.
+#[cfg(not(feature = "lmi"))]
 #[test]
 fn the_controller_results_page_is_what_the_loop_measures() {
     let page = controller_results_page();
