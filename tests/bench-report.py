@@ -149,7 +149,16 @@ def page(table):
 
 
 def main(argv):
-    targets = tomllib.loads(TARGETS.read_text())["bench"]
+    try:
+        targets = tomllib.loads(TARGETS.read_text())["bench"]
+        for b in targets:
+            for key in ("id", "package", "bench", "what"):
+                if not isinstance(b.get(key), str):
+                    raise KeyError(f"a [[bench]] entry has no string `{key}`: {b}")
+    except (OSError, tomllib.TOMLDecodeError, KeyError, TypeError) as e:
+        print(f"error: {TARGETS.relative_to(ROOT)}: {e}", file=sys.stderr)
+        print("hint: each [[bench]] needs id, package, bench and what (see the file's header)", file=sys.stderr)
+        return 1
     ids = [b["id"] for b in targets]
     if len(ids) != len(set(ids)):
         print("error: tests/bench-targets.toml names a benchmark twice", file=sys.stderr)
